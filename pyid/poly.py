@@ -1,0 +1,161 @@
+"""Polynomial algebra in s for the polynomial LQ design and the YK identification.
+
+One convention throughout the package: a polynomial is a 1-D float array of its
+coefficients, **highest power first** (numpy.polyval's order), e.g. ``s + 2`` is
+``[1, 2]``. Degrees follow from the array length after leading zeros are trimmed.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = [
+    "as_poly", "degree", "add", "sub", "mul", "scale_s", "diophantine",
+    "spectral_factor", "is_hurwitz", "is_proper", "reflect", "from_roots",
+    "PolynomialError",
+]
+
+
+class PolynomialError(ValueError):
+    """A polynomial problem without a valid solution (degrees, singular Sylvester matrix)."""
+
+
+def as_poly(p) -> np.ndarray:
+    """Return p as a float array with leading (exact) zeros trimmed; the zero polynomial is [0]."""
+    a = np.atleast_1d(np.asarray(p, dtype=float))
+    if a.ndim != 1:
+        raise PolynomialError(f"a polynomial is a 1-D coefficient array, got shape {a.shape}")
+    nz = np.flatnonzero(a)
+    return a[nz[0]:].copy() if nz.size else np.zeros(1)
+
+
+def degree(p) -> int:
+    """Degree of p; the zero polynomial has degree -1 by convention."""
+    a = as_poly(p)
+    return -1 if a.size == 1 and a[0] == 0 else a.size - 1
+
+
+def _pad(p: np.ndarray, n: int) -> np.ndarray:
+    return np.concatenate([np.zeros(n - p.size), p]) if p.size < n else p
+
+
+def add(p, q) -> np.ndarray:
+    p, q = as_poly(p), as_poly(q)
+    n = max(p.size, q.size)
+    return as_poly(_pad(p, n) + _pad(q, n))
+
+
+def sub(p, q) -> np.ndarray:
+    return add(p, -as_poly(q))
+
+
+def mul(*ps) -> np.ndarray:
+    out = np.ones(1)
+    for p in ps:
+        out = np.convolve(out, as_poly(p))
+    return as_poly(out)
+
+
+def reflect(p) -> np.ndarray:
+    """p(-s)."""
+    a = as_poly(p)
+    n = a.size - 1
+    return a * (-1.0) ** (n - np.arange(a.size))
+
+
+def scale_s(p, c: float) -> np.ndarray:
+    """p(c s): the coefficient of s^k is multiplied by c^k (time scaling s -> c s)."""
+    a = as_poly(p)
+    n = a.size - 1
+    return a * float(c) ** (n - np.arange(a.size))
+
+
+def from_roots(roots, lead: float = 1.0) -> np.ndarray:
+    """Real polynomial lead * prod(s - r); complex roots must come in conjugate pairs."""
+    c = np.poly(np.asarray(roots, dtype=complex)) if len(roots) else np.ones(1, dtype=complex)
+    if np.max(np.abs(c.imag), initial=0.0) > 1e-9 * max(1.0, np.max(np.abs(c.real))):
+        raise PolynomialError(f"roots {roots} are not closed under conjugation")
+    return lead * c.real
+
+
+def _conv_matrix(p: np.ndarray, ncols: int, nrows: int) -> np.ndarray:
+    """Matrix M with M @ x = coefficients of p * x (x of length ncols), bottom-aligned in nrows."""
+    m = np.zeros((nrows, ncols))
+    for j in range(ncols):
+        # x's coefficient j multiplies s^(ncols-1-j); place p shifted accordingly.
+        shift = ncols - 1 - j
+        top = nrows - shift - p.size
+        if top < 0:
+            raise PolynomialError("product degree exceeds the right-hand side degree")
+        m[top:top + p.size, j] = p
+    return m
+
+
+def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False):
+    """Solve a x + b y = c for x (degree deg_x) and y (degree deg_y) via the Sylvester matrix.
+
+    This is the Bezout identity (7) a_N p + b_N q = m1 m2 of METHOD.md when c is the
+    closed-loop polynomial, and the model update (14) a_N b - b_N a = n_R with a sign.
+    With ``monic_x`` the leading coefficient of x is fixed to 1 and the system stays square
+    when deg c = deg a + deg_x. Raises PolynomialError when the system is not square or singular
+    (a and b not coprime).
+    """
+    a, b, c = as_poly(a), as_poly(b), as_poly(c)
+    nx, ny = deg_x + 1, deg_y + 1
+    nrows = max(degree(a) + deg_x, degree(b) + deg_y, degree(c)) + 1
+    S = np.hstack([_conv_matrix(a, nx, nrows), _conv_matrix(b, ny, nrows)])
+    rhs = _pad(c, nrows)
+    if monic_x:
+        rhs = rhs - S[:, 0]
+        S = S[:, 1:]
+        if S.shape[0] == S.shape[1] + 1 and not np.any(S[0]):
+            # the top coefficient is fixed by the monic term alone: it must already match
+            if abs(rhs[0]) > 1e-12 * max(1.0, np.max(np.abs(c))):
+                raise PolynomialError("monic x: leading coefficients of a x and c disagree")
+            S, rhs = S[1:], rhs[1:]
+    if S.shape[0] != S.shape[1]:
+        raise PolynomialError(f"Diophantine system is {S.shape[0]}x{S.shape[1]}, not square: "
+                              f"deg a={degree(a)}, deg b={degree(b)}, deg c={degree(c)}, "
+                              f"deg x={deg_x}, deg y={deg_y}")
+    cond = np.linalg.cond(S)
+    if not np.isfinite(cond) or cond > 1e14:
+        raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
+    sol = np.linalg.solve(S, rhs)
+    if monic_x:
+        sol = np.concatenate([[1.0], sol])
+    return as_poly(sol[:nx]) if nx else np.zeros(1), as_poly(sol[nx:])
+
+
+def spectral_factor(c) -> np.ndarray:
+    """Stable spectral factor d of an even polynomial: d(-s) d(s) = c(s), d Hurwitz, lead > 0.
+
+    c must be even (c(s) = c(-s)) and positive on the imaginary axis (no roots there),
+    as the LQ polynomial  phi (-s a(-s))(s a(s)) + mu b(-s) b(s)  of METHOD.md section 5 is.
+    """
+    c = as_poly(c)
+    n2 = c.size - 1
+    if n2 % 2:
+        raise PolynomialError(f"spectral factor needs an even degree, got {n2}")
+    if np.max(np.abs(c - reflect(c))) > 1e-12 * np.max(np.abs(c)):
+        raise PolynomialError("spectral factor needs an even polynomial c(s) = c(-s)")
+    n = n2 // 2
+    roots = np.roots(c)
+    left = roots[roots.real < 0]
+    if left.size != n or np.min(np.abs(roots.real), initial=np.inf) < 1e-12 * max(1.0, np.max(np.abs(roots))):
+        raise PolynomialError("spectral factor: c(s) has roots on the imaginary axis")
+    lead = np.sqrt(abs(c[0]))
+    d = from_roots(left, lead)
+    return d
+
+
+def is_hurwitz(p, margin: float = 0.0) -> bool:
+    """True when every root of p has real part < -margin (and p has positive degree or is a constant)."""
+    a = as_poly(p)
+    if a.size == 1:
+        return a[0] != 0
+    return bool(np.all(np.roots(a).real < -margin))
+
+
+def is_proper(num, den, strict: bool = False) -> bool:
+    """num/den proper (deg num <= deg den) or strictly proper."""
+    dn, dd = degree(num), degree(den)
+    return dn < dd if strict else dn <= dd

@@ -1,0 +1,228 @@
+"""Modified dual Youla-Kucera identification: identify n_R only (METHOD.md sections 3-4).
+
+With the in-loop controller C = q/p and the nominal model G_N = b_N/a_N,
+    z   = A_N y - B_N u = (a_N y - b_N u) / m1,       x = Q y + P u = (q y + p u) / m2,
+    z_F = F1 z,  x_F = F2 x,   F1 = m3m4 / m2^2,  F2 = 1 / (m1 m2)                     (12)
+    z_F = n_R x_F + noise,     n_R = a_N b0 - b_N a0                                    (13)
+    a_N b^0 - b_N a^0 = n_R    (a^0 monic, same degrees as a_N, b_N)                    (14)
+Every filter is written over the common denominator m1 m2^2 and applied exactly to the
+sampled record (u: zero-order hold, y: first-order hold) by :mod:`pyid.sampled`.
+
+**Which controller.** x = Q r is noise-free only for the controller that was in the loop when
+the record was taken. Every iteration on one record therefore uses that controller (``in_loop``)
+to build P, Q and m1 m2; the controller designed from the final model is a *different* object,
+applied to the plant for the *next* record (see :mod:`pyid.experiment`).
+
+Degrees: any monic a_N of degree n with deg b_N < n; n_R has degree n + deg b_N and the
+regressors s^k x_F, k = 0..deg n_R, are proper filters of u and y (checked).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import poly
+from .design import Controller, closed_loop_poly
+from .sampled import FilterBank
+
+__all__ = ["Model", "Iteration", "Identification", "IdentificationError", "ExcitationError",
+           "UnstableModelError", "split_m1m2", "regressors", "estimate_nR", "update_model",
+           "identify", "excitation_ratio"]
+
+
+class IdentificationError(ValueError):
+    """The identification cannot proceed (bad record, degrees, unstable intermediate model)."""
+
+
+class ExcitationError(IdentificationError):
+    """The record does not excite the loop enough to identify n_R."""
+
+
+class UnstableModelError(IdentificationError):
+    """An intermediate model is not stabilised by the in-loop controller (m3m4 not Hurwitz)."""
+
+
+@dataclass(frozen=True)
+class Model:
+    """G = b / a in deviation variables (a monic)."""
+    a: np.ndarray
+    b: np.ndarray
+
+    @staticmethod
+    def of(a, b) -> "Model":
+        a, b = poly.as_poly(a), poly.as_poly(b)
+        return Model(a / a[0], b / a[0])
+
+    @property
+    def gain(self) -> float:
+        return float(self.b[-1] / self.a[-1])
+
+    def coefficients(self) -> np.ndarray:
+        """Free coefficients (a without its monic 1, then b): the identified parameters."""
+        return np.concatenate([self.a[1:], self.b])
+
+
+@dataclass(frozen=True)
+class Iteration:
+    """One pass of steps 1-5 on a record: the n_R found and the model after the update."""
+    index: int
+    n_R: np.ndarray
+    model: Model
+    m3m4: np.ndarray
+    m1: np.ndarray
+    m2: np.ndarray
+    damping: float
+    excitation: float
+
+    @property
+    def n_R_rel(self) -> float:
+        """max |n_R| relative to max |model coefficient| (the stopping measure)."""
+        return float(np.max(np.abs(self.n_R)) / np.max(np.abs(self.model.coefficients())))
+
+
+@dataclass(frozen=True)
+class Identification:
+    """Full history of the iterations on one record (in_loop: the controller of that record)."""
+    in_loop: Controller
+    initial: Model
+    iterations: list = field(default_factory=list)
+    converged: bool = False
+
+    @property
+    def model(self) -> Model:
+        return self.iterations[-1].model if self.iterations else self.initial
+
+
+def split_m1m2(cl, observer) -> tuple[np.ndarray, np.ndarray]:
+    """Split the closed-loop polynomial a_N p + b_N q into m1 (degree of ``observer``) and m2.
+
+    m1 takes the real roots nearest to the in-loop design's observer roots, so that for the
+    design model the split reproduces the design's own m1, m2 (step 5: "re-split m1 m2").
+    """
+    cl = poly.as_poly(cl)
+    roots = np.roots(cl)
+    obs = np.atleast_1d(np.asarray(observer, float))
+    real_idx = [i for i, r in enumerate(roots) if abs(r.imag) <= 1e-9 * max(1.0, abs(r))]
+    chosen = []
+    for o in obs:
+        cand = [i for i in real_idx if i not in chosen]
+        if not cand:
+            raise IdentificationError(
+                f"cannot split a_N p + b_N q = {cl}: fewer real roots than the observer degree")
+        chosen.append(min(cand, key=lambda i: abs(roots[i].real - o)))
+    m1 = poly.from_roots(roots[chosen].real)
+    rest = np.delete(roots, chosen)
+    m2 = poly.from_roots(rest, cl[0])
+    return m1, m2
+
+
+def excitation_ratio(x_F: np.ndarray, parts: tuple) -> float:
+    """rms(x_F) / (sum of rms of its two parts): near 0 when P u + Q y = Q r carries no r."""
+    denom = sum(np.sqrt(np.mean(p ** 2)) for p in parts)
+    return float(np.sqrt(np.mean(x_F ** 2)) / denom) if denom > 0 else 0.0
+
+
+def regressors(u, y, Ts: float, ctrl: Controller, model: Model, m3m4, m1, m2):
+    """Target z_F and regressor matrix [s^k x_F], k = deg n_R .. 0 (eqs. 12-13), plus excitation.
+
+    Columns are ordered highest power first, like every polynomial of the package.
+    """
+    p, q = ctrl.p, ctrl.q
+    D = poly.mul(m1, m2, m2)
+    deg_nR = poly.degree(model.a) + poly.degree(model.b)
+    # F1 z = m3m4 (a_N y - b_N u) / (m1 m2^2); x_F = (q y + p u) / (m1 m2^2)
+    nums = {"zy": poly.mul(m3m4, model.a), "zu": -poly.mul(m3m4, model.b), "xy": q, "xu": p}
+    for name, num in nums.items():
+        top = poly.degree(num) + deg_nR if name[0] == "x" else poly.degree(num)
+        if top > poly.degree(D):
+            raise IdentificationError(f"filter {name} of degree {top} over m1 m2^2 of degree "
+                                      f"{poly.degree(D)} is not proper")
+    fy = FilterBank.build(D, Ts, "foh")
+    fu = FilterBank.build(D, Ts, "zoh", T0=fy.T0)
+    By, Bu = fy.basis(y), fu.basis(u)
+    target = fy.apply(nums["zy"], y, By) + fu.apply(nums["zu"], u, Bu)
+    cols = []
+    for k in range(deg_nR, -1, -1):
+        sk = np.zeros(k + 1); sk[0] = 1.0
+        cols.append(fy.apply(poly.mul(sk, q), y, By) + fu.apply(poly.mul(sk, p), u, Bu))
+    x_y, x_u = fy.apply(q, y, By), fu.apply(p, u, Bu)
+    exc = excitation_ratio(x_y + x_u, (x_y, x_u))
+    return target, np.column_stack(cols), exc
+
+
+def estimate_nR(target, X, min_excitation: float, excitation: float,
+                max_cond: float = 1e10) -> np.ndarray:
+    """Least squares for n_R (13), columns normalised; ExcitationError on a poor record."""
+    norms = np.sqrt(np.sum(X ** 2, axis=0))
+    if excitation < min_excitation or np.any(norms == 0):
+        raise ExcitationError(
+            f"record has no useful excitation: x = P u + Q y carries {excitation:.2e} of its parts "
+            f"(need >= {min_excitation:.2e}); change the set point or add a test signal")
+    Xn = X / norms
+    sv = np.linalg.svd(Xn, compute_uv=False)
+    if sv[-1] <= 0 or sv[0] / sv[-1] > max_cond:
+        raise ExcitationError(f"regressors [s^k x_F] are collinear (condition {sv[0] / max(sv[-1], 1e-300):.2e}"
+                              f" > {max_cond:.0e}): the record does not excite the loop enough")
+    theta, *_ = np.linalg.lstsq(Xn, target, rcond=None)
+    return theta / norms
+
+
+def update_model(model: Model, n_R) -> Model:
+    """Solve a_N b^0 - b_N a^0 = n_R (14) for monic a^0 and b^0 of the model's degrees."""
+    n, m = poly.degree(model.a), poly.degree(model.b)
+    try:
+        a_hat, b_hat = poly.diophantine(-model.b, model.a, n_R, n, m, monic_x=True)
+    except poly.PolynomialError as exc:
+        raise IdentificationError(f"model update (14) failed: {exc}") from exc
+    a_hat = np.concatenate([np.zeros(n + 1 - a_hat.size), a_hat]) if a_hat.size < n + 1 else a_hat
+    b_hat = np.concatenate([np.zeros(m + 1 - b_hat.size), b_hat]) if b_hat.size < m + 1 else b_hat
+    return Model(a_hat, b_hat)
+
+
+def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: int = 10,
+             tol: float = 0.0, min_excitation: float = 0.05, max_halvings: int = 8) -> Identification:
+    """Iterate steps 1-5 of METHOD.md section 4 on one record {u, y} (deviations, period Ts).
+
+    Stops after ``iterations`` or when n_R relative falls below ``tol``. An update whose
+    m3m4 = a^0 p + b^0 q is not Hurwitz is damped towards the previous model by halving;
+    after ``max_halvings`` halvings UnstableModelError is raised.
+    """
+    u, y = np.asarray(u, float), np.asarray(y, float)
+    if u.shape != y.shape or u.ndim != 1 or u.size < 10:
+        raise IdentificationError(f"record u, y must be 1-D of equal length >= 10, got {u.shape}, {y.shape}")
+    if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
+        raise IdentificationError("record contains NaN or inf")
+    model = model0
+    m3m4 = closed_loop_poly(model.a, model.b, in_loop.p, in_loop.q)       # (m3m4)_0 from G_N
+    if not poly.is_hurwitz(m3m4):
+        raise UnstableModelError(f"the in-loop controller does not stabilise the initial model: "
+                                 f"a p + b q = {m3m4}, roots {np.roots(m3m4)}")
+    hist = []
+    converged = False
+    for i in range(1, iterations + 1):
+        m1, m2 = split_m1m2(closed_loop_poly(model.a, model.b, in_loop.p, in_loop.q),
+                            in_loop.observer)                                   # step 5 / step 1
+        target, X, exc = regressors(u, y, Ts, in_loop, model, m3m4, m1, m2)      # step 1
+        n_R = estimate_nR(target, X, min_excitation, exc)                        # step 2
+        new = update_model(model, n_R)                                           # step 3
+        lam = 1.0
+        for _ in range(max_halvings + 1):
+            cand = new if lam == 1.0 else Model(model.a + lam * (new.a - model.a),
+                                                model.b + lam * (new.b - model.b))
+            m3m4_new = closed_loop_poly(cand.a, cand.b, in_loop.p, in_loop.q)   # step 4
+            if poly.is_hurwitz(m3m4_new):
+                break
+            lam /= 2
+        else:
+            raise UnstableModelError(
+                f"iteration {i}: the updated model {new.b}/{new.a} is not stabilised by the in-loop "
+                f"controller (m3m4 = {m3m4_new}, roots {np.roots(m3m4_new)}), even damped "
+                f"{max_halvings} times")
+        it = Iteration(i, n_R, cand, m3m4_new, m1, m2, lam, exc)
+        hist.append(it)
+        model, m3m4 = cand, m3m4_new                                             # step 5
+        if it.n_R_rel < tol:
+            converged = True
+            break
+    return Identification(in_loop, model0, hist, converged)
