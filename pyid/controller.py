@@ -1,16 +1,17 @@
 """Discrete controller block: C = q/p at period Ts, valve saturation and anti-windup.
 
-METHOD.md section 5. The control law p u = q e (e = r - y) is realised in the anti-windup
-observer form (Astrom and Wittenmark, Computer-Controlled Systems, section 9.6):
+METHOD.md section 5. C is discretised **ZOH-exactly**: C_d(z) = N(z)/P(z) is the ZOH
+equivalent of q/p (exact for the sampled error held over each period). Being strictly proper,
+C_d has no direct feed-through: u_k depends on past samples only, so there is no algebraic
+loop through the saturation. Wind-up is prevented in the discrete anti-windup observer form
+(Astrom and Wittenmark, Computer-Controlled Systems, section 9.6)
 
-    A_aw u = q e + (A_aw - p) v,    v = sat(u)
+    A(z) u = N(z) e + (A(z) - P(z)) v,    v = sat(u),
 
-with A_aw a monic Hurwitz polynomial of the degree of p (default: the design's m2). While the
-valve is not saturated v = u and this is exactly p u = q e; while it is, the integrator cannot
-wind up because the controller's own dynamics are those of A_aw. Both transfer functions
-q/A_aw and (A_aw - p)/A_aw are strictly proper, so the **ZOH-exact** discretisation (e and v are
-staircases held over a sample) has no direct feed-through: u_k depends on the state only and
-there is no algebraic loop through the saturation.
+with A(z) monic and stable of the degree of P; by default its roots are exp(lambda Ts) for the
+roots lambda of the design's m2 (the LQ poles). While the valve is not saturated v = u and this
+is exactly P u = N e; while it is, the controller's dynamics are those of A and the integrator
+cannot wind up.
 
 All signals are deviations from the operating point; the saturation limits are given in the
 same deviation units (valve range minus the operating flow).
@@ -65,29 +66,24 @@ class DiscreteController:
 
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,
-               a_aw=None) -> DiscreteController:
-    """ZOH-exact discrete realisation of the anti-windup form of C = q/p."""
+               aw_roots=None) -> DiscreteController:
+    """ZOH-exact discrete C = q/p in the anti-windup form (see the module docstring)."""
     p, q = poly.as_poly(ctrl.p), poly.as_poly(ctrl.q)
-    aw = poly.as_poly(ctrl.m2 if a_aw is None else a_aw)
     n = poly.degree(p)
-    if poly.degree(aw) != n or not poly.is_hurwitz(aw):
-        raise ValueError(f"anti-windup polynomial {aw} must be Hurwitz of degree deg p = {n}")
     if poly.degree(q) >= n:
         raise ValueError("controller q/p must be strictly proper for the anti-windup form")
-    aw = aw / aw[0]
-    nv = poly.sub(aw, p / p[0])
-    q = q / p[0]
-
-    def lower(num):
-        num = poly.as_poly(num)
-        return np.concatenate([np.zeros(n - num.size), num])[-n:]
-
-    # observable canonical form with two inputs (e, v)
+    num, den, _ = scipy.signal.cont2discrete((q, p), Ts, method="zoh")
+    num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
+    lam = np.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
+    if lam.size != n or np.any(lam.real >= 0):
+        raise ValueError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")
+    A_z = poly.from_roots(np.exp(lam * Ts))
+    nv = A_z - den                                   # degree < n: leading coefficients cancel
+    if abs(num[0]) > 1e-12 * np.max(np.abs(num)):
+        raise ValueError("ZOH equivalent of q/p has a direct feed-through")
+    # observable canonical form with inputs (e, v): x_{k+1} = A x_k + B [e_k, v_k], u_k = x_k[0]
     A = np.zeros((n, n))
-    A[:, 0] = -aw[1:]
+    A[:, 0] = -A_z[1:]
     A[:-1, 1:] = np.eye(n - 1)
-    B = np.column_stack([lower(q), lower(nv)])
-    Cm = np.zeros((1, n)); Cm[0, 0] = 1.0
-    Phi, Gam, Cd, _, _ = scipy.signal.cont2discrete((A, B, Cm, np.zeros((1, 2))), Ts, method="zoh")
-    return DiscreteController(Phi.tolist(), Gam[:, 0].tolist(), Gam[:, 1].tolist(),
-                              Cd[0].tolist(), float(u_min), float(u_max), float(Ts))
+    return DiscreteController(A.tolist(), list(map(float, num[1:])), list(map(float, nv[1:])),
+                              [1.0] + [0.0] * (n - 1), float(u_min), float(u_max), float(Ts))

@@ -140,7 +140,8 @@ def spectral_factor(c) -> np.ndarray:
     n = n2 // 2
     roots = np.roots(c)
     left = roots[roots.real < 0]
-    if left.size != n or np.min(np.abs(roots.real), initial=np.inf) < 1e-12 * max(1.0, np.max(np.abs(roots))):
+    # double roots on the axis split by ~sqrt(eps): a relative margin of 1e-6 catches them
+    if left.size != n or np.min(np.abs(roots.real), initial=np.inf) < 1e-6 * max(1e-300, np.max(np.abs(roots))):
         raise PolynomialError("spectral factor: c(s) has roots on the imaginary axis")
     lead = np.sqrt(abs(c[0]))
     d = from_roots(left, lead)

@@ -1,0 +1,62 @@
+"""Step-response metrics and the performance error J^Delta of eq. (15).
+
+Overshoot and settling time refer to a set-point step r0 -> r1 at t_step; the final value is the
+set point r1 (the controller has integral action). Which output they are measured on is the
+caller's choice; the experiment uses the noise-free plant output (see README).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["overshoot_pct", "settling_time", "PerformanceError", "performance_error"]
+
+
+def overshoot_pct(t, y, r0: float, r1: float, t_step: float = 0.0) -> float:
+    """Largest excursion of y beyond r1, in the step's direction, in % of |r1 - r0| (>= 0)."""
+    t, y = np.asarray(t), np.asarray(y)
+    step = r1 - r0
+    if step == 0:
+        raise ValueError("overshoot needs a set-point step r1 != r0")
+    after = y[t >= t_step]
+    return float(max(0.0, np.max((after - r1) * np.sign(step))) / abs(step) * 100.0)
+
+
+def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float = 0.02) -> float:
+    """Time after t_step from which y stays within band*|r1 - r0| of r1; inf if it never does."""
+    t, y = np.asarray(t), np.asarray(y)
+    tol = band * abs(r1 - r0)
+    mask = t >= t_step
+    tt, yy = t[mask], y[mask]
+    outside = np.flatnonzero(np.abs(yy - r1) > tol)
+    if outside.size == 0:
+        return 0.0
+    last = outside[-1]
+    if last == yy.size - 1:
+        return float("inf")
+    return float(tt[last + 1] - t_step)
+
+
+@dataclass(frozen=True)
+class PerformanceError:
+    """J^Delta = J_y + J_du of eq. (15), with the weights used."""
+    J: float
+    J_y: float
+    J_du: float
+    mu: float
+    phi: float
+
+
+def performance_error(y, y_c, u, u_c, Ts: float, mu: float, phi: float) -> PerformanceError:
+    """J^Delta = int mu (y - y_c)^2 + phi (u' - u'_c)^2 dt   (15).
+
+    u' is the finite difference of the applied staircase, (u_k - u_{k-1}) / Ts, with u_{-1} = u_0
+    (the loop starts at rest); integrals are sums times Ts (exact for the staircase u').
+    """
+    y, y_c, u, u_c = (np.asarray(v, float) for v in (y, y_c, u, u_c))
+    du = np.diff(u, prepend=u[0]) / Ts
+    du_c = np.diff(u_c, prepend=u_c[0]) / Ts
+    J_y = float(mu * np.sum((y - y_c) ** 2) * Ts)
+    J_du = float(phi * np.sum((du - du_c) ** 2) * Ts)
+    return PerformanceError(J_y + J_du, J_y, J_du, float(mu), float(phi))

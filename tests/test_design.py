@@ -1,0 +1,48 @@
+"""LQ design: Bezout identity, factors, and agreement with python-control's lqr."""
+import control
+import numpy as np
+import pytest
+
+from pyid import poly
+from pyid.design import DesignError, lq_design
+
+
+def augmented_lqr_poles(a, b, mu, phi):
+    """Closed-loop poles of LQR on b/(s a) with input u' and cost mu y^2 + phi u'^2."""
+    sys = control.ss(control.tf(b, np.polymul([1, 0], a)))
+    Q = mu * sys.C.T @ sys.C
+    _, _, E = control.lqr(sys.A, sys.B, Q, np.array([[phi]]))
+    return E
+
+
+CASES = [([1, 1 / 300], [-0.02], 1.0, 200.0, -0.01),
+         ([1, 1 / 800], [-0.8 / 800], 5.0, 1e3, -0.004),
+         ([1, 0.5, 0.06], [0.3, 0.1], 1.0, 1.0, [-0.5, -0.7])]
+
+
+@pytest.mark.parametrize("a,b,mu,phi,obs", CASES)
+def test_design_matches_lqr_and_bezout(a, b, mu, phi, obs):
+    c = lq_design(a, b, mu, phi, obs)
+    # Bezout identity (7): a p + b q = m1 m2 to 1e-10
+    lhs = poly.add(poly.mul(a, c.p), poly.mul(b, c.q))
+    assert np.max(np.abs(lhs - poly.mul(c.m1, c.m2))) <= 1e-10 * np.max(np.abs(lhs))
+    # same closed-loop LQ poles as an independent state-space LQR, 1e-9 relative
+    E = np.sort_complex(augmented_lqr_poles(a, b, mu, phi))
+    R = np.sort_complex(np.roots(c.m2))
+    assert np.all(np.abs(E - R) <= 1e-9 * np.abs(E))
+    # integral action, properness and stability, checked independently with roots
+    assert abs(c.p[-1]) < 1e-15
+    assert poly.degree(c.q) < poly.degree(c.p)
+    for den in (c.m1, c.m2):
+        assert np.all(np.roots(den).real < 0)
+    for num, den in ((a, c.m1), (b, c.m1), (c.p, c.m2), (c.q, c.m2)):
+        assert poly.degree(num) <= poly.degree(den)
+
+
+def test_design_errors():
+    with pytest.raises(DesignError, match="weights"):
+        lq_design([1, 0.01], [-1], 0.0, 1.0, -0.1)
+    with pytest.raises(DesignError, match="observer"):
+        lq_design([1, 0.01], [-1], 1.0, 1.0, 0.1)
+    with pytest.raises(DesignError, match="deg b < deg a"):
+        lq_design([1, 0.01], [1, 1], 1.0, 1.0, -0.1)

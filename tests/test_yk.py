@@ -1,0 +1,93 @@
+"""Modified dual-YK identification on linear plants (simulated with scipy, not the FMU)."""
+import numpy as np
+import pytest
+
+from pyid import yk
+from pyid.controller import discretise
+from pyid.design import lq_design
+from pyid.model_loop import simulate_loop
+from pyid.yk import ExcitationError, Model, UnstableModelError, identify
+
+K, TAU = -2.0, 300.0
+TRUE = Model.of([1, 1 / TAU], [K / TAU])
+# nominal off by 40 % in gain (x0.6) and time constant (x1.5)
+NOMINAL = Model.of([1, 1 / (1.5 * TAU)], [0.6 * K / (1.5 * TAU)])
+CTRL = lq_design(NOMINAL.a, NOMINAL.b, 1.0, 200.0, -0.01)
+
+
+def record(Ts, noise_sigma=0.0, seed=0, step=3.0, horizon=3000.0):
+    N = int(round(horizon / Ts))
+    r = np.where(np.arange(N) * Ts >= 100.0, step, 0.0)
+    noise = np.random.default_rng(seed).normal(0.0, noise_sigma, N) if noise_sigma else None
+    return simulate_loop(TRUE.a, TRUE.b, discretise(CTRL, Ts), r, Ts, noise)
+
+
+def rel_error(model):
+    true = TRUE.coefficients()
+    return np.max(np.abs(model.coefficients() - true) / np.abs(true))
+
+
+def test_noise_free_recovery_and_ts_convergence():
+    errs = {}
+    for Ts in (1.0, 0.5):
+        rec = record(Ts)
+        res = identify(rec.u, rec.y_meas, Ts, CTRL, NOMINAL, iterations=10)
+        errs[Ts] = rel_error(res.model)
+        assert res.iterations[-1].n_R_rel < 1e-8
+        # n_R is the gap a_N b0 - b_N a0: it must shrink by orders of magnitude
+        assert res.iterations[-1].n_R_rel < 1e-6 * res.iterations[0].n_R_rel
+    assert errs[1.0] < 1e-5
+    assert errs[1.0] / errs[0.5] >= 3.0
+
+
+def test_first_iteration_nR_matches_definition():
+    """With the exact m3m4 the first n_R equals a_N b0 - b_N a0 (13)-(14), independently computed."""
+    rec = record(0.25)
+    m1, m2 = yk.split_m1m2(np.polyadd(np.polymul(NOMINAL.a, CTRL.p), np.polymul(NOMINAL.b, CTRL.q)),
+                           CTRL.observer)
+    m3m4_true = np.polyadd(np.polymul(TRUE.a, CTRL.p), np.polymul(TRUE.b, CTRL.q))
+    target, X, exc = yk.regressors(rec.u, rec.y, 0.25, CTRL, NOMINAL, m3m4_true, m1, m2)
+    n_R = yk.estimate_nR(target, X, 0.05, exc)
+    expected = np.polysub(np.polymul(NOMINAL.a, TRUE.b), np.polymul(NOMINAL.b, TRUE.a))
+    assert np.allclose(n_R, expected, rtol=1e-5, atol=0)
+    # and (14) maps it back to the true plant exactly
+    upd = yk.update_model(NOMINAL, expected)
+    assert np.allclose(upd.coefficients(), TRUE.coefficients(), rtol=1e-12)
+
+
+def test_noisy_recovery_is_unbiased():
+    errs = []
+    for seed in range(50):
+        rec = record(1.0, noise_sigma=0.1, seed=seed)
+        res = identify(rec.u, rec.y_meas, 1.0, CTRL, NOMINAL, iterations=10)
+        errs.append(res.model.coefficients() - TRUE.coefficients())
+    errs = np.array(errs)
+    mean, se = errs.mean(axis=0), errs.std(axis=0, ddof=1) / np.sqrt(len(errs))
+    assert np.all(np.abs(mean) <= 3 * se), (mean, se)
+    # and the estimate is informative: spread well below the parameters themselves
+    assert np.all(errs.std(axis=0) < 0.1 * np.abs(TRUE.coefficients()))
+
+
+def test_unexcited_record_is_an_error():
+    rec = record(1.0, noise_sigma=0.1, step=0.0)
+    with pytest.raises(ExcitationError, match="no useful excitation"):
+        identify(rec.u, rec.y_meas, 1.0, CTRL, NOMINAL)
+    with pytest.raises(ExcitationError):
+        identify(np.zeros(500), np.zeros(500), 1.0, CTRL, NOMINAL)
+
+
+def test_unstabilised_intermediate_model(monkeypatch):
+    rec = record(1.0)
+    flipped = Model.of(TRUE.a, -TRUE.b)    # wrong-sign gain: C cannot stabilise it
+    monkeypatch.setattr(yk, "update_model", lambda model, n_R: flipped)
+    with pytest.raises(UnstableModelError, match="not stabilised by the in-loop controller"):
+        identify(rec.u, rec.y, 1.0, CTRL, NOMINAL, iterations=2, max_halvings=0)
+    # with damping allowed the update is pulled back towards the stable previous model
+    res = identify(rec.u, rec.y, 1.0, CTRL, NOMINAL, iterations=1, max_halvings=8)
+    assert res.iterations[0].damping < 1.0
+
+
+def test_unstabilised_initial_model_is_an_error():
+    rec = record(1.0)
+    with pytest.raises(UnstableModelError, match="initial model"):
+        identify(rec.u, rec.y, 1.0, CTRL, Model.of(TRUE.a, -TRUE.b))
