@@ -1,0 +1,47 @@
+# Closed-loop YK identification toolchain. `make scenario` and `make test` work on a fresh clone.
+SHELL   := /bin/bash
+PYTHON  ?= python3
+VENV    ?= .venv
+PY      := $(VENV)/bin/python
+S       ?= scenarios/paper.yaml
+STAMP   := $(VENV)/.requirements-installed
+
+.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench clean
+
+$(STAMP): requirements.txt
+	$(PYTHON) -m venv $(VENV)
+	$(VENV)/bin/pip install -q -r requirements.txt
+	touch $@
+
+venv: $(STAMP)
+
+# The FMUs are committed; this rebuilds them only when missing (from the committed sources).
+fmus/CSTR.fmu: | $(STAMP)
+	$(PY) tools/fmu.py build
+
+scenario: $(STAMP) fmus/CSTR.fmu
+	$(PY) -m pyid run $(S)
+
+test: $(STAMP)
+	@$(PY) -m pytest -q tests; rc=$$?; \
+	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi; exit $$rc
+
+# --- FMU pipeline (see tools/fmu.py) -------------------------------------------------------
+compiler: $(STAMP)
+	@wheel=$$($(PY) tools/rumoca_wheel.py) && $(VENV)/bin/pip install -q --no-deps "$$wheel"
+
+fmu-sources: compiler
+	$(PY) tools/fmu.py sources
+
+fmu: $(STAMP)
+	$(PY) tools/fmu.py build
+
+fmu-verify: compiler
+	@start=$$(date +%s); $(PY) tools/fmu.py verify-sources; rc=$$?; \
+	echo "fmu-verify: $$(( $$(date +%s) - start )) s"; exit $$rc
+
+bench: $(STAMP)
+	$(PY) -m pyid.bench
+
+clean:
+	rm -rf results build

@@ -1,0 +1,51 @@
+"""Command line: ``python -m pyid run SCENARIO.yaml`` (more verbs: see --help)."""
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from .cosim import RunError
+from .design import DesignError
+from .experiment import ExperimentError, run_experiment
+from .plant import PlantError
+from .scenario import ScenarioError, load_scenario
+from .yk import IdentificationError
+
+ERRORS = (ScenarioError, PlantError, RunError, DesignError, IdentificationError, ExperimentError)
+
+
+def cmd_run(args) -> int:
+    sc = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else sc.output_dir
+    t0 = time.perf_counter()
+    results = run_experiment(sc, out, progress=None if not args.quiet else False)
+    dt = time.perf_counter() - t0
+    for e in results:
+        print(f"estimation {e.index}: overshoot {e.overshoot_pct:.2f} %, settling "
+              f"{e.settling_time_s:.0f} s, J_delta {e.J.J:.4g} (y {e.J.J_y:.4g}, du {e.J.J_du:.4g}), "
+              f"n_R rel {e.identification.iterations[0].n_R_rel:.2e} -> "
+              f"{e.identification.iterations[-1].n_R_rel:.2e}")
+    print(f"results in {out}/ (report.md, summary.csv, iterations.csv) after {dt:.1f} s")
+    return 0
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m pyid", description="closed-loop YK identification on FMUs")
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    p = sub.add_parser("run", help="run a scenario end to end")
+    p.add_argument("scenario")
+    p.add_argument("--out", help="output folder (default results/<scenario name>)")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(fn=cmd_run)
+    args = ap.parse_args(argv)
+    try:
+        return args.fn(args)
+    except ERRORS as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

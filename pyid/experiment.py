@@ -1,0 +1,157 @@
+"""Estimations: run the loop on the plant FMU -> identify -> design -> next record (METHOD.md 6).
+
+Estimation i (i = 1..E):
+  1. C_i is designed from model_{i-1} (model_0 = the nominal model of the scenario): C_1 is the
+     a-priori LQ design with the scenario's mu, phi and observer; C_2, C_3, ... follow the
+     redesign rule of :mod:`pyid.redesign`;
+  2. one closed-loop record is taken on the plant FMU with C_i in the loop (the **in-loop**
+     controller of this record);
+  3. the model loop (C_i with model_{i-1}, the model C_i was designed for) is simulated on the
+     same reference: y_c, u_c of J^Delta (15);
+  4. the iterations of :func:`pyid.yk.identify` run on this record with C_i as the in-loop
+     controller for every iteration, starting from model_{i-1}; the last model is model_i;
+  5. model_i is used to design C_{i+1}, which is applied to the plant for the next record.
+
+Results are written as the run goes (see :mod:`pyid.results`); a failure says where it stopped.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from . import poly
+from .controller import discretise
+from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, RunError, run
+from .design import Controller, DesignError
+from .linearize import first_order, linearise
+from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time
+from .model_loop import LoopRecord, simulate_loop
+from .plant import FMUPlant, Signal
+from .redesign import choose_design
+from .results import ResultWriter
+from .scenario import Scenario
+from .yk import Identification, Model, identify
+
+__all__ = ["Estimation", "run_experiment", "nominal_model", "ExperimentError"]
+
+
+class ExperimentError(RuntimeError):
+    """The experiment cannot continue; the message says at which estimation and why."""
+
+
+@dataclass(frozen=True)
+class Estimation:
+    index: int
+    design_model: Model
+    controller: Controller
+    plant: "object"                     # pandas DataFrame of the plant loop
+    model_loop: LoopRecord
+    overshoot_pct: float
+    settling_time_s: float
+    J: PerformanceError
+    identification: Identification
+    y_loop_gap: float                   # rms(y_plant - y_model_loop), K
+
+    @property
+    def model(self) -> Model:
+        return self.identification.model
+
+
+def _signal(spec) -> Signal:
+    return Signal(spec.name, spec.scale, spec.offset)
+
+
+def nominal_model(sc: Scenario):
+    """(model_0, operating point of the true plant or None)."""
+    op = None
+    inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
+    if sc.operating_point.u is None:
+        op = linearise(sc.fmu_path, inp, out, sc.operating_point.y, sc.plant.start_values).op
+    if sc.nominal.polynomials is not None:
+        return Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num), op
+    lin = linearise(sc.fmu_path, inp, out, sc.operating_point.y, sc.nominal.linearise.start_values,
+                    sc.nominal.linearise.relative_step)
+    a, b = first_order(lin)
+    return Model.of(a, b), op
+
+
+def _step_info(sc: Scenario):
+    y_op = sc.operating_point.y
+    r0 = sc.setpoint[0].value - y_op
+    r1 = sc.setpoint[-1].value - y_op
+    t_step = sc.setpoint[-1].time if len(sc.setpoint) > 1 else 0.0
+    return r0, r1, t_step
+
+
+def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
+                   writer: ResultWriter | None = None) -> list[Estimation]:
+    out_dir = Path(out_dir) if out_dir else sc.output_dir
+    model, op = nominal_model(sc)
+    u_op = sc.operating_point.u if sc.operating_point.u is not None else op.u
+    lo, hi = sc.plant.input.range
+    start_values = dict(op.states if op else {})
+    start_values.update(sc.plant.start_values)
+    Ts, N = sc.sampling_time, sc.steps
+    monitors = [m.name for m in sc.plant.monitor]
+    plant = FMUPlant(sc.fmu_path, [_signal(sc.plant.input)],
+                     [_signal(sc.plant.output)] + [_signal(m) for m in sc.plant.monitor],
+                     tolerance=sc.plant.tolerance, start_values=start_values)
+    writer = writer or ResultWriter(out_dir, sc)
+    writer.start(model, u_op)
+    r0, r1, t_step = _step_info(sc)
+    rd = sc.design.redesign
+    ref_profile = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+    results = []
+    try:
+        for i in range(1, sc.estimations + 1):
+            limits = (lo - u_op, hi - u_op)
+            r_design = np.array([ref_profile.value(k * Ts) for k in range(N)])
+            try:
+                choice = choose_design(
+                    model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
+                    observer=sc.design.observer, rule="fixed" if i == 1 else rd.rule,
+                    redesign_index=i - 1, factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct,
+                    Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step)
+            except DesignError as exc:
+                raise ExperimentError(f"estimation {i}: controller design from model "
+                                      f"{model.b}/{model.a} failed: {exc}") from exc
+            ctrl = choice.controller
+            mu, phi = ctrl.mu, ctrl.phi
+            dc = discretise(ctrl, Ts, *limits)
+            if i > 1:
+                plant.reset(start_values)
+            ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+            cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
+            rec = Recorder(cols, writer.plant_loop_path(i), sc.output.flush_every)
+            blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
+                      NoiseBlock(sc.noise.sigma, sc.noise.seed + 1000 * (i - 1), N, sc.operating_point.y),
+                      ControllerBlock(dc, u_op), rec]
+            try:
+                run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
+            except RunError as exc:
+                writer.failed(f"estimation {i}: {exc}; the record up to there is in "
+                              f"{writer.plant_loop_path(i)}")
+                raise
+            df = rec.frame()
+            r = df["r"].to_numpy()
+            ml = simulate_loop(model.a, model.b, discretise(ctrl, Ts, *limits), r, Ts)
+            writer.model_loop(i, ml)
+            y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
+            J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, mu, phi)
+            t = df["t"].to_numpy()
+            ov = overshoot_pct(t, y_dev, r0, r1, t_step)
+            st = settling_time(t, y_dev, r0, r1, t_step)
+            ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
+                             iterations=sc.identification.iterations, tol=sc.identification.tol,
+                             min_excitation=sc.identification.min_excitation)
+            gap = float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
+            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap)
+            writer.estimation(est)
+            results.append(est)
+            model = ident.model
+    finally:
+        plant.close()
+    writer.finish(results)
+    return results

@@ -1,0 +1,255 @@
+"""FMU plant adapter over fmpy: open, check, map names and units, set/step/get, reset.
+
+Any FMI 2.0 or 3.0 Co-Simulation FMU with a binary for this platform can be the plant. Every
+check happens when the FMU is opened and fails with a :class:`PlantError` naming the file and
+the variable: missing file, not a zip, FMI version, no Co-Simulation interface, no binary for
+this platform, unknown variable (with close matches), wrong causality or variability.
+
+Units: a mapped variable may carry ``scale`` and ``offset`` with  fmu = scale * user + offset
+(for example cm^3/s -> m^3/s is scale 1e-6; deg C -> K is offset 273.15), so the toolchain works
+in its own sensible units whatever the FMU uses.
+
+Tolerance: the integrator inside the FMU takes its tolerance from setupExperiment (FMI 2) or
+enterInitializationMode (FMI 3). The adapter always passes one, ``DEFAULT_TOLERANCE`` unless the
+scenario says otherwise, so results never depend on an exporter's unset default.
+
+The hot path (``step``) reuses preallocated ctypes arrays and calls the FMI functions directly.
+"""
+from __future__ import annotations
+
+import ctypes
+import difflib
+import math
+import shutil
+import tempfile
+import zipfile
+from dataclasses import dataclass
+from pathlib import Path
+
+import fmpy
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+
+__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu"]
+
+DEFAULT_TOLERANCE = 1e-8
+_STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+
+
+class PlantError(RuntimeError):
+    """The FMU cannot serve as the plant (file, format, platform, variables)."""
+
+
+class StepError(PlantError):
+    """The FMU failed during a step; ``time`` and ``step_index`` say where."""
+
+    def __init__(self, message: str, time: float, step_index: int):
+        super().__init__(message)
+        self.time = time
+        self.step_index = step_index
+
+
+@dataclass(frozen=True)
+class Signal:
+    """A mapped FMU variable: fmu value = scale * user value + offset."""
+    name: str
+    scale: float = 1.0
+    offset: float = 0.0
+
+    @staticmethod
+    def of(spec) -> "Signal":
+        return spec if isinstance(spec, Signal) else Signal(str(spec))
+
+
+def _platform_dir(fmi_version: str) -> str:
+    return fmpy.platform if fmi_version.startswith("2") else fmpy.platform_tuple
+
+
+def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
+    """Read and check an FMU file as a Co-Simulation plant; returns its model description."""
+    path = Path(path)
+    if not path.is_file():
+        raise PlantError(f"{path}: FMU file not found")
+    if not zipfile.is_zipfile(path):
+        raise PlantError(f"{path}: not an FMU (not a zip archive)")
+    try:
+        md = read_model_description(str(path), validate=False)
+    except Exception as exc:  # fmpy raises plain Exceptions for malformed descriptions
+        raise PlantError(f"{path}: cannot read modelDescription.xml: {exc}") from exc
+    if md.fmiVersion not in ("2.0", "3.0"):
+        raise PlantError(f"{path}: FMI version {md.fmiVersion} is not supported (need 2.0 or 3.0)")
+    if md.coSimulation is None:
+        kinds = [k for k, v in (("Model Exchange", md.modelExchange),
+                                ("Scheduled Execution", getattr(md, "scheduledExecution", None))) if v]
+        raise PlantError(f"{path}: the FMU has no Co-Simulation interface (it offers "
+                         f"{', '.join(kinds) or 'none'}); the plant must be a Co-Simulation FMU")
+    pdir = _platform_dir(md.fmiVersion)
+    ident = md.coSimulation.modelIdentifier
+    with zipfile.ZipFile(path) as z:
+        names = z.namelist()
+    binary = f"binaries/{pdir}/{ident}{fmpy.sharedLibraryExtension}"
+    if binary not in names:
+        have = sorted({n.split("/")[1] for n in names if n.startswith("binaries/") and n.count("/") >= 2})
+        raise PlantError(f"{path}: no binary for this platform ({binary} missing; the FMU has "
+                         f"binaries for: {', '.join(have) or 'no platform'})")
+    return md
+
+
+def _variable(md, path, name: str, role: str):
+    vars_ = {v.name: v for v in md.modelVariables}
+    if name not in vars_:
+        close = difflib.get_close_matches(name, list(vars_), n=5, cutoff=0.5)
+        hint = f"; close matches: {', '.join(close)}" if close else ""
+        raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU{hint}")
+    return vars_[name]
+
+
+class FMUPlant:
+    """A Co-Simulation FMU as the plant block: named inputs in, named outputs out, one step."""
+
+    def __init__(self, path, inputs, outputs, tolerance: float = DEFAULT_TOLERANCE,
+                 start_values: dict | None = None, instance_name: str = "plant"):
+        self.path = Path(path)
+        self.md = md = inspect_fmu(self.path)
+        self.fmi3 = md.fmiVersion.startswith("3")
+        self.inputs = [Signal.of(s) for s in inputs]
+        self.outputs = [Signal.of(s) for s in outputs]
+        self.tolerance = float(tolerance)
+        if not (self.tolerance > 0 and math.isfinite(self.tolerance)):
+            raise PlantError(f"{self.path}: tolerance must be positive, got {tolerance}")
+        real_types = ("Real", "Float64")
+        for sig in self.inputs:
+            v = _variable(md, self.path, sig.name, "input")
+            if v.causality != "input" or v.type not in real_types:
+                raise PlantError(f"{self.path}: input '{sig.name}' has causality '{v.causality}' and "
+                                 f"type {v.type}; a plant input must be a Real with causality 'input'")
+        for sig in self.outputs:
+            v = _variable(md, self.path, sig.name, "output")
+            if v.causality not in ("output", "local") or v.type not in real_types:
+                raise PlantError(f"{self.path}: output '{sig.name}' has causality '{v.causality}' and "
+                                 f"type {v.type}; a plant output must be a Real output or local variable")
+        self.start_values = dict(start_values or {})
+        for name in self.start_values:
+            v = _variable(md, self.path, name, "start value")
+            if v.variability == "constant" or v.causality in ("independent", "calculatedParameter") \
+                    or v.type not in real_types:
+                raise PlantError(f"{self.path}: cannot set a start value of '{name}' "
+                                 f"(causality {v.causality}, variability {v.variability}, type {v.type})")
+        self._vr = {v.name: v.valueReference for v in md.modelVariables}
+        self._unzip = tempfile.mkdtemp(prefix="pyid-fmu-")
+        try:
+            fmpy.extract(str(self.path), self._unzip)
+            cls = fmpy.fmi3.FMU3Slave if self.fmi3 else fmpy.fmi2.FMU2Slave
+            self.fmu = cls(guid=md.guid if not self.fmi3 else md.instantiationToken,
+                           unzipDirectory=self._unzip,
+                           modelIdentifier=md.coSimulation.modelIdentifier,
+                           instanceName=instance_name)
+            self.fmu.instantiate()
+        except Exception as exc:
+            shutil.rmtree(self._unzip, ignore_errors=True)
+            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}") from exc
+        n_in, n_out = len(self.inputs), len(self.outputs)
+        vr_t = ctypes.c_uint32
+        self._in_vr = (vr_t * n_in)(*[self._vr[s.name] for s in self.inputs])
+        self._out_vr = (vr_t * n_out)(*[self._vr[s.name] for s in self.outputs])
+        self._in_val = (ctypes.c_double * n_in)()
+        self._out_val = (ctypes.c_double * n_out)()
+        self._in_scale = [(s.scale, s.offset) for s in self.inputs]
+        self._out_scale = [(1.0 / s.scale, s.offset) for s in self.outputs]
+        if self.fmi3:
+            f = self.fmu
+            self._set = lambda: f.fmi3SetFloat64(f.component, self._in_vr, n_in, self._in_val, n_in)
+            self._get = lambda: f.fmi3GetFloat64(f.component, self._out_vr, n_out, self._out_val, n_out)
+            ev, term, early, last = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
+            refs = (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
+            self._do = lambda t, h: f.fmi3DoStep(f.component, t, h, True, *refs)
+        else:
+            f = self.fmu
+            self._set = lambda: f.fmi2SetReal(f.component, self._in_vr, n_in, self._in_val)
+            self._get = lambda: f.fmi2GetReal(f.component, self._out_vr, n_out, self._out_val)
+            self._do = lambda t, h: f.fmi2DoStep(f.component, t, h, True)
+        self._initialised = False
+        self.initialise()
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def initialise(self, start_values: dict | None = None) -> None:
+        """Set start values, enter and exit initialisation at t = 0 with the tolerance."""
+        if start_values is not None:
+            self.start_values = dict(start_values)
+        try:
+            for name, value in self.start_values.items():
+                vr = [self._vr[name]]
+                (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vr, [float(value)])
+            if self.fmi3:
+                self.fmu.enterInitializationMode(tolerance=self.tolerance, startTime=0.0)
+            else:
+                self.fmu.setupExperiment(tolerance=self.tolerance, startTime=0.0)
+                self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+        except FMICallException as exc:
+            raise PlantError(f"{self.path}: initialisation failed: {exc}") from exc
+        self.time = 0.0
+        self.step_index = 0
+        self._initialised = True
+
+    def reset(self, start_values: dict | None = None) -> None:
+        """Back to t = 0 and re-initialise (FMI reset), optionally with new start values."""
+        try:
+            self.fmu.reset()
+        except FMICallException as exc:
+            raise PlantError(f"{self.path}: reset failed: {exc}") from exc
+        self.initialise(start_values)
+
+    def close(self) -> None:
+        if getattr(self, "fmu", None) is not None:
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            try:
+                self.fmu.freeInstance()
+            except Exception:
+                pass
+            self.fmu = None
+        shutil.rmtree(getattr(self, "_unzip", ""), ignore_errors=True)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+    # -- signals -------------------------------------------------------------------------------
+    def set_inputs(self, values) -> None:
+        """Set the mapped inputs (user units)."""
+        for i, (v, (sc, off)) in enumerate(zip(values, self._in_scale)):
+            self._in_val[i] = v * sc + off
+        self._checked(self._set, "set inputs")
+
+    def get_outputs(self) -> list:
+        """Read the mapped outputs (user units); NaN or inf is a StepError."""
+        self._checked(self._get, "get outputs")
+        out = [(self._out_val[i] - off) * isc for i, (isc, off) in enumerate(self._out_scale)]
+        for sig, v in zip(self.outputs, out):
+            if not math.isfinite(v):
+                raise StepError(f"{self.path}: output '{sig.name}' is {v} at t = {self.time:g} s "
+                                f"(step {self.step_index})", self.time, self.step_index)
+        return out
+
+    def do_step(self, h: float) -> None:
+        """Advance the FMU by one communication step h (doStep)."""
+        try:
+            self._do(self.time, h)
+        except FMICallException as exc:
+            label = _STATUS[exc.status] if 0 <= exc.status < len(_STATUS) else str(exc.status)
+            raise StepError(f"{self.path}: doStep from t = {self.time:g} s by h = {h:g} s "
+                            f"(step {self.step_index}) returned {label}", self.time, self.step_index) from exc
+        self.time += h
+        self.step_index += 1
+
+    def _checked(self, fn, what: str) -> None:
+        try:
+            fn()
+        except FMICallException as exc:
+            raise StepError(f"{self.path}: {what} failed at t = {self.time:g} s (step "
+                            f"{self.step_index}): {exc}", self.time, self.step_index) from exc

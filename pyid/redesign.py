@@ -1,0 +1,76 @@
+"""The redesign rule: which LQ design the toolchain applies for each estimation.
+
+Goal (METHOD.md section 6): no overshoot, and shorter settling as the model improves.
+
+Rule ``zero_overshoot`` (the default):
+  * weights: mu fixed; phi_j = phi / factor^(j-1) for the j-th redesign (C_2 is the first, with
+    the scenario's phi; C_3 the second, ...): each redesign asks for a faster loop
+    (the ratio mu/phi grows by ``factor``). This is the cautious, "windsurfer"-like schedule of
+    iterative identification and control: the bandwidth is raised only once a model identified
+    in closed loop is available, because the a-priori model cannot be trusted with a fast loop;
+  * observer root: for those weights, the root o of m1 = s + o is chosen on a logarithmic grid
+    to give the shortest predicted settling time (2 % band) subject to a predicted overshoot of
+    at most ``max_overshoot_pct``, both measured on the model loop (the discrete controller with
+    the model it is designed for, with the valve saturation, on the scenario's set-point step).
+    The closed-loop zero of q sets the overshoot; m1 moves it, the LQ poles (m2) stay optimal.
+  * if no grid point meets the overshoot bound, phi is raised (the loop slowed) by ``factor``
+    until one does, at most 20 times.
+
+Rule ``fixed``: the scenario's mu, phi and observer every time.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .controller import discretise
+from .design import Controller, DesignError, lq_design
+from .metrics import overshoot_pct, settling_time
+from .model_loop import simulate_loop
+
+__all__ = ["DesignChoice", "choose_design"]
+
+
+@dataclass(frozen=True)
+class DesignChoice:
+    controller: Controller
+    predicted_overshoot_pct: float
+    predicted_settling_s: float
+
+
+def _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step):
+    ml = simulate_loop(a, b, discretise(ctrl, Ts, *limits), r, Ts)
+    t = ml.t
+    return overshoot_pct(t, ml.y, r0, r1, t_step), settling_time(t, ml.y, r0, r1, t_step)
+
+
+def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_index: int,
+                  factor: float, max_overshoot_pct: float, Ts: float, limits, r, r0: float,
+                  r1: float, t_step: float, grid: int = 48) -> DesignChoice:
+    """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring)."""
+    if rule == "fixed":
+        ctrl = lq_design(a, b, mu, phi, observer)
+        ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step)
+        return DesignChoice(ctrl, ov, st)
+    if rule != "zero_overshoot":
+        raise DesignError(f"unknown redesign rule {rule!r}")
+    phi_i = phi / factor ** (redesign_index - 1)
+    for _ in range(21):
+        best = None
+        # observer roots from 1/50 to 5x the magnitude of the LQ poles
+        probe = lq_design(a, b, mu, phi_i, -1.0)
+        w = float(np.max(np.abs(np.roots(probe.m2))))
+        for o in np.geomspace(w / 50, 5 * w, grid):
+            try:
+                ctrl = lq_design(a, b, mu, phi_i, -o)
+            except DesignError:
+                continue
+            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step)
+            if ov <= max_overshoot_pct and (best is None or st < best.predicted_settling_s):
+                best = DesignChoice(ctrl, ov, st)
+        if best is not None:
+            return best
+        phi_i *= factor
+    raise DesignError(f"no design with predicted overshoot <= {max_overshoot_pct} % for model "
+                      f"{b}/{a} (phi raised up to {phi_i:g})")

@@ -1,0 +1,101 @@
+"""Figures (the paper's Figs. 3-9) and report.md of an experiment."""
+from __future__ import annotations
+
+import hashlib
+import platform
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+__all__ = ["write_report"]
+
+
+def _sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+def _versions() -> dict:
+    import control
+    import fmpy
+    import pandas
+    import scipy
+    return {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
+            "control": control.__version__, "fmpy": fmpy.__version__, "pandas": pandas.__version__,
+            "matplotlib": matplotlib.__version__}
+
+
+def _fig_loop(d: Path, est, y_op: float, u_op: float) -> str:
+    df, ml = est.plant, est.model_loop
+    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    ax1.plot(df["t"], df["y_meas"] + y_op, color="0.75", lw=0.6, label="plant loop, measured")
+    ax1.plot(df["t"], df["y"], label="plant loop (FMU), noise-free")
+    ax1.plot(ml.t, ml.y + y_op, "--", label="model loop (C with its design model)")
+    ax1.plot(df["t"], df["r"] + y_op, ":", color="k", lw=0.8, label="set point")
+    ax1.set_ylabel("reactor temperature [K]")
+    ax1.legend(fontsize=8)
+    ax1.set_title(f"Estimation {est.index}: overshoot {est.overshoot_pct:.1f} %, "
+                  f"settling {est.settling_time_s:.0f} s")
+    ax2.step(df["t"], df["u"], where="post", label="plant loop")
+    ax2.step(ml.t, ml.u + u_op, "--", where="post", label="model loop")
+    ax2.set_ylabel("coolant flow [cm$^3$/s]")
+    ax2.set_xlabel("time [s]")
+    ax2.legend(fontsize=8)
+    fig.tight_layout()
+    name = f"estimation_{est.index}_loops.png"
+    fig.savefig(d / name, dpi=110)
+    plt.close(fig)
+    return name
+
+
+def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
+    d = Path(d)
+    y_op = sc.operating_point.y
+    figs = [_fig_loop(d, est, y_op, u_op) for est in results]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    for est in results:
+        it = est.identification.iterations
+        ax.semilogy([x.index for x in it], [max(x.n_R_rel, 1e-17) for x in it], "o-",
+                    label=f"estimation {est.index}")
+    ax.set_xlabel("iteration"); ax.set_ylabel("max |n_R| / max |model coefficient|")
+    ax.legend(); ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout(); fig.savefig(d / "nR_iterations.png", dpi=110); plt.close(fig)
+    fig, ax = plt.subplots(figsize=(6, 4))
+    idx = [e.index for e in results]
+    ax.semilogy(idx, [e.J.J for e in results], "o-", label="J^Δ")
+    ax.semilogy(idx, [e.J.J_y for e in results], "s--", label="y-term")
+    ax.semilogy(idx, [max(e.J.J_du, 1e-300) for e in results], "^--", label="u̇-term")
+    ax.set_xticks(idx); ax.set_xlabel("estimation"); ax.set_ylabel("performance error (15)")
+    ax.legend(); ax.grid(True, which="both", alpha=0.3)
+    fig.tight_layout(); fig.savefig(d / "J_delta.png", dpi=110); plt.close(fig)
+
+    fmu = sc.fmu_path
+    lines = [f"# Scenario `{sc.name}`", "", sc.description.strip(), "",
+             f"- plant FMU: `{sc.plant.fmu}` (sha256 `{_sha256(fmu)}`)",
+             f"- operating point: y = {y_op} K, u = {u_op:.6g} (user units)",
+             f"- T_s = {sc.sampling_time} s, horizon {sc.horizon} s per record, noise σ = "
+             f"{sc.noise.sigma} (seed {sc.noise.seed})",
+             f"- nominal model G_N = {nominal.b.tolist()} / {nominal.a.tolist()}",
+             f"- design: μ = {sc.design.mu}, φ = {sc.design.phi}, observer {sc.design.observer}, "
+             f"redesign rule `{sc.design.redesign.rule}`",
+             f"- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
+             "Overshoot and settling time (2 % band) are measured on the **noise-free** plant output "
+             "(the FMU's temperature before measurement noise is added).", "",
+             "## Summary", "",
+             "| estimation | overshoot % | settling s | J^Δ | J^Δ y-term | J^Δ u̇-term | model b/a | controller q/p |",
+             "|---|---|---|---|---|---|---|---|"]
+    for e in results:
+        lines.append(f"| {e.index} | {e.overshoot_pct:.2f} | {e.settling_time_s:.0f} | {e.J.J:.4g} | "
+                     f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {np.array2string(e.model.b, precision=4)} / "
+                     f"{np.array2string(e.model.a, precision=4)} | "
+                     f"{np.array2string(e.controller.q, precision=4)} / "
+                     f"{np.array2string(e.controller.p, precision=4)} |")
+    lines += ["", "Tables: `summary.csv`, `iterations.csv`; time series: `estimation_<i>/*.csv`.", "",
+              "## Plant loop vs model loop (Figs. 3-8)", ""]
+    lines += [f"![estimation {e.index}]({f})" for e, f in zip(results, figs)]
+    lines += ["", "## n_R per iteration", "", "![nR](nR_iterations.png)", "",
+              "## Performance error (Fig. 9)", "", "![J](J_delta.png)", ""]
+    (d / "report.md").write_text("\n".join(lines))

@@ -1,0 +1,244 @@
+"""Modelica -> FMU pipeline, in two reproducible stages, and its checksum manifest.
+
+  python tools/fmu.py sources   modelica/ -> rumoca fmi2 + fmi3 codegen -> fmus/src/{fmi2,fmi3}
+                                (needs the rumoca compiler; see tools/rumoca_wheel.py)
+  python tools/fmu.py build     fmus/src -> cmake + gcc (fmpy.build) -> fmus/CSTR.fmu,
+                                fmus/CSTR_fmi3.fmu, and fmus/MANIFEST.json
+  python tools/fmu.py verify    rebuild into a temporary folder and compare with the manifest;
+                                check the Modelica hash (no compiler needed)
+  python tools/fmu.py verify-sources   regenerate the sources with the compiler into a temporary
+                                folder and require them byte-identical to fmus/src
+
+rumoca draws a random GUID at every codegen; it lands in the guid/instantiationToken, the
+modelIdentifier, the binary's name and C strings. ``sources`` replaces it everywhere by a UUID
+derived from the generated content (with the GUID blanked), so unchanged Modelica gives
+byte-identical sources. Zips have a fixed entry order, timestamps and permissions.
+"""
+from __future__ import annotations
+
+import argparse
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MODELICA = ROOT / "modelica"
+SRC = ROOT / "fmus" / "src"
+FMUS = ROOT / "fmus"
+MANIFEST = FMUS / "MANIFEST.json"
+MODEL = "CSTRLab.Reactor"
+PACKAGE = MODELICA / "CSTRLab" / "package.mo"
+TARGETS = {"fmi2": "CSTR.fmu", "fmi3": "CSTR_fmi3.fmu"}
+RUMOCA_FEATURES = "rumoca/fmi"
+ZIP_TIME = (1980, 1, 1, 0, 0, 0)
+GUID_RE = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
+
+
+def sha256_bytes(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def tree_hash(folder: Path) -> str:
+    """sha256 over (relative path, content) of every file below folder, in sorted order."""
+    h = hashlib.sha256()
+    for p in sorted(q for q in folder.rglob("*") if q.is_file()):
+        h.update(p.relative_to(folder).as_posix().encode() + b"\0")
+        h.update(sha256_bytes(p.read_bytes()).encode() + b"\n")
+    return h.hexdigest()
+
+
+# -- stage 1: sources ------------------------------------------------------------------------
+def _codegen(target: str, out: Path) -> None:
+    import rumoca
+    session = rumoca.Session(roots=[str(MODELICA)])
+    model = session.load(str(PACKAGE), model=MODEL)
+    result = model.codegen(target)
+    result.save_all(str(out))
+
+
+def normalise(folder: Path) -> str:
+    """Replace rumoca's random GUID by a content-derived one; returns the new GUID."""
+    files = sorted(p for p in folder.rglob("*") if p.is_file())
+    md = (folder / "modelDescription.xml").read_text()
+    m = re.search(r'(?:guid|instantiationToken)="\{?(' + GUID_RE.pattern + r')\}?"', md)
+    if not m:
+        raise SystemExit(f"fmu: no GUID found in {folder / 'modelDescription.xml'}")
+    old = m.group(1)
+    forms = [old, old.replace("-", "_")]
+    h = hashlib.sha256()
+    for p in files:
+        text = p.read_bytes()
+        for f in forms:
+            text = text.replace(f.encode(), b"GUID")
+        h.update(p.relative_to(folder).as_posix().encode() + b"\0" + text)
+    new = str(uuid.UUID(h.hexdigest()[:32], version=5))
+    for p in files:
+        data = p.read_bytes()
+        data = data.replace(forms[0].encode(), new.encode()).replace(forms[1].encode(), new.replace("-", "_").encode())
+        p.write_bytes(data)
+        for f in forms:
+            if f in p.name:
+                p.rename(p.with_name(p.name.replace(f, new if f == forms[0] else new.replace("-", "_"))))
+    return new
+
+
+def generate_sources(dest: Path) -> None:
+    if dest.exists():
+        shutil.rmtree(dest)
+    for target in TARGETS:
+        out = dest / target
+        out.mkdir(parents=True)
+        _codegen(target, out)
+        normalise(out)
+
+
+def cmd_sources(_args) -> None:
+    generate_sources(SRC)
+    print(f"fmu: sources written to {SRC.relative_to(ROOT)}")
+
+
+def cmd_verify_sources(_args) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = Path(tmp) / "src"
+        generate_sources(fresh)
+        a, b = tree_hash(fresh), tree_hash(SRC)
+        if a != b:
+            diff = subprocess.run(["diff", "-rq", str(SRC), str(fresh)], capture_output=True, text=True).stdout
+            raise SystemExit(f"fmu-verify: sources regenerated from modelica/ differ from fmus/src:\n{diff}"
+                             "run `make fmu-sources fmu` and commit the result")
+    print("fmu-verify: regenerated sources are byte-identical to fmus/src")
+
+
+# -- stage 2: binaries and zip ---------------------------------------------------------------
+def _layout(target: str, src: Path, unzip: Path) -> None:
+    """FMU folder layout: modelDescription.xml at the top, C sources under sources/."""
+    (unzip / "sources").mkdir(parents=True)
+    for p in sorted(src.iterdir()):
+        if p.name == "modelDescription.xml":
+            shutil.copy2(p, unzip / p.name)
+        elif p.is_file():
+            shutil.copy2(p, unzip / "sources" / p.name)
+
+
+def _zip(folder: Path, out: Path) -> None:
+    entries = sorted(p for p in folder.rglob("*") if p.is_file())
+    with zipfile.ZipFile(out, "w") as z:
+        for p in entries:
+            info = zipfile.ZipInfo(p.relative_to(folder).as_posix(), date_time=ZIP_TIME)
+            info.external_attr = (0o755 if p.suffix == ".so" else 0o644) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.create_system = 3
+            z.writestr(info, p.read_bytes(), compresslevel=9)
+
+
+def build_fmus(src_root: Path, out_dir: Path) -> dict:
+    from fmpy.build import build_platform_binary
+    out_dir.mkdir(parents=True, exist_ok=True)
+    shas = {}
+    for target, name in TARGETS.items():
+        with tempfile.TemporaryDirectory() as tmp:
+            # fixed absolute build paths: nothing of the temporary folder reaches the binary
+            unzip = Path(tmp) / "fmu"
+            build = Path(tmp) / "build"
+            build.mkdir()
+            _layout(target, src_root / target, unzip)
+            flags = f"-ffile-prefix-map={unzip}=. -ffile-prefix-map={build}=. -fno-ident"
+            build_platform_binary(str(unzip.resolve()), str(build.resolve()),
+                                  cmake_options={"CMAKE_C_FLAGS": flags,
+                                                 "CMAKE_SHARED_LINKER_FLAGS": "-Wl,--build-id=sha1"})
+            _zip(unzip, out_dir / name)
+        shas[name] = sha256_bytes((out_dir / name).read_bytes())
+    return shas
+
+
+def tool_versions() -> dict:
+    import fmpy
+    gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    cmake = subprocess.run(["cmake", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
+    return {"gcc": gcc, "cmake": cmake, "fmpy": fmpy.__version__}
+
+
+def cmd_build(_args) -> None:
+    shas = build_fmus(SRC, FMUS)
+    old = json.loads(MANIFEST.read_text()) if MANIFEST.exists() else {}
+    rumoca = old.get("rumoca", {})
+    try:
+        import rumoca as rm
+        rumoca = {"version": rm.version(), "features": RUMOCA_FEATURES}
+    except ImportError:
+        pass  # building from committed sources: the compiler that made them stays recorded
+    manifest = {
+        "note": "sha256 of every committed FMU and of what it was built from; checked by make test",
+        "modelica_sha256": tree_hash(MODELICA),
+        "rumoca": rumoca,
+        "tools": tool_versions(),
+        "fmus": {name: {"sha256": shas[name], "fmi": target,
+                        "sources": f"fmus/src/{target}", "sources_sha256": tree_hash(SRC / target)}
+                 for target, name in TARGETS.items()},
+    }
+    manifest["fmus"].update({k: v for k, v in old.get("fmus", {}).items() if k not in manifest["fmus"]})
+    MANIFEST.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    for name, sha in shas.items():
+        print(f"fmu: {name} {sha}")
+
+
+def verify() -> list[str]:
+    """Problems found (empty when the committed FMUs match their manifest and sources)."""
+    problems = []
+    if not MANIFEST.exists():
+        return [f"{MANIFEST.relative_to(ROOT)} is missing: run `make fmu`"]
+    man = json.loads(MANIFEST.read_text())
+    if man.get("modelica_sha256") != tree_hash(MODELICA):
+        problems.append("modelica/ changed since the FMU sources were generated (manifest "
+                        "modelica_sha256 differs): run `make fmu-sources fmu` and commit the result")
+    for name, entry in sorted(man.get("fmus", {}).items()):
+        path = FMUS / name
+        if not path.exists():
+            problems.append(f"fmus/{name} is listed in the manifest but missing")
+            continue
+        sha = sha256_bytes(path.read_bytes())
+        if sha != entry["sha256"]:
+            problems.append(f"fmus/{name}: sha256 {sha} differs from the manifest's {entry['sha256']}")
+        src = entry.get("sources")
+        if src and tree_hash(ROOT / src) != entry["sources_sha256"]:
+            problems.append(f"{src}: sources changed since fmus/{name} was built: run `make fmu`")
+    return problems
+
+
+def rebuild_matches() -> list[str]:
+    """Rebuild the generated FMUs from fmus/src in a temporary folder and compare sha256."""
+    man = json.loads(MANIFEST.read_text())
+    with tempfile.TemporaryDirectory() as tmp:
+        shas = build_fmus(SRC, Path(tmp))
+    return [f"rebuilt {name} from fmus/src has sha256 {sha}, manifest says "
+            f"{man['fmus'][name]['sha256']} (toolchain: {json.dumps(tool_versions())})"
+            for name, sha in shas.items() if man["fmus"].get(name, {}).get("sha256") != sha]
+
+
+def cmd_verify(_args) -> None:
+    problems = verify() + rebuild_matches()
+    if problems:
+        raise SystemExit("fmu verify failed:\n  " + "\n  ".join(problems))
+    print("fmu verify: FMUs, sources and Modelica match fmus/MANIFEST.json")
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    for name, fn in (("sources", cmd_sources), ("build", cmd_build), ("verify", cmd_verify),
+                     ("verify-sources", cmd_verify_sources)):
+        sub.add_parser(name).set_defaults(fn=fn)
+    args = ap.parse_args(argv)
+    args.fn(args)
+
+
+if __name__ == "__main__":
+    main()
