@@ -91,8 +91,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     model, op = nominal_model(sc)
     u_op = sc.operating_point.u if sc.operating_point.u is not None else op.u
     lo, hi = sc.plant.input.range
-    start_values = dict(op.states if op else {})
-    start_values.update(sc.plant.start_values)
+    # the plant starts from its own start values (the Modelica model derives them at the
+    # operating point); the scenario may override parameters of the "true" plant
+    start_values = dict(sc.plant.start_values)
     Ts, N = sc.sampling_time, sc.steps
     monitors = [m.name for m in sc.plant.monitor]
     plant = FMUPlant(sc.fmu_path, [_signal(sc.plant.input)],

@@ -119,13 +119,8 @@ def cmd_verify_sources(_args) -> None:
 
 # -- stage 2: binaries and zip ---------------------------------------------------------------
 def _layout(target: str, src: Path, unzip: Path) -> None:
-    """FMU folder layout: modelDescription.xml at the top, C sources under sources/."""
-    (unzip / "sources").mkdir(parents=True)
-    for p in sorted(src.iterdir()):
-        if p.name == "modelDescription.xml":
-            shutil.copy2(p, unzip / p.name)
-        elif p.is_file():
-            shutil.copy2(p, unzip / "sources" / p.name)
+    """FMU folder layout as rumoca writes it: modelDescription.xml and sources/."""
+    shutil.copytree(src, unzip)
 
 
 def _zip(folder: Path, out: Path) -> None:

@@ -1,0 +1,5 @@
+
+#include "model.h"
+/* Residual-row programs of the projection blocks. */
+typedef int RmcRowsUnit;
+
