@@ -134,8 +134,17 @@ def _zip(folder: Path, out: Path) -> None:
             z.writestr(info, p.read_bytes(), compresslevel=9)
 
 
+def _use_pinned_cmake() -> None:
+    """Put this interpreter's bin folder first on PATH: the pip-pinned cmake of
+    requirements.txt, not whatever cmake the machine has, builds the binaries."""
+    bindir = str(Path(sys.executable).parent)
+    if not os.environ.get("PATH", "").startswith(bindir + os.pathsep):
+        os.environ["PATH"] = bindir + os.pathsep + os.environ.get("PATH", "")
+
+
 def build_fmus(src_root: Path, out_dir: Path) -> dict:
     from fmpy.build import build_platform_binary
+    _use_pinned_cmake()
     out_dir.mkdir(parents=True, exist_ok=True)
     shas = {}
     for target, name in TARGETS.items():
@@ -156,6 +165,7 @@ def build_fmus(src_root: Path, out_dir: Path) -> dict:
 
 def tool_versions() -> dict:
     import fmpy
+    _use_pinned_cmake()
     gcc = subprocess.run(["gcc", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     cmake = subprocess.run(["cmake", "--version"], capture_output=True, text=True).stdout.splitlines()[0]
     return {"gcc": gcc, "cmake": cmake, "fmpy": fmpy.__version__}
