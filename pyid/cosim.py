@@ -33,8 +33,9 @@ __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "Referen
 
 
 class Block(Protocol):
-    inputs: tuple
-    outputs: tuple
+    inputs: tuple          # signals read
+    outputs: tuple         # signals published in output()
+    # feedthrough: bool = True  (optional) False when inputs are read in update() only
 
     def output(self, k: int, t: float, s: dict) -> None: ...
 
@@ -52,6 +53,7 @@ class RunError(RuntimeError):
 
 class PlantBlock:
     """FMU plant: publishes its mapped outputs at t_k, then applies u and calls doStep(Ts)."""
+    feedthrough = False    # u is read in update only: y_k depends on the state at t_k
 
     def __init__(self, plant: FMUPlant, Ts: float, input_signal: str = "u",
                  output_signals: Sequence[str] = ("y",)):
@@ -167,12 +169,17 @@ class Recorder:
 
 
 def _check_wiring(blocks):
+    """Inputs read in ``output`` (feedthrough blocks) must come from earlier blocks; inputs
+    read only in ``update`` (``feedthrough = False``, e.g. the plant) from any block."""
+    everything = {"k", "t"}.union(*(b.outputs for b in blocks))
     published = {"k", "t"}
     for b in blocks:
-        missing = [i for i in b.inputs if i not in published]
+        avail = published if getattr(b, "feedthrough", True) else everything
+        missing = [i for i in b.inputs if i not in avail]
         if missing:
-            raise ValueError(f"block {type(b).__name__} needs signals {missing} that no earlier "
-                             f"block publishes (published so far: {sorted(published)})")
+            where = "earlier block" if avail is published else "block"
+            raise ValueError(f"block {type(b).__name__} needs signals {missing} that no {where} "
+                             f"publishes (available: {sorted(avail)})")
         published.update(b.outputs)
 
 

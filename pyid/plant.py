@@ -98,7 +98,10 @@ def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
 def _variable(md, path, name: str, role: str):
     vars_ = {v.name: v for v in md.modelVariables}
     if name not in vars_:
-        close = difflib.get_close_matches(name, list(vars_), n=5, cutoff=0.5)
+        lower = {}
+        for n in vars_:
+            lower.setdefault(n.lower(), n)
+        close = [lower[c] for c in difflib.get_close_matches(name.lower(), list(lower), n=5, cutoff=0.5)]
         hint = f"; close matches: {', '.join(close)}" if close else ""
         raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU{hint}")
     return vars_[name]

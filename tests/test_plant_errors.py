@@ -1,0 +1,93 @@
+"""The FMU adapter's checks: each bad FMU or name fails with a message naming file and variable."""
+import re
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from pyid.plant import FMUPlant, PlantError, StepError
+
+ROOT = Path(__file__).resolve().parents[1]
+FMU2 = ROOT / "fmus" / "CSTR.fmu"
+
+
+def rewrite(tmp_path, name, edit_md=None, drop=lambda n: False):
+    out = tmp_path / name
+    with zipfile.ZipFile(FMU2) as zin, zipfile.ZipFile(out, "w") as zout:
+        for item in zin.infolist():
+            if drop(item.filename):
+                continue
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml" and edit_md:
+                data = edit_md(data.decode()).encode()
+            zout.writestr(item, data)
+    return out
+
+
+def test_missing_file(tmp_path):
+    with pytest.raises(PlantError, match=r"nope\.fmu: FMU file not found"):
+        FMUPlant(tmp_path / "nope.fmu", ["q_CH_cmd"], ["T"])
+
+
+def test_not_a_zip(tmp_path):
+    bad = tmp_path / "corrupt.fmu"
+    bad.write_bytes(b"PK\x03\x04 this is not really a zip")
+    with pytest.raises(PlantError, match="corrupt.fmu: not an FMU"):
+        FMUPlant(bad, ["q_CH_cmd"], ["T"])
+
+
+def test_model_exchange_only(tmp_path):
+    me = rewrite(tmp_path, "me_only.fmu",
+                 lambda md: re.sub(r"<CoSimulation.*?</CoSimulation>", "", md, flags=re.S))
+    with pytest.raises(PlantError, match="me_only.fmu: the FMU has no Co-Simulation interface.*Model Exchange"):
+        FMUPlant(me, ["q_CH_cmd"], ["T"])
+
+
+def test_no_binary_for_platform(tmp_path):
+    nob = rewrite(tmp_path, "nobin.fmu", drop=lambda n: n.startswith("binaries/"))
+    with pytest.raises(PlantError, match=r"nobin.fmu: no binary for this platform \(binaries/linux64/"):
+        FMUPlant(nob, ["q_CH_cmd"], ["T"])
+
+
+def test_unknown_variable_lists_close_matches():
+    with pytest.raises(PlantError, match=r"output variable 'T_ch' not found in the FMU; close matches: T_CH"):
+        FMUPlant(FMU2, ["q_CH_cmd"], ["T_ch"])
+    with pytest.raises(PlantError, match=r"input variable 'q_cmd' not found.*q_CH_cmd"):
+        FMUPlant(FMU2, ["q_cmd"], ["T"])
+
+
+def test_wrong_causality():
+    with pytest.raises(PlantError, match="input 'T' has causality 'output'"):
+        FMUPlant(FMU2, ["T"], ["T_CH"])
+
+
+def test_failing_step_reports_time():
+    # E = 5000 kJ/mol overflows exp() in the kinetics: the FMU's solver returns Error
+    with FMUPlant(FMU2, ["q_CH_cmd"], ["T"], start_values={"E": 5e6}) as p:
+        with pytest.raises(StepError, match=r"doStep from t = 0 s by h = 100 s \(step 0\) returned (Error|Discard)") as ei:
+            p.set_inputs([1.5e-6])
+            p.do_step(100.0)
+        assert ei.value.time == 0.0 and ei.value.step_index == 0
+
+
+def test_reset_restarts_from_start_values():
+    with FMUPlant(FMU2, ["q_CH_cmd"], ["T"], tolerance=1e-10) as p:
+        first = []
+        for _ in range(50):
+            p.set_inputs([0.5e-6]); p.do_step(1.0); first.append(p.get_outputs()[0])
+        p.reset()
+        assert p.time == 0.0 and p.get_outputs()[0] == pytest.approx(303.15, abs=1e-12)
+        again = []
+        for _ in range(50):
+            p.set_inputs([0.5e-6]); p.do_step(1.0); again.append(p.get_outputs()[0])
+        assert again == first
+
+
+def test_unit_scale_and_offset():
+    """fmu = scale * user + offset: cm3/s in, deg C out."""
+    from pyid.plant import Signal
+    with FMUPlant(FMU2, [Signal("q_CH_cmd", 1e-6)], [Signal("T", 1.0, 273.15), Signal("q_CH", 1e-6)]) as p:
+        T_c, q = p.get_outputs()
+        assert T_c == pytest.approx(30.0, abs=1e-9) and q == pytest.approx(1.50294, abs=1e-4)
+        p.set_inputs([3.0]); p.do_step(1.0)
+        assert p.get_outputs()[1] == pytest.approx(2.33, abs=1e-12)

@@ -1,0 +1,78 @@
+"""Scenario files: validation errors name the file, the key and what was expected."""
+from pathlib import Path
+
+import pytest
+import yaml
+
+from pyid.scenario import ScenarioError, load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "scenarios" / "paper.yaml"
+
+
+def write(tmp_path, data, name="s.yaml"):
+    p = tmp_path / name
+    p.write_text(data if isinstance(data, str) else yaml.safe_dump(data))
+    return p
+
+
+def paper():
+    return yaml.safe_load(PAPER.read_text())
+
+
+def test_shipped_scenarios_validate():
+    for p in (ROOT / "scenarios").glob("*.yaml"):
+        sc = load_scenario(p)
+        assert sc.fmu_path.is_file(), p
+
+
+def test_malformed_yaml_names_line(tmp_path):
+    p = write(tmp_path, "name: x\nplant: {fmu: a\n  input: [\n")
+    with pytest.raises(ScenarioError, match=r"s\.yaml: malformed YAML at line \d+, column \d+"):
+        load_scenario(p)
+
+
+def test_unknown_key_with_suggestion(tmp_path):
+    d = paper(); d["design"]["phii"] = 3.0
+    with pytest.raises(ScenarioError, match=r"s\.yaml: unknown key 'design\.phii'; did you mean 'phi'\?"):
+        load_scenario(write(tmp_path, d))
+    d = paper(); d["horizn"] = 10
+    with pytest.raises(ScenarioError, match=r"unknown key 'horizn'; did you mean 'horizon'\?"):
+        load_scenario(write(tmp_path, d))
+
+
+def test_missing_key(tmp_path):
+    d = paper(); del d["sampling_time"]
+    with pytest.raises(ScenarioError, match=r"s\.yaml: missing required key 'sampling_time'"):
+        load_scenario(write(tmp_path, d))
+    d = paper(); del d["plant"]["input"]["range"]
+    with pytest.raises(ScenarioError, match=r"missing required key 'plant\.input\.range'"):
+        load_scenario(write(tmp_path, d))
+
+
+def test_wrong_type(tmp_path):
+    d = paper(); d["design"]["mu"] = "large"
+    with pytest.raises(ScenarioError, match=r"s\.yaml: key 'design\.mu': .*valid number.*\(got 'large'\)"):
+        load_scenario(write(tmp_path, d))
+    d = paper(); d["estimations"] = 0
+    with pytest.raises(ScenarioError, match=r"key 'estimations': .*greater than or equal to 1"):
+        load_scenario(write(tmp_path, d))
+
+
+def test_semantic_checks(tmp_path):
+    d = paper(); d["horizon"] = 1000.5
+    with pytest.raises(ScenarioError, match="whole number"):
+        load_scenario(write(tmp_path, d))
+    d = paper(); d["nominal"] = {}
+    with pytest.raises(ScenarioError, match="exactly one of 'polynomials' or 'linearise'"):
+        load_scenario(write(tmp_path, d))
+    d = paper(); d["plant"]["input"]["range"] = [2.33, 0.0]
+    with pytest.raises(ScenarioError, match="min < max"):
+        load_scenario(write(tmp_path, d))
+
+
+def test_not_a_mapping_and_missing_file(tmp_path):
+    with pytest.raises(ScenarioError, match="a scenario is a YAML mapping"):
+        load_scenario(write(tmp_path, "- a\n- b\n"))
+    with pytest.raises(ScenarioError, match="nope.yaml: cannot read scenario file"):
+        load_scenario(tmp_path / "nope.yaml")
