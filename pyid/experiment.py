@@ -8,8 +8,10 @@ Estimation i (i = 1..E):
      controller of this record);
   3. the model loop (C_i with model_{i-1}, the model C_i was designed for) is simulated on the
      same reference: y_c, u_c of J^Delta (15);
-  4. the iterations of :func:`pyid.yk.identify` run on this record with C_i as the in-loop
-     controller for every iteration, starting from model_{i-1}; the last model is model_i;
+  4. during the record the online identifier block (:mod:`pyid.identifier`) advances the
+     filters every step and updates n_R by recursive least squares; after it, the iterations of
+     :func:`pyid.yk.identify` start from that estimate and run on the record with C_i as the
+     in-loop controller for every iteration; the last model is model_i;
   5. model_i is used to design C_{i+1}, which is applied to the plant for the next record.
 
 Results are written as the run goes (see :mod:`pyid.results`); a failure says where it stopped.
@@ -25,6 +27,7 @@ from . import poly
 from .controller import discretise
 from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, RunError, run
 from .design import Controller, DesignError
+from .identifier import OnlineIdentifier
 from .linearize import first_order, linearise
 from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time
 from .model_loop import LoopRecord, simulate_loop
@@ -126,9 +129,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
             cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
             rec = Recorder(cols, writer.plant_loop_path(i), sc.output.flush_every)
+            online = OnlineIdentifier(Ts, ctrl, model)
             blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
                       NoiseBlock(sc.noise.sigma, sc.noise.seed + 1000 * (i - 1), N, sc.operating_point.y),
-                      ControllerBlock(dc, u_op), rec]
+                      ControllerBlock(dc, u_op), online, rec]
             try:
                 run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
             except RunError as exc:
@@ -146,7 +150,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             st = settling_time(t, y_dev, r0, r1, t_step)
             ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
                              iterations=sc.identification.iterations, tol=sc.identification.tol,
-                             min_excitation=sc.identification.min_excitation)
+                             min_excitation=sc.identification.min_excitation,
+                             initial_nR=online.n_R)
             gap = float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap)
             writer.estimation(est)

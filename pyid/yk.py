@@ -27,8 +27,9 @@ from .design import Controller, closed_loop_poly
 from .sampled import FilterBank
 
 __all__ = ["Model", "Iteration", "Identification", "IdentificationError", "ExcitationError",
-           "UnstableModelError", "split_m1m2", "regressors", "estimate_nR", "update_model",
-           "identify", "excitation_ratio"]
+           "UnstableModelError", "split_m1m2", "RegressionFilters", "regression_filters",
+           "regressors", "estimate_nR", "update_model", "identify", "excitation_ratio",
+           "first_iteration_filters"]
 
 
 class IdentificationError(ValueError):
@@ -123,32 +124,60 @@ def excitation_ratio(x_F: np.ndarray, parts: tuple) -> float:
     return float(np.sqrt(np.mean(x_F ** 2)) / denom) if denom > 0 else 0.0
 
 
-def regressors(u, y, Ts: float, ctrl: Controller, model: Model, m3m4, m1, m2):
-    """Target z_F and regressor matrix [s^k x_F], k = deg n_R .. 0 (eqs. 12-13), plus excitation.
+@dataclass(frozen=True)
+class RegressionFilters:
+    """The filters of (12)-(13) over the common denominator m1 m2^2, as basis weights.
 
-    Columns are ordered highest power first, like every polynomial of the package.
+    Column 0 is the target z_F = F1 z, columns 1.. the regressors s^k x_F, k = deg n_R .. 0
+    (highest power first). Each signal w = dy * y + By @ Wy + du * u + Bu @ Wu, where By, Bu are
+    the basis signals of ``fy`` (FOH, for y) and ``fu`` (ZOH, for u).
     """
+    fy: FilterBank
+    fu: FilterBank
+    dy: np.ndarray
+    Wy: np.ndarray
+    du: np.ndarray
+    Wu: np.ndarray
+    x_parts: tuple       # ((dy, wy), (du, wu)) of x_F itself, for the excitation measure
+
+    def batch(self, u, y):
+        """(target, X, excitation) for whole records u, y."""
+        By, Bu = self.fy.basis(y), self.fu.basis(u)
+        out = np.outer(y, self.dy) + By @ self.Wy + np.outer(u, self.du) + Bu @ self.Wu
+        (ay, wy), (au, wu) = self.x_parts
+        x_y, x_u = ay * y + By @ wy, au * u + Bu @ wu
+        return out[:, 0], out[:, 1:], excitation_ratio(x_y + x_u, (x_y, x_u))
+
+
+def regression_filters(Ts: float, ctrl: Controller, model: Model, m3m4, m1, m2) -> RegressionFilters:
+    """Build the exact sampled filters of (12)-(13) and check that each is proper."""
     p, q = ctrl.p, ctrl.q
     D = poly.mul(m1, m2, m2)
     deg_nR = poly.degree(model.a) + poly.degree(model.b)
     # F1 z = m3m4 (a_N y - b_N u) / (m1 m2^2); x_F = (q y + p u) / (m1 m2^2)
-    nums = {"zy": poly.mul(m3m4, model.a), "zu": -poly.mul(m3m4, model.b), "xy": q, "xu": p}
-    for name, num in nums.items():
-        top = poly.degree(num) + deg_nR if name[0] == "x" else poly.degree(num)
-        if top > poly.degree(D):
-            raise IdentificationError(f"filter {name} of degree {top} over m1 m2^2 of degree "
-                                      f"{poly.degree(D)} is not proper")
-    fy = FilterBank.build(D, Ts, "foh")
-    fu = FilterBank.build(D, Ts, "zoh", T0=fy.T0)
-    By, Bu = fy.basis(y), fu.basis(u)
-    target = fy.apply(nums["zy"], y, By) + fu.apply(nums["zu"], u, Bu)
-    cols = []
+    ny = [poly.mul(m3m4, model.a)]
+    nu = [-poly.mul(m3m4, model.b)]
     for k in range(deg_nR, -1, -1):
         sk = np.zeros(k + 1); sk[0] = 1.0
-        cols.append(fy.apply(poly.mul(sk, q), y, By) + fu.apply(poly.mul(sk, p), u, Bu))
-    x_y, x_u = fy.apply(q, y, By), fu.apply(p, u, Bu)
-    exc = excitation_ratio(x_y + x_u, (x_y, x_u))
-    return target, np.column_stack(cols), exc
+        ny.append(poly.mul(sk, q)); nu.append(poly.mul(sk, p))
+    for name, num in [("F1 z (y part)", ny[0]), ("F1 z (u part)", nu[0]),
+                      (f"s^{deg_nR} x_F (y part)", ny[1]), (f"s^{deg_nR} x_F (u part)", nu[1])]:
+        if not poly.is_proper(num, D):
+            raise IdentificationError(f"filter {name} of degree {poly.degree(num)} over m1 m2^2 of "
+                                      f"degree {poly.degree(D)} is not proper")
+    fy = FilterBank.build(D, Ts, "foh")
+    fu = FilterBank.build(D, Ts, "zoh", T0=fy.T0)
+    cy = [fy.coefficients(n) for n in ny]
+    cu = [fu.coefficients(n) for n in nu]
+    return RegressionFilters(fy, fu, np.array([c[0] for c in cy]), np.column_stack([c[1] for c in cy]),
+                             np.array([c[0] for c in cu]), np.column_stack([c[1] for c in cu]),
+                             (fy.coefficients(q), fu.coefficients(p)))
+
+
+def regressors(u, y, Ts: float, ctrl: Controller, model: Model, m3m4, m1, m2):
+    """Target z_F and regressor matrix [s^k x_F], k = deg n_R .. 0 (eqs. 12-13), plus excitation."""
+    return regression_filters(Ts, ctrl, model, m3m4, m1, m2).batch(np.asarray(u, float),
+                                                                   np.asarray(y, float))
 
 
 def estimate_nR(target, X, min_excitation: float, excitation: float,
@@ -180,13 +209,25 @@ def update_model(model: Model, n_R) -> Model:
     return Model(a_hat, b_hat)
 
 
+def first_iteration_filters(Ts: float, in_loop: Controller, model0: Model):
+    """(m3m4_0, RegressionFilters) of iteration 1: m3m4 approximated by the nominal model."""
+    m3m4 = closed_loop_poly(model0.a, model0.b, in_loop.p, in_loop.q)
+    if not poly.is_hurwitz(m3m4):
+        raise UnstableModelError(f"the in-loop controller does not stabilise the initial model: "
+                                 f"a p + b q = {m3m4}, roots {np.roots(m3m4)}")
+    m1, m2 = split_m1m2(m3m4, in_loop.observer)
+    return m3m4, regression_filters(Ts, in_loop, model0, m3m4, m1, m2)
+
+
 def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: int = 10,
-             tol: float = 0.0, min_excitation: float = 0.05, max_halvings: int = 8) -> Identification:
+             tol: float = 0.0, min_excitation: float = 0.05, max_halvings: int = 8,
+             initial_nR=None) -> Identification:
     """Iterate steps 1-5 of METHOD.md section 4 on one record {u, y} (deviations, period Ts).
 
     Stops after ``iterations`` or when n_R relative falls below ``tol``. An update whose
     m3m4 = a^0 p + b^0 q is not Hurwitz is damped towards the previous model by halving;
-    after ``max_halvings`` halvings UnstableModelError is raised.
+    after ``max_halvings`` halvings UnstableModelError is raised. ``initial_nR`` (the online
+    identifier's estimate on this record) replaces the least squares of iteration 1.
     """
     u, y = np.asarray(u, float), np.asarray(y, float)
     if u.shape != y.shape or u.ndim != 1 or u.size < 10:
@@ -194,17 +235,19 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
         raise IdentificationError("record contains NaN or inf")
     model = model0
-    m3m4 = closed_loop_poly(model.a, model.b, in_loop.p, in_loop.q)       # (m3m4)_0 from G_N
-    if not poly.is_hurwitz(m3m4):
-        raise UnstableModelError(f"the in-loop controller does not stabilise the initial model: "
-                                 f"a p + b q = {m3m4}, roots {np.roots(m3m4)}")
+    m3m4, _ = first_iteration_filters(Ts, in_loop, model0)               # (m3m4)_0 from G_N
     hist = []
     converged = False
     for i in range(1, iterations + 1):
         m1, m2 = split_m1m2(closed_loop_poly(model.a, model.b, in_loop.p, in_loop.q),
                             in_loop.observer)                                   # step 5 / step 1
         target, X, exc = regressors(u, y, Ts, in_loop, model, m3m4, m1, m2)      # step 1
-        n_R = estimate_nR(target, X, min_excitation, exc)                        # step 2
+        if i == 1 and initial_nR is not None:
+            if exc < min_excitation:
+                estimate_nR(target, X, min_excitation, exc)                      # raises
+            n_R = np.asarray(initial_nR, float)
+        else:
+            n_R = estimate_nR(target, X, min_excitation, exc)                    # step 2
         new = update_model(model, n_R)                                           # step 3
         lam = 1.0
         for _ in range(max_halvings + 1):
