@@ -33,6 +33,7 @@ from .metrics import PerformanceError, overshoot_pct, performance_error, settlin
 from .model_loop import LoopRecord, simulate_loop
 from .plant import FMUPlant, Signal
 from .redesign import choose_design
+from .standard_yk import identify_standard
 from .results import ResultWriter
 from .scenario import Scenario
 from .yk import Identification, Model, identify
@@ -56,6 +57,7 @@ class Estimation:
     J: PerformanceError
     identification: Identification
     y_loop_gap: float                   # rms(y_plant - y_model_loop), K
+    comparison: list                    # [(scheme, full order, model, loop gap rms)]
 
     @property
     def model(self) -> Model:
@@ -86,6 +88,25 @@ def _step_info(sc: Scenario):
     r1 = sc.setpoint[-1].value - y_op
     t_step = sc.setpoint[-1].time if len(sc.setpoint) > 1 else 0.0
     return r0, r1, t_step
+
+
+def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
+    """Both schemes on the same record: each model's loop with the in-loop controller against
+    the plant loop (rms of y), and the order before reduction."""
+    def gap(m):
+        ml = simulate_loop(m.a, m.b, discretise(ctrl, Ts, *limits), r, Ts)
+        return float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
+    rows = [("modified (n_R only)", poly.degree(ident.model.a), ident.model, gap(ident.model))]
+    if sc.identification.standard_order:
+        try:
+            st = identify_standard(df["u_dev"].to_numpy(), df["y_meas"].to_numpy(), Ts, ctrl, model,
+                                   sc.identification.standard_order)
+            rows.append((f"standard (R order {sc.identification.standard_order}, balanced truncation)",
+                         st.full_order, st.reduced, gap(st.reduced)))
+        except Exception as exc:   # the comparison never stops the experiment; it is reported
+            rows.append((f"standard (R order {sc.identification.standard_order}): failed: {exc}",
+                         -1, None, float("nan")))
+    return rows
 
 
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
@@ -153,7 +174,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                              min_excitation=sc.identification.min_excitation,
                              initial_nR=online.n_R)
             gap = float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
-            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap)
+            comparison = _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev)
+            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap, comparison)
             writer.estimation(est)
             results.append(est)
             model = ident.model

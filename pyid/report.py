@@ -93,7 +93,16 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
                      f"{np.array2string(e.model.a, precision=4)} | "
                      f"{np.array2string(e.controller.q, precision=4)} / "
                      f"{np.array2string(e.controller.p, precision=4)} |")
-    lines += ["", "Tables: `summary.csv`, `iterations.csv`; time series: `estimation_<i>/*.csv`.", "",
+    lines += ["", "## Modified vs standard dual-YK scheme on the same records", "",
+              "Loop gap: rms of y between the plant loop and the loop of the in-loop controller with "
+              "the model (K). The standard scheme's model order grows before reduction.", "",
+              "| estimation | scheme | order before reduction | model b/a | loop gap K |", "|---|---|---|---|---|"]
+    for e in results:
+        for scheme, order, m, g in e.comparison:
+            mtxt = f"{np.array2string(m.b, precision=4)} / {np.array2string(m.a, precision=4)}" if m else "–"
+            lines.append(f"| {e.index} | {scheme} | {order} | {mtxt} | {g:.4f} |")
+    lines += ["", "Tables: `summary.csv`, `iterations.csv`, `comparison.csv`; time series: "
+              "`estimation_<i>/*.csv`.", "",
               "## Plant loop vs model loop (Figs. 3-8)", ""]
     lines += [f"![estimation {e.index}]({f})" for e, f in zip(results, figs)]
     lines += ["", "## n_R per iteration", "", "![nR](nR_iterations.png)", "",

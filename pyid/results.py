@@ -23,6 +23,8 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", 
                    "J_delta_du", "mu", "phi", "model_num", "model_den", "design_model_num",
                    "design_model_den", "controller_num", "controller_den", "m1", "m2",
                    "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged"]
+COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
+                      "loop_gap_rms"]
 ITERATION_COLUMNS = ["estimation", "iteration", "nR", "nR_rel", "model_num", "model_den", "m3m4",
                      "damping", "excitation"]
 
@@ -49,7 +51,8 @@ class ResultWriter:
 
     def start(self, nominal, u_op: float) -> None:
         self.dir.mkdir(parents=True, exist_ok=True)
-        for name, cols in (("summary.csv", SUMMARY_COLUMNS), ("iterations.csv", ITERATION_COLUMNS)):
+        for name, cols in (("summary.csv", SUMMARY_COLUMNS), ("iterations.csv", ITERATION_COLUMNS),
+                           ("comparison.csv", COMPARISON_COLUMNS)):
             with open(self.dir / name, "w", newline="") as f:
                 csv.writer(f).writerow(cols)
         self.u_op = u_op
@@ -84,6 +87,11 @@ class ResultWriter:
                 w.writerow([est.index, x.index, fmt_poly(x.n_R), fmt_float(x.n_R_rel),
                             fmt_poly(x.model.b), fmt_poly(x.model.a), fmt_poly(x.m3m4),
                             fmt_float(x.damping), fmt_float(x.excitation)])
+        with open(self.dir / "comparison.csv", "a", newline="") as f:
+            w = csv.writer(f)
+            for scheme, order, m, g in est.comparison:
+                w.writerow([est.index, scheme, order, fmt_poly(m.b) if m else "", fmt_poly(m.a) if m else "",
+                            fmt_float(g)])
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:

@@ -109,6 +109,7 @@ class IdentificationSpec(_Strict):
     iterations: int = Field(10, ge=1, le=1000)
     tol: float = Field(0.0, ge=0)
     min_excitation: float = Field(0.05, ge=0, le=1)
+    standard_order: int = Field(3, ge=0, le=12)
 
 
 class OutputSpec(_Strict):

@@ -32,4 +32,4 @@ design:
   observer: -0.003
   redesign: {rule: zero_overshoot, factor: 1.5, max_overshoot_pct: 0.5}
 estimations: 3
-identification: {iterations: 10}
+identification: {iterations: 10, standard_order: 3}

@@ -11,8 +11,9 @@ def augmented_lqr_poles(a, b, mu, phi):
     """Closed-loop poles of LQR on b/(s a) with input u' and cost mu y^2 + phi u'^2."""
     sys = control.ss(control.tf(b, np.polymul([1, 0], a)))
     Q = mu * sys.C.T @ sys.C
-    _, _, E = control.lqr(sys.A, sys.B, Q, np.array([[phi]]))
-    return E
+    K, _, _ = control.lqr(sys.A, sys.B, Q, np.array([[phi]]), method="scipy")
+    # eigenvalues recomputed in double precision (lqr's own E may be single precision)
+    return np.linalg.eigvals(np.asarray(sys.A, float) - np.asarray(sys.B, float) @ np.asarray(K, float))
 
 
 CASES = [([1, 1 / 300], [-0.02], 1.0, 200.0, -0.01),
