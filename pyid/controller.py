@@ -19,6 +19,7 @@ same deviation units (valve range minus the operating flow).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from operator import mul
 
 import numpy as np
 import scipy.signal
@@ -49,9 +50,7 @@ class DiscreteController:
 
     def output(self) -> tuple[float, float]:
         """(u, sat(u)) from the current state."""
-        u = 0.0
-        for c, xi in zip(self.C, self.x):
-            u += c * xi
+        u = sum(map(mul, self.C, self.x))
         v = self.u_max if u > self.u_max else (self.u_min if u < self.u_min else u)
         return u, v
 
@@ -59,9 +58,9 @@ class DiscreteController:
         """Return the saturated u_k for the sample (r_k, y_k) and advance the state to k+1."""
         e = r - y
         _, v = self.output()
-        x, n = self.x, self.n
-        self.x = [sum(self.Phi[i][j] * x[j] for j in range(n)) + self.Ge[i] * e + self.Gv[i] * v
-                  for i in range(n)]
+        x = self.x
+        self.x = [sum(map(mul, row, x)) + ge * e + gv * v
+                  for row, ge, gv in zip(self.Phi, self.Ge, self.Gv)]
         return v
 
 

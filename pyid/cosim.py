@@ -17,7 +17,7 @@ record up to that point.
 """
 from __future__ import annotations
 
-import math
+import csv
 import sys
 from pathlib import Path
 from typing import Protocol, Sequence
@@ -88,7 +88,7 @@ class ReferenceBlock:
         return v
 
     def output(self, k, t, s):
-        s["r"] = self.value(t)
+        s["r"] = self.value(t) if len(self.times) > 1 else self.values[0]
 
     def update(self, k, t, s):
         pass
@@ -132,37 +132,42 @@ class ControllerBlock:
 
 class Recorder:
     """Keeps every row and streams it to CSV every ``flush_every`` steps (and on close)."""
+    outputs = ()
 
-    def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200,
-                 meta: dict | None = None):
+    def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200):
         self.inputs = tuple(columns)
-        self.outputs = ()
         self.columns = ["k", "t", *columns]
         self.rows: list = []
         self.path = Path(path) if path else None
         self.flush_every = flush_every
         self._written = 0
-        self.meta = meta or {}
+        self._file = None
         if self.path:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            pd.DataFrame(columns=self.columns).to_csv(self.path, index=False)
+            self._file = open(self.path, "w", newline="")
+            self._csv = csv.writer(self._file)
+            self._csv.writerow(self.columns)
+            self._file.flush()
 
     def output(self, k, t, s):
         self.rows.append((k, t, *[s[c] for c in self.inputs]))
-        if self.path and len(self.rows) - self._written >= self.flush_every:
+        if self._file is not None and len(self.rows) - self._written >= self.flush_every:
             self.flush()
 
     def update(self, k, t, s):
         pass
 
     def flush(self):
-        if self.path and len(self.rows) > self._written:
-            pd.DataFrame(self.rows[self._written:], columns=self.columns).to_csv(
-                self.path, mode="a", header=False, index=False, float_format="%.12g")
+        if self._file is not None and len(self.rows) > self._written:
+            self._csv.writerows(self.rows[self._written:])   # floats as repr: exact round trip
+            self._file.flush()
             self._written = len(self.rows)
 
     def close(self):
         self.flush()
+        if self._file is not None:
+            self._file.close()
+            self._file = None
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=self.columns)

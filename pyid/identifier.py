@@ -9,6 +9,8 @@ the estimation then start from this estimate (``identify(..., initial_nR=...)``)
 """
 from __future__ import annotations
 
+from operator import mul
+
 import numpy as np
 
 from .design import Controller
@@ -25,27 +27,38 @@ class OnlineIdentifier:
     def __init__(self, Ts: float, in_loop: Controller, model: Model):
         _, rf = first_iteration_filters(Ts, in_loop, model)
         self.rf = rf
-        self.Phi_y, self.Gam_y, self.Dd_y = rf.fy.Phi, rf.fy.Gam, rf.fy.Dd
-        self.Phi_u, self.Gam_u = rf.fu.Phi, rf.fu.Gam
-        self.Wy, self.Wu, self.dy, self.du = rf.Wy, rf.Wu, rf.dy, rf.du
+        # per-step arithmetic on plain floats (lists), no numpy allocation in the hot loop
+        self._Py, self._Gy = rf.fy.Phi.tolist(), rf.fy.Gam.tolist()
+        self._Pu, self._Gu = rf.fu.Phi.tolist(), rf.fu.Gam.tolist()
+        self._Dy = rf.fy.Dd.tolist()
+        self._WyT, self._WuT = rf.Wy.T.tolist(), rf.Wu.T.tolist()
+        # direct term of y: the FOH basis has feed-through Dd, plus each filter's own direct term
+        self._ey = (rf.fy.Dd @ rf.Wy + rf.dy).tolist()
+        self._eu = rf.du.tolist()
         m = rf.Wy.shape[1] - 1
-        self.R = np.zeros((m, m))
-        self.f = np.zeros(m)
+        self.R = [[0.0] * m for _ in range(m)]
+        self.f = [0.0] * m
         self.n = 0
         self.xy = None
-        self.xu = np.zeros(rf.fu.order)
+        self.xu = [0.0] * rf.fu.order
 
     def output(self, k, t, s):
         y, u = s["y_meas"], s["u_dev"]
         if self.xy is None:                       # FOH filter at rest: see FilterBank.initial_state
-            self.xy = -self.Dd_y * y
-        out = (self.xy + self.Dd_y * y) @ self.Wy + self.xu @ self.Wu + self.dy * y + self.du * u
-        phi = out[1:]
-        self.R += np.outer(phi, phi)
-        self.f += phi * out[0]
+            self.xy = [-d * y for d in self._Dy]
+        xy, xu = self.xy, self.xu
+        out = [sum(map(mul, xy, wy)) + sum(map(mul, xu, wu)) + ey * y + eu * u
+               for wy, wu, ey, eu in zip(self._WyT, self._WuT, self._ey, self._eu)]
+        z, phi = out[0], out[1:]
+        R, f = self.R, self.f
+        for i, pi in enumerate(phi):
+            Ri = R[i]
+            for j, pj in enumerate(phi):
+                Ri[j] += pi * pj
+            f[i] += pi * z
         self.n += 1
-        self.xy = self.Phi_y @ self.xy + self.Gam_y * y
-        self.xu = self.Phi_u @ self.xu + self.Gam_u * u
+        self.xy = [sum(map(mul, row, xy)) + g * y for row, g in zip(self._Py, self._Gy)]
+        self.xu = [sum(map(mul, row, xu)) + g * u for row, g in zip(self._Pu, self._Gu)]
 
     def update(self, k, t, s):
         pass
@@ -53,7 +66,8 @@ class OnlineIdentifier:
     @property
     def n_R(self) -> np.ndarray:
         """Current least-squares estimate of n_R (highest power first)."""
-        d = np.sqrt(np.diag(self.R))
+        R, f = np.array(self.R), np.array(self.f)
+        d = np.sqrt(np.diag(R))
         if np.any(d == 0):
-            return np.full(self.f.size, np.nan)
-        return np.linalg.solve(self.R / np.outer(d, d), self.f / d) / d
+            return np.full(f.size, np.nan)
+        return np.linalg.solve(R / np.outer(d, d), f / d) / d

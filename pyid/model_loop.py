@@ -13,6 +13,7 @@ import scipy.signal
 
 from . import poly
 from .controller import DiscreteController
+from .sampled import simulate_states
 
 __all__ = ["LoopRecord", "simulate_loop", "plant_ss"]
 
@@ -38,16 +39,32 @@ def plant_ss(a, b, Ts: float):
 
 
 def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> LoopRecord:
-    """Run the loop over the reference record r (deviations); ``noise`` is added to y."""
+    """Run the loop over the reference record r (deviations); ``noise`` is added to y.
+
+    While the valve is not saturated the loop is linear: it is simulated for the whole record at
+    once (closed-loop state space, vectorised by :func:`pyid.sampled.simulate_states`). From the
+    first sample whose u would leave the valve range it continues step by step with the
+    saturating controller, so the result is that of the step-by-step loop in every case.
+    """
     r = np.asarray(r, float)
     N = r.size
     Phi, Gam, C, _ = plant_ss(a, b, Ts)
     noise = np.zeros(N) if noise is None else np.asarray(noise, float)
     ctrl.reset()
-    x = np.zeros(Phi.shape[0])
-    y = np.empty(N); u = np.empty(N)
-    for k in range(N):
-        y[k] = C @ x
-        u[k] = ctrl.step(r[k], y[k] + noise[k])
-        x = Phi @ x + Gam * u[k]
+    n_p, n_c = Phi.shape[0], ctrl.n
+    Pc, Ge, Gv, Cc = (np.array(ctrl.Phi), np.array(ctrl.Ge), np.array(ctrl.Gv), np.array(ctrl.C))
+    A = np.block([[Phi, np.outer(Gam, Cc)], [-np.outer(Ge, C), Pc + np.outer(Gv, Cc)]])
+    B = np.r_[np.zeros(n_p), Ge]
+    X = simulate_states(A, B, r - noise)
+    y = X[:, :n_p] @ C
+    u = X[:, n_p:] @ Cc
+    bad = np.flatnonzero((u > ctrl.u_max) | (u < ctrl.u_min))
+    if bad.size:
+        k0 = int(bad[0])
+        x = X[k0, :n_p].copy()
+        ctrl.x = X[k0, n_p:].tolist()
+        for k in range(k0, N):
+            y[k] = C @ x
+            u[k] = ctrl.step(r[k], y[k] + noise[k])
+            x = Phi @ x + Gam * u[k]
     return LoopRecord(np.arange(N) * Ts, r, y, y + noise, u)

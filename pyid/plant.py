@@ -36,6 +36,10 @@ DEFAULT_TOLERANCE = 1e-8
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 
 
+def _label(status: int) -> str:
+    return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
+
+
 class PlantError(RuntimeError):
     """The FMU cannot serve as the plant (file, format, platform, variables)."""
 
@@ -159,18 +163,21 @@ class FMUPlant:
         self._out_val = (ctypes.c_double * n_out)()
         self._in_scale = [(s.scale, s.offset) for s in self.inputs]
         self._out_scale = [(1.0 / s.scale, s.offset) for s in self.outputs]
+        # hot path: fmpy's raw ctypes functions (argtypes set by fmpy), status checked here
+        raw = self.fmu._functions
+        comp = self.fmu.component
         if self.fmi3:
-            f = self.fmu
-            self._set = lambda: f.fmi3SetFloat64(f.component, self._in_vr, n_in, self._in_val, n_in)
-            self._get = lambda: f.fmi3GetFloat64(f.component, self._out_vr, n_out, self._out_val, n_out)
+            fset, fget, fdo = raw["fmi3SetFloat64"], raw["fmi3GetFloat64"], raw["fmi3DoStep"]
             ev, term, early, last = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
             refs = (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
-            self._do = lambda t, h: f.fmi3DoStep(f.component, t, h, True, *refs)
+            self._set = lambda: fset(comp, self._in_vr, n_in, self._in_val, n_in)
+            self._get = lambda: fget(comp, self._out_vr, n_out, self._out_val, n_out)
+            self._do = lambda t, h: fdo(comp, t, h, True, *refs)
         else:
-            f = self.fmu
-            self._set = lambda: f.fmi2SetReal(f.component, self._in_vr, n_in, self._in_val)
-            self._get = lambda: f.fmi2GetReal(f.component, self._out_vr, n_out, self._out_val)
-            self._do = lambda t, h: f.fmi2DoStep(f.component, t, h, True)
+            fset, fget, fdo = raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
+            self._set = lambda: fset(comp, self._in_vr, n_in, self._in_val)
+            self._get = lambda: fget(comp, self._out_vr, n_out, self._out_val)
+            self._do = lambda t, h: fdo(comp, t, h, True)
         self._initialised = False
         self.initialise()
 
@@ -227,32 +234,30 @@ class FMUPlant:
         """Set the mapped inputs (user units)."""
         for i, (v, (sc, off)) in enumerate(zip(values, self._in_scale)):
             self._in_val[i] = v * sc + off
-        self._checked(self._set, "set inputs")
+        status = self._set()
+        if status > 1:
+            self._fail(f"fmiSetReal returned {_label(status)}")
 
     def get_outputs(self) -> list:
         """Read the mapped outputs (user units); NaN or inf is a StepError."""
-        self._checked(self._get, "get outputs")
+        status = self._get()
+        if status > 1:
+            self._fail(f"fmiGetReal returned {_label(status)}")
         out = [(self._out_val[i] - off) * isc for i, (isc, off) in enumerate(self._out_scale)]
         for sig, v in zip(self.outputs, out):
             if not math.isfinite(v):
-                raise StepError(f"{self.path}: output '{sig.name}' is {v} at t = {self.time:g} s "
-                                f"(step {self.step_index})", self.time, self.step_index)
+                self._fail(f"output '{sig.name}' is {v}")
         return out
 
     def do_step(self, h: float) -> None:
         """Advance the FMU by one communication step h (doStep)."""
-        try:
-            self._do(self.time, h)
-        except FMICallException as exc:
-            label = _STATUS[exc.status] if 0 <= exc.status < len(_STATUS) else str(exc.status)
-            raise StepError(f"{self.path}: doStep from t = {self.time:g} s by h = {h:g} s "
-                            f"(step {self.step_index}) returned {label}", self.time, self.step_index) from exc
+        status = self._do(self.time, h)
+        if status > 1:
+            self._fail(f"doStep from t = {self.time:g} s by h = {h:g} s (step {self.step_index}) "
+                       f"returned {_label(status)}", where=False)
         self.time += h
         self.step_index += 1
 
-    def _checked(self, fn, what: str) -> None:
-        try:
-            fn()
-        except FMICallException as exc:
-            raise StepError(f"{self.path}: {what} failed at t = {self.time:g} s (step "
-                            f"{self.step_index}): {exc}", self.time, self.step_index) from exc
+    def _fail(self, what: str, where: bool = True) -> None:
+        loc = f" at t = {self.time:g} s (step {self.step_index})" if where else ""
+        raise StepError(f"{self.path}: {what}{loc}", self.time, self.step_index)

@@ -44,7 +44,7 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float) -> str:
     ax2.set_ylabel("coolant flow [cm$^3$/s]")
     ax2.set_xlabel("time [s]")
     ax2.legend(fontsize=8)
-    fig.tight_layout()
+    fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.08, hspace=0.12)
     name = f"estimation_{est.index}_loops.png"
     fig.savefig(d / name, dpi=110)
     plt.close(fig)
@@ -62,7 +62,8 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
                     label=f"estimation {est.index}")
     ax.set_xlabel("iteration"); ax.set_ylabel("max |n_R| / max |model coefficient|")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout(); fig.savefig(d / "nR_iterations.png", dpi=110); plt.close(fig)
+    fig.subplots_adjust(left=0.14, right=0.97, top=0.96, bottom=0.12)
+    fig.savefig(d / "nR_iterations.png", dpi=110); plt.close(fig)
     fig, ax = plt.subplots(figsize=(6, 4))
     idx = [e.index for e in results]
     ax.semilogy(idx, [e.J.J for e in results], "o-", label="J^Δ")
@@ -70,7 +71,8 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
     ax.semilogy(idx, [max(e.J.J_du, 1e-300) for e in results], "^--", label="u̇-term")
     ax.set_xticks(idx); ax.set_xlabel("estimation"); ax.set_ylabel("performance error (15)")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
-    fig.tight_layout(); fig.savefig(d / "J_delta.png", dpi=110); plt.close(fig)
+    fig.subplots_adjust(left=0.15, right=0.97, top=0.96, bottom=0.13)
+    fig.savefig(d / "J_delta.png", dpi=110); plt.close(fig)
 
     fmu = sc.fmu_path
     lines = [f"# Scenario `{sc.name}`", "", sc.description.strip(), "",

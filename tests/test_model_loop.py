@@ -1,0 +1,29 @@
+"""The vectorised model loop equals the step-by-step loop, with and without saturation."""
+import numpy as np
+import pytest
+
+from pyid.controller import discretise
+from pyid.design import lq_design
+from pyid.model_loop import plant_ss, simulate_loop
+
+A, B = [1, 1 / 300], [-2 / 300]
+CTRL = lq_design([1, 1 / 450], [-1.2 / 450], 1.0, 200.0, -0.01)
+
+
+def stepwise(ctrl, r, noise):
+    Phi, Gam, C, _ = plant_ss(A, B, 1.0)
+    ctrl.reset()
+    x = np.zeros(Phi.shape[0]); y, u = [], []
+    for k in range(r.size):
+        y.append(C @ x); u.append(ctrl.step(r[k], y[-1] + noise[k])); x = Phi @ x + Gam * u[-1]
+    return np.array(y), np.array(u)
+
+
+@pytest.mark.parametrize("limits", [(-np.inf, np.inf), (-1.5, 0.8), (-0.3, 0.3)])
+def test_vectorised_equals_stepwise(limits):
+    r = np.where(np.arange(3000) >= 100, 3.0, 0.0)
+    noise = np.random.default_rng(2).normal(0, 0.05, r.size)
+    rec = simulate_loop(A, B, discretise(CTRL, 1.0, *limits), r, 1.0, noise)
+    y, u = stepwise(discretise(CTRL, 1.0, *limits), r, noise)
+    assert np.max(np.abs(rec.y - y)) < 1e-9 and np.max(np.abs(rec.u - u)) < 1e-9
+    assert rec.u.min() >= limits[0] and rec.u.max() <= limits[1]
