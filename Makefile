@@ -6,7 +6,7 @@ PY      := $(VENV)/bin/python
 S       ?= scenarios/paper.yaml
 STAMP   := $(VENV)/.requirements-installed
 
-.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench clean
+.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless clean
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -39,6 +39,11 @@ fmu: $(STAMP)
 fmu-verify: compiler
 	@start=$$(date +%s); $(PY) tools/fmu.py verify-sources; rc=$$?; \
 	echo "fmu-verify: $$(( $$(date +%s) - start )) s"; exit $$rc
+
+# Deliberately update the golden results: make bless S=scenarios/paper.yaml REASON="why"
+bless: $(STAMP)
+	@if [ -z "$(REASON)" ]; then echo 'make bless needs REASON="why the results change"' >&2; exit 2; fi
+	$(PY) -m pyid bless $(S) --reason "$(REASON)"
 
 bench: $(STAMP)
 	$(PY) -m pyid.bench

@@ -13,7 +13,7 @@ from .plant import PlantError
 from .scenario import ScenarioError, load_scenario
 from .yk import IdentificationError
 
-ERRORS = (ScenarioError, PlantError, RunError, DesignError, IdentificationError, ExperimentError)
+ERRORS = (ValueError, ScenarioError, PlantError, RunError, DesignError, IdentificationError, ExperimentError)
 
 
 def cmd_run(args) -> int:
@@ -31,6 +31,29 @@ def cmd_run(args) -> int:
     return 0
 
 
+def cmd_bless(args) -> int:
+    from .golden import bless
+    sc = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else sc.output_dir
+    run_experiment(sc, out, progress=False)
+    g = bless(out, sc.name, args.reason)
+    print(f"blessed {sc.name}: {g} (reason recorded in tests/golden/MANIFEST.json)")
+    return 0
+
+
+def cmd_check(args) -> int:
+    from .golden import compare
+    sc = load_scenario(args.scenario)
+    out = Path(args.out) if args.out else sc.output_dir
+    if not args.no_run:
+        run_experiment(sc, out, progress=False)
+    problems = compare(out, sc.name)
+    for p in problems:
+        print(p, file=sys.stderr)
+    print(f"{sc.name}: {'within' if not problems else 'OUTSIDE'} the golden bands")
+    return 1 if problems else 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -39,6 +62,16 @@ def main(argv=None) -> int:
     p.add_argument("--out", help="output folder (default results/<scenario name>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(fn=cmd_run)
+    p = sub.add_parser("bless", help="run a scenario and make its results the golden ones")
+    p.add_argument("scenario")
+    p.add_argument("--reason", required=True, help="why the golden results change (recorded)")
+    p.add_argument("--out")
+    p.set_defaults(fn=cmd_bless)
+    p = sub.add_parser("check", help="run a scenario and compare with its golden results")
+    p.add_argument("scenario")
+    p.add_argument("--out")
+    p.add_argument("--no-run", action="store_true", help="compare the existing results folder")
+    p.set_defaults(fn=cmd_check)
     args = ap.parse_args(argv)
     try:
         return args.fn(args)

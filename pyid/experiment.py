@@ -28,7 +28,7 @@ from .controller import discretise
 from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, RunError, run
 from .design import Controller, DesignError
 from .identifier import OnlineIdentifier
-from .linearize import first_order, linearise
+from .linearize import first_order, linearise, operating_point
 from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time
 from .model_loop import LoopRecord, simulate_loop
 from .plant import FMUPlant, Signal
@@ -69,17 +69,18 @@ def _signal(spec) -> Signal:
 
 
 def nominal_model(sc: Scenario):
-    """(model_0, operating point of the true plant or None)."""
-    op = None
+    """(model_0, u at the operating point of the plant)."""
+    u_op = sc.operating_point.u
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
-    if sc.operating_point.u is None:
-        op = linearise(sc.fmu_path, inp, out, sc.operating_point.y, sc.plant.start_values).op
+    if u_op is None:
+        u_op = operating_point(sc.fmu_path, inp, out, sc.operating_point.y, sc.plant.input.range,
+                               sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
     if sc.nominal.polynomials is not None:
-        return Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num), op
+        return Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num), u_op
     lin = linearise(sc.fmu_path, inp, out, sc.operating_point.y, sc.nominal.linearise.start_values,
                     sc.nominal.linearise.relative_step)
     a, b = first_order(lin)
-    return Model.of(a, b), op
+    return Model.of(a, b), u_op
 
 
 def _step_info(sc: Scenario):
@@ -112,8 +113,7 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
                    writer: ResultWriter | None = None) -> list[Estimation]:
     out_dir = Path(out_dir) if out_dir else sc.output_dir
-    model, op = nominal_model(sc)
-    u_op = sc.operating_point.u if sc.operating_point.u is not None else op.u
+    model, u_op = nominal_model(sc)
     lo, hi = sc.plant.input.range
     # the plant starts from its own start values (the Modelica model derives them at the
     # operating point); the scenario may override parameters of the "true" plant
@@ -123,6 +123,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     plant = FMUPlant(sc.fmu_path, [_signal(sc.plant.input)],
                      [_signal(sc.plant.output)] + [_signal(m) for m in sc.plant.monitor],
                      tolerance=sc.plant.tolerance, start_values=start_values)
+    plant.check_step(Ts)
     writer = writer or ResultWriter(out_dir, sc)
     writer.start(model, u_op)
     r0, r1, t_step = _step_info(sc)

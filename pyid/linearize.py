@@ -1,4 +1,8 @@
-"""Operating point and nominal model from a plant FMU (Model Exchange interface).
+"""Operating point and nominal model from a plant FMU.
+
+Operating point: with a Model Exchange interface, a root search on the derivatives (below); a
+Co-Simulation-only FMU (a vendor's) is searched by simulation instead (:func:`steady_state_cs`):
+the input held constant until the output settles, and Brent's method on the input.
 
 The nominal model of the first estimation is the linearisation of the Modelica model at the
 operating point, computed by the toolchain itself (nothing typed in by hand):
@@ -28,7 +32,8 @@ from fmpy.fmi1 import FMICallException
 
 from .plant import PlantError, Signal, _variable
 
-__all__ = ["OperatingPoint", "Linearisation", "linearise", "first_order"]
+__all__ = ["OperatingPoint", "Linearisation", "linearise", "first_order", "steady_state_cs",
+           "operating_point"]
 
 
 @dataclass(frozen=True)
@@ -158,3 +163,56 @@ def first_order(lin: Linearisation) -> tuple[np.ndarray, np.ndarray]:
     if not tau > 0:
         raise PlantError(f"first-moment time constant is not positive ({tau}); cannot reduce to first order")
     return np.array([1.0, 1.0 / tau]), np.array([K / tau])
+
+
+def steady_state_cs(path, inp, out, y_op: float, u_range, Ts: float, tolerance: float,
+                    start_values: dict | None = None, window: float = 1000.0,
+                    max_time: float = 200000.0) -> float:
+    """Input u (user units) whose settled output is y_op, by simulating the CS FMU.
+
+    Each evaluation resets the FMU, holds u and steps it (in multiples of Ts) until the output
+    changes by less than 1e-10 relative over ``window`` seconds. The range's ends must bracket y_op.
+    """
+    import scipy.optimize
+
+    from .plant import FMUPlant
+    plant = FMUPlant(path, [inp], [out], tolerance=tolerance, start_values=start_values)
+    try:
+        h = Ts if not plant.md.coSimulation.canHandleVariableCommunicationStepSize else Ts * max(1, round(10 / Ts))
+        per_window = max(1, int(round(window / h)))
+
+        def settled(u: float) -> float:
+            plant.reset()
+            plant.set_inputs([u])
+            y_prev = plant.get_outputs()[0]
+            t = 0.0
+            while t < max_time:
+                for _ in range(per_window):
+                    plant.set_inputs([u])
+                    plant.do_step(h)
+                t += per_window * h
+                y = plant.get_outputs()[0]
+                if abs(y - y_prev) <= 1e-10 * max(1.0, abs(y)):
+                    return y
+                y_prev = y
+            raise PlantError(f"{path}: the output did not settle within {max_time:g} s at input {u:g}")
+
+        lo, hi = float(u_range[0]), float(u_range[1])
+        f_lo, f_hi = settled(lo) - y_op, settled(hi) - y_op
+        if f_lo * f_hi > 0:
+            raise PlantError(f"{path}: no steady state with {out.name if hasattr(out, 'name') else out} = "
+                             f"{y_op} in the input range [{lo}, {hi}] (settled outputs "
+                             f"{f_lo + y_op:.6g} and {f_hi + y_op:.6g})")
+        return float(scipy.optimize.brentq(lambda u: settled(u) - y_op, lo, hi,
+                                           xtol=1e-10 * max(1.0, abs(hi - lo)), rtol=1e-12))
+    finally:
+        plant.close()
+
+
+def operating_point(path, inp, out, y_op: float, u_range, Ts: float, tolerance: float,
+                    start_values: dict | None = None) -> float:
+    """u at the operating point: Model Exchange root search when the FMU has it, else simulation."""
+    md = read_model_description(str(path), validate=False)
+    if md.modelExchange is not None and md.fmiVersion.startswith("2"):
+        return linearise(path, inp, out, y_op, start_values).op.u
+    return steady_state_cs(path, inp, out, y_op, u_range, Ts, tolerance, start_values)

@@ -135,6 +135,11 @@ class FMUPlant:
             if v.causality not in ("output", "local") or v.type not in real_types:
                 raise PlantError(f"{self.path}: output '{sig.name}' has causality '{v.causality}' and "
                                  f"type {v.type}; a plant output must be a Real output or local variable")
+        for sig, role in [(s_, "input") for s_ in self.inputs] + [(s_, "output") for s_ in self.outputs]:
+            v = _variable(md, self.path, sig.name, role)
+            if v.variability not in ("continuous", "discrete"):
+                raise PlantError(f"{self.path}: {role} '{sig.name}' has variability '{v.variability}'; "
+                                 "a mapped signal must be continuous or discrete")
         self.start_values = dict(start_values or {})
         for name in self.start_values:
             v = _variable(md, self.path, name, "start value")
@@ -179,7 +184,20 @@ class FMUPlant:
             self._get = lambda: fget(comp, self._out_vr, n_out, self._out_val)
             self._do = lambda t, h: fdo(comp, t, h, True)
         self._initialised = False
+        self._fixed_h = None
         self.initialise()
+
+    def check_step(self, h: float) -> None:
+        """Check the communication step h against the FMU's Co-Simulation capabilities."""
+        cs = self.md.coSimulation
+        fixed = getattr(cs, "fixedInternalStepSize", None)
+        if fixed:
+            n = h / float(fixed)
+            if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+                raise PlantError(f"{self.path}: sampling_time {h:g} s is not a whole multiple of the "
+                                 f"FMU's fixedInternalStepSize {fixed:g} s")
+        if not getattr(cs, "canHandleVariableCommunicationStepSize", True):
+            self._fixed_h = h        # every doStep must then use this one step
 
     # -- lifecycle -----------------------------------------------------------------------------
     def initialise(self, start_values: dict | None = None) -> None:
@@ -251,6 +269,9 @@ class FMUPlant:
 
     def do_step(self, h: float) -> None:
         """Advance the FMU by one communication step h (doStep)."""
+        if self._fixed_h is not None and h != self._fixed_h:
+            raise PlantError(f"{self.path}: the FMU cannot handle a variable communication step "
+                             f"(canHandleVariableCommunicationStepSize=false): {h:g} s after {self._fixed_h:g} s")
         status = self._do(self.time, h)
         if status > 1:
             self._fail(f"doStep from t = {self.time:g} s by h = {h:g} s (step {self.step_index}) "

@@ -1,4 +1,26 @@
 import sys
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+
+@pytest.fixture(scope="session")
+def paper_run(tmp_path_factory):
+    """The default scenario, run once per test session (about two seconds)."""
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    out = tmp_path_factory.mktemp("paper")
+    run_experiment(load_scenario(ROOT / "scenarios" / "paper.yaml"), out, progress=False)
+    return out
+
+
+@pytest.fixture(scope="session")
+def short_run(tmp_path_factory):
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    out = tmp_path_factory.mktemp("short")
+    run_experiment(load_scenario(ROOT / "scenarios" / "short.yaml"), out, progress=False)
+    return out

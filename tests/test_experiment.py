@@ -15,10 +15,8 @@ from pyid.scenario import load_scenario
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_short_scenario_end_to_end(tmp_path):
-    sc = load_scenario(ROOT / "scenarios" / "short.yaml")
-    res = run_experiment(sc, tmp_path, progress=False)
-    assert len(res) == 1
+def test_short_scenario_end_to_end(short_run):
+    tmp_path = short_run
     for name in ("summary.csv", "iterations.csv", "report.md", "estimation_1_loops.png",
                  "nR_iterations.png", "J_delta.png", "estimation_1/plant_loop.csv",
                  "estimation_1/model_loop.csv"):
@@ -65,13 +63,6 @@ def test_interrupt_keeps_partial_record(tmp_path, monkeypatch):
     with pytest.raises(RunError, match=r"interrupted at step 333"):
         run_experiment(sc, tmp_path, progress=False)
     assert len(pd.read_csv(tmp_path / "estimation_1" / "plant_loop.csv")) == 334
-
-
-@pytest.fixture(scope="module")
-def paper_run(tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper")
-    run_experiment(load_scenario(ROOT / "scenarios" / "paper.yaml"), out, progress=False)
-    return out
 
 
 def test_paper_acceptance(paper_run):

@@ -37,6 +37,13 @@ MANIFEST = FMUS / "MANIFEST.json"
 MODEL = "CSTRLab.Reactor"
 PACKAGE = MODELICA / "CSTRLab" / "package.mo"
 TARGETS = {"fmi2": "CSTR.fmu", "fmi3": "CSTR_fmi3.fmu"}
+VENDOR_SRC = FMUS / "vendor" / "src"
+# third-party stand-ins (not from the Modelica pipeline): folder -> FMU, with shared headers
+VENDOR = {"reactor_vendor": ("vendor/ReactorVendor.fmu", ["cs_skeleton.h"]),
+          "heated_tank": ("vendor/HeatedTank.fmu", ["cs_skeleton.h", "tank_model.h"]),
+          "faulty_tank": ("vendor/FaultyTank.fmu", ["cs_skeleton.h", "tank_model.h"])}
+VENDOR_PROVENANCE = ("hand-written C (fmus/vendor/src), compiled with fmpy.build.build_platform_binary "
+                     "(cmake + gcc); not produced by the Modelica pipeline")
 RUMOCA_FEATURES = "rumoca/fmi"
 ZIP_TIME = (1980, 1, 1, 0, 0, 0)
 GUID_RE = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{4}-[0-9a-f]{12}")
@@ -142,23 +149,49 @@ def _use_pinned_cmake() -> None:
         os.environ["PATH"] = bindir + os.pathsep + os.environ.get("PATH", "")
 
 
-def build_fmus(src_root: Path, out_dir: Path) -> dict:
+def _build_one(unzip_layout, out: Path) -> None:
+    """Lay out an FMU folder with ``unzip_layout(folder)``, compile its binary, zip it to out."""
     from fmpy.build import build_platform_binary
+    with tempfile.TemporaryDirectory() as tmp:
+        unzip = Path(tmp) / "fmu"
+        build = Path(tmp) / "build"
+        build.mkdir()
+        unzip_layout(unzip)
+        # nothing of the temporary folders may reach the binary
+        flags = f"-ffile-prefix-map={unzip}=. -ffile-prefix-map={build}=. -fno-ident"
+        build_platform_binary(str(unzip.resolve()), str(build.resolve()),
+                              cmake_options={"CMAKE_C_FLAGS": flags,
+                                             "CMAKE_SHARED_LINKER_FLAGS": "-Wl,--build-id=sha1"})
+        out.parent.mkdir(parents=True, exist_ok=True)
+        _zip(unzip, out)
+
+
+def _vendor_layout(folder: str, headers):
+    def layout(unzip: Path) -> None:
+        (unzip / "sources").mkdir(parents=True)
+        shutil.copy2(VENDOR_SRC / folder / "modelDescription.xml", unzip / "modelDescription.xml")
+        for f in ["model.c", *headers]:
+            src = VENDOR_SRC / folder / f if (VENDOR_SRC / folder / f).exists() else VENDOR_SRC / f
+            shutil.copy2(src, unzip / "sources" / f)
+    return layout
+
+
+def vendor_sources_hash(folder: str, headers) -> str:
+    h = hashlib.sha256(tree_hash(VENDOR_SRC / folder).encode())
+    for f in headers:
+        h.update(f.encode() + b"\0" + sha256_bytes((VENDOR_SRC / f).read_bytes()).encode())
+    return h.hexdigest()
+
+
+def build_fmus(src_root: Path, out_dir: Path) -> dict:
+    """Build every FMU of the project into out_dir; returns {relative name: sha256}."""
     _use_pinned_cmake()
-    out_dir.mkdir(parents=True, exist_ok=True)
     shas = {}
     for target, name in TARGETS.items():
-        with tempfile.TemporaryDirectory() as tmp:
-            # fixed absolute build paths: nothing of the temporary folder reaches the binary
-            unzip = Path(tmp) / "fmu"
-            build = Path(tmp) / "build"
-            build.mkdir()
-            _layout(target, src_root / target, unzip)
-            flags = f"-ffile-prefix-map={unzip}=. -ffile-prefix-map={build}=. -fno-ident"
-            build_platform_binary(str(unzip.resolve()), str(build.resolve()),
-                                  cmake_options={"CMAKE_C_FLAGS": flags,
-                                                 "CMAKE_SHARED_LINKER_FLAGS": "-Wl,--build-id=sha1"})
-            _zip(unzip, out_dir / name)
+        _build_one(lambda unzip, t=target: _layout(t, src_root / t, unzip), out_dir / name)
+    for folder, (name, headers) in VENDOR.items():
+        _build_one(_vendor_layout(folder, headers), out_dir / name)
+    for name in list(TARGETS.values()) + [v[0] for v in VENDOR.values()]:
         shas[name] = sha256_bytes((out_dir / name).read_bytes())
     return shas
 
@@ -185,11 +218,14 @@ def cmd_build(_args) -> None:
         "modelica_sha256": tree_hash(MODELICA),
         "rumoca": rumoca,
         "tools": tool_versions(),
-        "fmus": {name: {"sha256": shas[name], "fmi": target,
+        "fmus": {name: {"sha256": shas[name], "fmi": target, "provenance": "rumoca codegen of modelica/",
                         "sources": f"fmus/src/{target}", "sources_sha256": tree_hash(SRC / target)}
                  for target, name in TARGETS.items()},
     }
-    manifest["fmus"].update({k: v for k, v in old.get("fmus", {}).items() if k not in manifest["fmus"]})
+    for folder, (name, headers) in VENDOR.items():
+        manifest["fmus"][name] = {"sha256": shas[name], "fmi": "fmi2", "provenance": VENDOR_PROVENANCE,
+                                  "vendor_sources": folder,
+                                  "sources_sha256": vendor_sources_hash(folder, headers)}
     MANIFEST.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
     for name, sha in shas.items():
         print(f"fmu: {name} {sha}")
@@ -215,6 +251,16 @@ def verify() -> list[str]:
         src = entry.get("sources")
         if src and tree_hash(ROOT / src) != entry["sources_sha256"]:
             problems.append(f"{src}: sources changed since fmus/{name} was built: run `make fmu`")
+        vsrc = entry.get("vendor_sources")
+        if vsrc and vendor_sources_hash(vsrc, VENDOR[vsrc][1]) != entry["sources_sha256"]:
+            problems.append(f"fmus/vendor/src/{vsrc}: sources changed since fmus/{name} was built: "
+                            "run `make fmu`")
+    listed = set(man.get("fmus", {}))
+    for p in sorted(FMUS.rglob("*.fmu")):
+        rel = p.relative_to(FMUS).as_posix()
+        if rel not in listed:
+            problems.append(f"fmus/{rel} is not in {MANIFEST.relative_to(ROOT)}: every committed FMU "
+                            "must be (run `make fmu`)")
     return problems
 
 

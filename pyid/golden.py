@@ -1,0 +1,118 @@
+"""Golden results: compare a run with blessed reference results within per-signal bands.
+
+tests/golden/<scenario>/ holds the blessed files (summary.csv, iterations.csv and the plant-loop
+and model-loop series of every estimation), and tests/golden/MANIFEST.json records for each
+scenario the sha256 of every golden file, when and why it was blessed, and the toolchain
+versions. ``make bless S=... REASON="..."`` is the only way to change them.
+
+The comparison follows the spirit of the FMI Cross-Check rules: a value passes when
+|actual - golden| <= abs + rel * |golden| for its signal's band (tests/golden/bands.json).
+A failure names the file and the first divergence: time (or row), signal, values and band.
+"""
+from __future__ import annotations
+
+import datetime
+import hashlib
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["compare", "bless", "GOLDEN", "golden_files"]
+
+ROOT = Path(__file__).resolve().parents[1]
+GOLDEN = ROOT / "tests" / "golden"
+SERIES_COLUMNS = {"plant_loop.csv": ["r", "y", "y_meas", "u"], "model_loop.csv": ["y", "u"]}
+SUMMARY_COLUMNS = ["overshoot_pct", "settling_time_s", "J_delta", "J_delta_y", "J_delta_du",
+                   "y_loop_gap_rms", "nR_rel_first"]
+ITERATION_COLUMNS = ["nR_rel"]
+
+
+def golden_files(run_dir: Path) -> list[str]:
+    """Relative paths of the files that make up a scenario's golden result."""
+    run_dir = Path(run_dir)
+    files = ["summary.csv", "iterations.csv"]
+    for est in sorted(run_dir.glob("estimation_*/"), key=lambda p: int(p.name.split("_")[1])):
+        files += [f"{est.name}/{name}" for name in SERIES_COLUMNS]
+    return files
+
+
+def _sha(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def _bands() -> dict:
+    return json.loads((GOLDEN / "bands.json").read_text())
+
+
+def _check(file: str, key_name: str, keys, signal: str, actual, golden, band) -> str | None:
+    a, g = np.asarray(actual, float), np.asarray(golden, float)
+    if a.shape != g.shape:
+        return f"{file}: signal '{signal}' has {a.size} values, golden has {g.size}"
+    both_inf = np.isinf(a) & np.isinf(g) & (np.sign(a) == np.sign(g))
+    tol = band["abs"] + band["rel"] * np.abs(g)
+    with np.errstate(invalid="ignore"):          # inf - inf where both are inf: handled above
+        bad = ~both_inf & ~(np.abs(a - g) <= tol)
+    if np.any(bad):
+        i = int(np.flatnonzero(bad)[0])
+        return (f"{file}: first divergence at {key_name} = {keys[i]:g}, signal '{signal}': "
+                f"{a[i]:.12g} vs golden {g[i]:.12g} (band {band['abs']:g} + {band['rel']:g}*|golden| "
+                f"= {tol[i]:.3g}); {int(bad.sum())} values outside the band")
+    return None
+
+
+def compare(run_dir: Path, scenario: str) -> list[str]:
+    """Divergences of run_dir from tests/golden/<scenario> (empty list: within the bands)."""
+    run_dir, gdir = Path(run_dir), GOLDEN / scenario
+    if not gdir.is_dir():
+        return [f"no golden result for scenario '{scenario}' in {gdir} (run `make bless`)"]
+    bands = _bands()
+    problems = []
+    man = json.loads((GOLDEN / "MANIFEST.json").read_text()).get(scenario, {})
+    for rel, sha in man.get("files", {}).items():
+        if not (gdir / rel).exists() or _sha(gdir / rel) != sha:
+            problems.append(f"golden file {gdir / rel} does not match its manifest sha256: golden "
+                            "results change only through `make bless`")
+    if sorted(golden_files(run_dir)) != sorted(golden_files(gdir)):
+        problems.append(f"{run_dir}: files {golden_files(run_dir)} differ from golden {golden_files(gdir)}")
+        return problems
+    for rel in golden_files(gdir):
+        act, gold = pd.read_csv(run_dir / rel), pd.read_csv(gdir / rel)
+        name = Path(rel).name
+        if name in SERIES_COLUMNS:
+            cols, key_name, keys = SERIES_COLUMNS[name], "t", gold["t"].to_numpy()
+        elif name == "summary.csv":
+            cols, key_name, keys = SUMMARY_COLUMNS, "estimation", gold["estimation"].to_numpy()
+        else:
+            cols, key_name = ITERATION_COLUMNS, "row"
+            keys = np.arange(len(gold))
+        for c in cols:
+            msg = _check(str(run_dir / rel), key_name, keys, c, act[c], gold[c], bands[c])
+            if msg:
+                problems.append(msg)
+    return problems
+
+
+def bless(run_dir: Path, scenario: str, reason: str) -> Path:
+    """Copy run_dir's result files to tests/golden/<scenario> and record why in the manifest."""
+    if not reason or not reason.strip():
+        raise ValueError("bless needs a reason (REASON=\"...\"): it is recorded in the golden manifest")
+    from .report import _versions
+    run_dir, gdir = Path(run_dir), GOLDEN / scenario
+    if gdir.exists():
+        shutil.rmtree(gdir)
+    files = golden_files(run_dir)
+    for rel in files:
+        (gdir / rel).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(run_dir / rel, gdir / rel)
+    mpath = GOLDEN / "MANIFEST.json"
+    man = json.loads(mpath.read_text()) if mpath.exists() else {}
+    fmu_man = json.loads((ROOT / "fmus" / "MANIFEST.json").read_text())
+    man[scenario] = {"reason": reason.strip(), "blessed": datetime.date.today().isoformat(),
+                     "versions": _versions(),
+                     "fmus": {k: v["sha256"] for k, v in fmu_man["fmus"].items()},
+                     "files": {rel: _sha(gdir / rel) for rel in files}}
+    mpath.write_text(json.dumps(man, indent=2, sort_keys=True) + "\n")
+    return gdir
