@@ -52,8 +52,8 @@ def _check(file: str, key_name: str, keys, signal: str, actual, golden, band) ->
     if a.shape != g.shape:
         return f"{file}: signal '{signal}' has {a.size} values, golden has {g.size}"
     both_inf = np.isinf(a) & np.isinf(g) & (np.sign(a) == np.sign(g))
-    tol = band["abs"] + band["rel"] * np.abs(g)
-    with np.errstate(invalid="ignore"):          # inf - inf where both are inf: handled above
+    with np.errstate(invalid="ignore"):          # inf where both are inf: handled by both_inf
+        tol = band["abs"] + band["rel"] * np.abs(g)
         bad = ~both_inf & ~(np.abs(a - g) <= tol)
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])

@@ -14,18 +14,22 @@ __all__ = ["overshoot_pct", "settling_time", "PerformanceError", "performance_er
 
 
 def overshoot_pct(t, y, r0: float, r1: float, t_step: float = 0.0) -> float:
-    """Largest excursion of y beyond r1, in the step's direction, in % of |r1 - r0| (>= 0)."""
+    """Largest excursion of y beyond r1, in the step's direction, in % of |r1 - r0| (>= 0).
+    NaN when there is no set-point step (r1 = r0): overshoot is then undefined."""
     t, y = np.asarray(t), np.asarray(y)
     step = r1 - r0
     if step == 0:
-        raise ValueError("overshoot needs a set-point step r1 != r0")
+        return float("nan")
     after = y[t >= t_step]
     return float(max(0.0, np.max((after - r1) * np.sign(step))) / abs(step) * 100.0)
 
 
 def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float = 0.02) -> float:
-    """Time after t_step from which y stays within band*|r1 - r0| of r1; inf if it never does."""
+    """Time after t_step from which y stays within band*|r1 - r0| of r1; inf if it never does.
+    NaN when there is no set-point step (r1 = r0)."""
     t, y = np.asarray(t), np.asarray(y)
+    if r1 == r0:
+        return float("nan")
     tol = band * abs(r1 - r0)
     mask = t >= t_step
     tt, yy = t[mask], y[mask]

@@ -18,6 +18,7 @@ def test_second_order_overshoot_and_settling():
     # a downward step and a shifted start are measured the same way
     assert overshoot_pct(t + 100, 5 - 3 * y, 5, 2, 100) == pytest.approx(overshoot_pct(t, 3 * y, 0, 3))
     assert settling_time(t, 0.5 * np.ones_like(t), 0, 3) == float("inf")
+    assert np.isnan(overshoot_pct(t, y, 1, 1)) and np.isnan(settling_time(t, y, 1, 1))
 
 
 def test_performance_error_terms():
