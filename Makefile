@@ -6,7 +6,7 @@ PY      := $(VENV)/bin/python
 S       ?= scenarios/paper.yaml
 STAMP   := $(VENV)/.requirements-installed
 
-.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless clean
+.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless sweep clean
 
 $(STAMP): requirements.txt
 	$(PYTHON) -m venv $(VENV)
@@ -50,3 +50,7 @@ bench: $(STAMP)
 
 clean:
 	rm -rf results build
+
+# Monte Carlo sweep on Dask: make sweep S=scenarios/robustness.yaml
+sweep: $(STAMP)
+	$(PY) -m pyid.sweep $(if $(filter command line,$(origin S)),$(S),scenarios/robustness.yaml)

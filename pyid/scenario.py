@@ -193,13 +193,13 @@ def _known_keys(model_cls, loc) -> list[str]:
     return list(cls.model_fields)
 
 
-def _format_errors(file: str, exc: ValidationError) -> str:
+def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
     lines = []
     for err in exc.errors():
         loc = tuple(err["loc"])
         key = ".".join(str(p) for p in loc) or "(top level)"
         if err["type"] == "extra_forbidden":
-            known = [k for k in _known_keys(Scenario, loc) if k != "source"]
+            known = [k for k in _known_keys(model_cls or Scenario, loc) if k != "source"]
             close = difflib.get_close_matches(str(loc[-1]), known, n=1)
             hint = f"; did you mean '{close[0]}'?" if close else f"; allowed keys: {', '.join(known)}"
             lines.append(f"{file}: unknown key '{key}'{hint}")

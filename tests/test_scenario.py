@@ -21,7 +21,11 @@ def paper():
 
 
 def test_shipped_scenarios_validate():
+    from pyid.sweep import load_sweep
     for p in (ROOT / "scenarios").glob("*.yaml"):
+        if "variants" in yaml.safe_load(p.read_text()):
+            load_sweep(p)            # a sweep file over a scenario
+            continue
         sc = load_scenario(p)
         assert sc.fmu_path.is_file(), p
 
