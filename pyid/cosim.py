@@ -195,10 +195,11 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     s: dict = {}
     bar = None
     if progress is None:
-        progress = sys.stderr.isatty() and n_steps >= 5000
+        progress = sys.stderr.isatty()
     if progress:
         from tqdm import tqdm
-        bar = tqdm(total=n_steps, desc=label, unit="step", mininterval=0.5)
+        # appears only once the run has taken 2 s: short runs stay quiet
+        bar = tqdm(total=n_steps, desc=label, unit="step", mininterval=0.5, delay=2.0)
     outs = [b.output for b in blocks]
     ups = [b.update for b in blocks]
     k, t = 0, 0.0

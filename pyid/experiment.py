@@ -29,7 +29,7 @@ from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceB
 from .design import Controller, DesignError
 from .identifier import OnlineIdentifier
 from .linearize import first_order, linearise, operating_point
-from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time
+from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time, tail_error
 from .model_loop import LoopRecord, simulate_loop
 from .plant import FMUPlant, Signal
 from .redesign import choose_design
@@ -58,6 +58,12 @@ class Estimation:
     identification: Identification
     y_loop_gap: float                   # rms(y_plant - y_model_loop), K
     comparison: list                    # [(scheme, full order, model, loop gap rms)]
+    tail_error: float                   # max |y - r| over the last fifth of the record
+    converged: bool                     # plant-loop check: tail_error < 20 % of the step
+    predicted_overshoot_pct: float      # model loop of the design (redesign rule's prediction)
+    predicted_settling_s: float
+
+    CONVERGED_SHARE = 0.2
 
     @property
     def model(self) -> Model:
@@ -176,7 +182,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                              initial_nR=online.n_R)
             gap = float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
             comparison = _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev)
-            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap, comparison)
+            tail = tail_error(y_dev, r)
+            step = abs(r1 - r0) or 1.0
+            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap, comparison, tail,
+                             tail < Estimation.CONVERGED_SHARE * step,
+                             choice.predicted_overshoot_pct, choice.predicted_settling_s)
             writer.estimation(est)
             results.append(est)
             model = ident.model

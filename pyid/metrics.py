@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["overshoot_pct", "settling_time", "PerformanceError", "performance_error"]
+__all__ = ["overshoot_pct", "settling_time", "tail_error", "PerformanceError", "performance_error"]
 
 
 def overshoot_pct(t, y, r0: float, r1: float, t_step: float = 0.0) -> float:
@@ -40,6 +40,15 @@ def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float =
     if last == yy.size - 1:
         return float("inf")
     return float(tt[last + 1] - t_step)
+
+
+def tail_error(y, r, fraction: float = 0.2) -> float:
+    """max |y - r| over the last ``fraction`` of the record: the plant-loop check that the loop
+    converged to its set point (METHOD.md section 7: a new controller is checked again on the
+    plant loop)."""
+    y, r = np.asarray(y, float), np.asarray(r, float)
+    n = max(1, int(round(fraction * y.size)))
+    return float(np.max(np.abs(y[-n:] - r[-n:])))
 
 
 @dataclass(frozen=True)

@@ -14,6 +14,30 @@ import numpy as np  # noqa: E402
 __all__ = ["write_report"]
 
 
+def poly_str(p, var: str = "s") -> str:
+    """Polynomial as text, highest power first, 4 significant digits: 's^2 + 0.0055 s'."""
+    p = np.atleast_1d(np.asarray(p, float))
+    n = p.size - 1
+    terms = []
+    for i, c in enumerate(p):
+        k = n - i
+        if c == 0 and p.size > 1:
+            continue
+        mag = f"{abs(c):.4g}"
+        pw = "" if k == 0 else (var if k == 1 else f"{var}^{k}")
+        body = pw if (mag == "1" and pw) else (f"{mag} {pw}".strip())
+        sign = "-" if c < 0 else "+"
+        terms.append((sign, body))
+    if not terms:
+        return "0"
+    first = ("-" if terms[0][0] == "-" else "") + terms[0][1]
+    return " ".join([first] + [f"{sg} {b}" for sg, b in terms[1:]])
+
+
+def tf_str(num, den) -> str:
+    return f"({poly_str(num)}) / ({poly_str(den)})"
+
+
 def _sha256(path: Path) -> str:
     return hashlib.sha256(Path(path).read_bytes()).hexdigest()
 
@@ -80,28 +104,30 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
              f"- operating point: y = {y_op} K, u = {u_op:.6g} (user units)",
              f"- T_s = {sc.sampling_time} s, horizon {sc.horizon} s per record, noise σ = "
              f"{sc.noise.sigma} (seed {sc.noise.seed})",
-             f"- nominal model G_N = {nominal.b.tolist()} / {nominal.a.tolist()}",
+             f"- nominal model G_N = {tf_str(nominal.b, nominal.a)} (deviations, user units)",
              f"- design: μ = {sc.design.mu}, φ = {sc.design.phi}, observer {sc.design.observer}, "
              f"redesign rule `{sc.design.redesign.rule}`",
              f"- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
              "Overshoot and settling time (2 % band) are measured on the **noise-free** plant output "
              "(the FMU's temperature before measurement noise is added).", "",
              "## Summary", "",
-             "| estimation | overshoot % | settling s | J^Δ | J^Δ y-term | J^Δ u̇-term | model b/a | controller q/p |",
+             "| estimation | overshoot % (predicted) | settling s (predicted) | J^Δ | J^Δ y-term | "
+             "J^Δ u̇-term | controller C_i = q/p | identified model |",
              "|---|---|---|---|---|---|---|---|"]
     for e in results:
-        lines.append(f"| {e.index} | {e.overshoot_pct:.2f} | {e.settling_time_s:.0f} | {e.J.J:.4g} | "
-                     f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {np.array2string(e.model.b, precision=4)} / "
-                     f"{np.array2string(e.model.a, precision=4)} | "
-                     f"{np.array2string(e.controller.q, precision=4)} / "
-                     f"{np.array2string(e.controller.p, precision=4)} |")
+        lines.append(f"| {e.index} | {e.overshoot_pct:.2f} ({e.predicted_overshoot_pct:.2f}) | "
+                     f"{e.settling_time_s:.0f} ({e.predicted_settling_s:.0f}) | {e.J.J:.4g} | "
+                     f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {tf_str(e.controller.q, e.controller.p)} | "
+                     f"{tf_str(e.model.b, e.model.a)} |")
+    lines += ["", "Predicted: the model loop of C_i with the model it was designed for. "
+              f"J^Δ weights: μ and φ of each design (φ = {', '.join(f'{e.J.phi:g}' for e in results)})."]
     lines += ["", "## Modified vs standard dual-YK scheme on the same records", "",
               "Loop gap: rms of y between the plant loop and the loop of the in-loop controller with "
               "the model (K). The standard scheme's model order grows before reduction.", "",
               "| estimation | scheme | order before reduction | model b/a | loop gap K |", "|---|---|---|---|---|"]
     for e in results:
         for scheme, order, m, g in e.comparison:
-            mtxt = f"{np.array2string(m.b, precision=4)} / {np.array2string(m.a, precision=4)}" if m else "–"
+            mtxt = tf_str(m.b, m.a) if m else "–"
             lines.append(f"| {e.index} | {scheme} | {order} | {mtxt} | {g:.4f} |")
     lines += ["", "Tables: `summary.csv`, `iterations.csv`, `comparison.csv`; time series: "
               "`estimation_<i>/*.csv`.", "",

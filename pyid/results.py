@@ -22,7 +22,9 @@ __all__ = ["ResultWriter", "fmt_poly", "parse_poly", "SUMMARY_COLUMNS", "ITERATI
 SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", "J_delta_y",
                    "J_delta_du", "mu", "phi", "model_num", "model_den", "design_model_num",
                    "design_model_den", "controller_num", "controller_den", "m1", "m2",
-                   "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged"]
+                   "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged",
+                   "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
+                   "predicted_settling_time_s"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
                       "loop_gap_rms"]
 ITERATION_COLUMNS = ["estimation", "iteration", "nR", "nR_rel", "model_num", "model_den", "m3m4",
@@ -78,7 +80,8 @@ class ResultWriter:
                fmt_poly(est.controller.q), fmt_poly(est.controller.p),
                fmt_poly(est.controller.m1), fmt_poly(est.controller.m2),
                fmt_float(est.y_loop_gap), fmt_float(it[0].n_R_rel), fmt_float(it[-1].n_R_rel),
-               len(it), est.identification.converged]
+               len(it), est.identification.converged, fmt_float(est.tail_error), est.converged,
+               fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s)]
         with open(self.dir / "summary.csv", "a", newline="") as f:
             csv.writer(f).writerow(row)
         with open(self.dir / "iterations.csv", "a", newline="") as f:

@@ -32,7 +32,8 @@ from pydantic import Field, ValidationError
 
 from .scenario import ScenarioError, _format_errors, _Strict, load_scenario
 
-__all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup"]
+__all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
+           "local_cluster"]
 
 
 class SweepSpec(_Strict):
@@ -109,13 +110,10 @@ def run_variant(scenario_path: str, i: int, start_values: dict, noise_seed: int,
             "output": sc.output.model_copy(update={"figures": False})})
         res = run_experiment(sc, Path(out_dir), progress=False)
         last = res[-1]
-        df = last.plant
-        tail = df[df["t"] >= df["t"].iloc[-1] * 0.8]
-        step = abs(sc.setpoint[-1].value - sc.setpoint[0].value) or 1.0
-        tail_err = float(np.max(np.abs(tail["y"] - (tail["r"] + sc.operating_point.y))))
-        # stable: the loop converged to the set point (error in the last fifth of the record
-        # below 20 % of the step); settled: inside the 2 % band before the record ends
-        row.update({"status": "ok", "error": "", "stable": bool(tail_err < 0.2 * step),
+        # stable: the plant loop converged to the set point (see Estimation.converged);
+        # settled: inside the 2 % band before the record ends
+        tail_err = last.tail_error
+        row.update({"status": "ok", "error": "", "stable": bool(last.converged),
                     "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": tail_err,
                     "overshoot_pct": last.overshoot_pct, "settling_time_s": last.settling_time_s,
                     "J_delta": last.J.J, "J_delta_first": res[0].J.J,
@@ -144,13 +142,22 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
               "DASK_DISTRIBUTED__WORKER__PROFILE__CYCLE": "100s"}
 
 
+def local_cluster(n_workers: int):
+    """LocalCluster of single-threaded worker processes. A variant whose worker dies (a crashing
+    FMU binary) is retried once on a fresh worker, then reported as failed (KilledWorker)."""
+    import dask
+    from dask.distributed import LocalCluster
+    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+        return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
+                            dashboard_address=None, silence_logs=40, env=WORKER_ENV)
+
+
 def _client(spec: SweepSpec, workers: int | None = None):
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
     address = os.environ.get("PYID_DASK_SCHEDULER") or spec.scheduler
     if address:
         return Client(address), None
-    cluster = LocalCluster(n_workers=workers or spec.workers, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=40, env=WORKER_ENV)
+    cluster = local_cluster(workers or spec.workers)
     return Client(cluster), cluster
 
 
@@ -261,14 +268,13 @@ def _report(out: Path, spec: SweepSpec, table: pd.DataFrame) -> None:
 def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
     """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand);
     the ratio is taken per repeat, alternating the order."""
-    from dask.distributed import Client, LocalCluster
+    from dask.distributed import Client
     root = Path(__file__).resolve().parents[1]
     spec = SweepSpec(name="bench", scenario=str(root / "scenarios" / "paper.yaml"), variants=variants,
                      seed=3, perturb={"k": 0.1, "alpha": 0.1}, source=str(root / "scenarios" / "x.yaml"))
 
     def timed(n: int) -> float:
-        with LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
-                          silence_logs=40, env=WORKER_ENV) as cluster, Client(cluster) as client, \
+        with local_cluster(n) as cluster, Client(cluster) as client, \
                 tempfile.TemporaryDirectory() as tmp:
             client.run(lambda: __import__("pyid.experiment"))          # warm the imports
             t0 = time.perf_counter()

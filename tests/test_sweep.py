@@ -6,16 +6,15 @@ import pytest
 import yaml
 
 from pyid.scenario import ScenarioError
-from pyid.sweep import load_sweep, run_sweep, variant_values
+from pyid.sweep import load_sweep, local_cluster, run_sweep, variant_values
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def client():
-    from dask.distributed import Client, LocalCluster
-    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None,
-                      silence_logs=40) as cluster, Client(cluster) as c:
+    from dask.distributed import Client
+    with local_cluster(2) as cluster, Client(cluster) as c:
         yield c
 
 
@@ -59,3 +58,18 @@ def test_bad_sweep_file(tmp_path):
                                  "variants": 2, "perturbation": {"k": 0.1}}))
     with pytest.raises(ScenarioError, match=r"unknown key 'perturbation'; did you mean 'perturb'\?"):
         load_sweep(p)
+
+
+def test_killed_worker_loses_only_its_variant(tmp_path, client):
+    d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
+    d.update({"name": "crash", "horizon": 1000.0, "estimations": 1,
+              "operating_point": {"y": 313.15, "u": 0.836}})
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu")
+    (tmp_path / "crash.yaml").write_text(yaml.safe_dump(d))
+    p = tmp_path / "sweep.yaml"
+    p.write_text(yaml.safe_dump({"name": "crash", "scenario": "crash.yaml", "variants": 3, "seed": 1,
+                                 "perturb": {"F": 0.05},
+                                 "overrides": {1: {"fail_time": 200.0, "fail_mode": 4.0}}}))
+    t = run_sweep(load_sweep(p), tmp_path / "out", progress=False, client=client)
+    assert list(t["status"]) == ["ok", "failed", "ok"]
+    assert "KilledWorker" in t["error"][1]

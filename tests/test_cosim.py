@@ -1,0 +1,76 @@
+"""The master: block order, wiring checks, a user block added without touching the master."""
+import numpy as np
+import pytest
+
+from pyid.controller import discretise
+from pyid.cosim import ControllerBlock, Recorder, ReferenceBlock, RunError, run
+from pyid.design import lq_design
+from pyid.model_loop import plant_ss, simulate_loop
+
+
+class LinearPlant:
+    """A user block: a discrete linear plant (no feed-through, reads u in update)."""
+    feedthrough = False
+    inputs = ("u_in",)
+    outputs = ("y_meas",)
+
+    def __init__(self, a, b):
+        self.Phi, self.Gam, self.C, _ = plant_ss(a, b, 1.0)
+        self.x = np.zeros(self.Phi.shape[0])
+
+    def output(self, k, t, s):
+        s["y_meas"] = float(self.C @ self.x)
+
+    def update(self, k, t, s):
+        self.x = self.Phi @ self.x + self.Gam * s["u_in"]
+
+
+class InputDisturbance:
+    """A user block between controller and plant: a load step on u at t = 1500 s."""
+    inputs = ("u_dev",)
+    outputs = ("u_in",)
+
+    def output(self, k, t, s):
+        s["u_in"] = s["u_dev"] + (0.2 if t >= 1500 else 0.0)
+
+    def update(self, k, t, s):
+        pass
+
+
+CTRL = lq_design([1, 1 / 300], [-2 / 300], 1.0, 200.0, -0.01)
+
+
+def test_master_equals_reference_loop_and_accepts_user_blocks():
+    a, b = [1, 1 / 300], [-2 / 300]
+    ref = ReferenceBlock([(0.0, 0.0), (100.0, 3.0)], 0.0)
+    rec = Recorder(["r", "y_meas", "u_dev", "u_in"])
+    run([ref, LinearPlant(a, b), ControllerBlock(discretise(CTRL, 1.0), 0.0), InputDisturbance(), rec],
+        4000, 1.0, progress=False)
+    df = rec.frame()
+    # before the disturbance, the master's loop is the model loop, sample by sample
+    ml = simulate_loop(a, b, discretise(CTRL, 1.0), df["r"].to_numpy(), 1.0)
+    assert np.allclose(df["y_meas"][:1500], ml.y[:1500], atol=1e-12)
+    # after it, the integral action removes the load: u_dev moves by -0.2
+    assert df["u_dev"].iloc[-1] - df["u_dev"].iloc[1499] == pytest.approx(-0.2, abs=0.005)
+
+
+def test_wiring_errors_name_the_block_and_signal():
+    with pytest.raises(ValueError, match=r"block ControllerBlock needs signals \['y_meas'\] that no earlier block"):
+        run([ReferenceBlock([(0.0, 0.0)], 0.0), ControllerBlock(discretise(CTRL, 1.0), 0.0)], 10, 1.0)
+
+
+def test_block_failure_reports_step_and_flushes(tmp_path):
+    class Boom:
+        inputs, outputs = (), ("r",)
+
+        def output(self, k, t, s):
+            if k == 42:
+                raise FloatingPointError("sensor died")
+            s["r"] = 1.0
+
+        def update(self, k, t, s):
+            pass
+    rec = Recorder(["r"], tmp_path / "rec.csv", flush_every=1000)
+    with pytest.raises(RunError, match=r"stopped at step 42 \(t = 42 s\): sensor died"):
+        run([Boom(), rec], 100, 1.0, progress=False)
+    assert len((tmp_path / "rec.csv").read_text().splitlines()) == 1 + 42
