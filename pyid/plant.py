@@ -192,7 +192,8 @@ class FMUPlant:
         cs = self.md.coSimulation
         fixed = getattr(cs, "fixedInternalStepSize", None)
         if fixed:
-            n = h / float(fixed)
+            fixed = float(fixed)         # fmpy keeps the attribute as text
+            n = h / fixed
             if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
                 raise PlantError(f"{self.path}: sampling_time {h:g} s is not a whole multiple of the "
                                  f"FMU's fixedInternalStepSize {fixed:g} s")

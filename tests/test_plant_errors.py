@@ -91,3 +91,41 @@ def test_unit_scale_and_offset():
         assert T_c == pytest.approx(30.0, abs=1e-9) and q == pytest.approx(1.50294, abs=1e-4)
         p.set_inputs([3.0]); p.do_step(1.0)
         assert p.get_outputs()[1] == pytest.approx(2.33, abs=1e-12)
+
+
+def test_unsupported_fmi_version(tmp_path):
+    old = rewrite(tmp_path, "fmi1.fmu", lambda md: md.replace('fmiVersion="2.0"', 'fmiVersion="1.0"'))
+    with pytest.raises(PlantError, match=r"fmi1.fmu: (FMI version 1.0 is not supported|cannot read)"):
+        FMUPlant(old, ["q_CH_cmd"], ["T"])
+
+
+def test_fixed_communication_step_is_enforced(tmp_path):
+    fixed = rewrite(tmp_path, "fixedstep.fmu", lambda md: md.replace(
+        'canHandleVariableCommunicationStepSize="true"', 'canHandleVariableCommunicationStepSize="false"'))
+    with FMUPlant(fixed, ["q_CH_cmd"], ["T"]) as p:
+        p.check_step(1.0)
+        p.do_step(1.0)
+        with pytest.raises(PlantError, match="cannot handle a variable communication step"):
+            p.do_step(10.0)
+
+
+def test_fmi3_fixed_internal_step(tmp_path):
+    src = ROOT / "fmus" / "CSTR_fmi3.fmu"
+    out = tmp_path / "fixed3.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(out, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                data = re.sub(r"<CoSimulation ", '<CoSimulation fixedInternalStepSize="0.3" ',
+                              data.decode(), count=1).encode()
+            zout.writestr(item, data)
+    with FMUPlant(out, ["q_CH_cmd"], ["T"]) as p:
+        with pytest.raises(PlantError, match=r"sampling_time 1 s is not a whole multiple of the FMU's "
+                                             r"fixedInternalStepSize 0.3 s"):
+            p.check_step(1.0)
+        p.check_step(0.9)
+
+
+def test_parameter_cannot_be_a_signal():
+    with pytest.raises(PlantError, match="output 'alpha' has causality 'parameter'"):
+        FMUPlant(FMU2, ["q_CH_cmd"], ["alpha"])
