@@ -134,12 +134,14 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     writer.start(model, u_op)
     r0, r1, t_step = _step_info(sc)
     rd = sc.design.redesign
-    ref_profile = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+    ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+    r_design = np.array([ref.value(k * Ts) for k in range(N)])
+    limits = (lo - u_op, hi - u_op)
+    cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
     results = []
+    i = 0
     try:
         for i in range(1, sc.estimations + 1):
-            limits = (lo - u_op, hi - u_op)
-            r_design = np.array([ref_profile.value(k * Ts) for k in range(N)])
             try:
                 choice = choose_design(
                     model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
@@ -150,46 +152,41 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc
             ctrl = choice.controller
-            mu, phi = ctrl.mu, ctrl.phi
             dc = discretise(ctrl, Ts, *limits)
             if i > 1:
                 plant.reset(start_values)
-            ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
-            cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
             rec = Recorder(cols, writer.plant_loop_path(i), sc.output.flush_every)
             online = OnlineIdentifier(Ts, ctrl, model)
             blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
                       NoiseBlock(sc.noise.sigma, sc.noise.seed + 1000 * (i - 1), N, sc.operating_point.y),
                       ControllerBlock(dc, u_op), online, rec]
-            try:
-                run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
-            except RunError as exc:
-                writer.failed(f"estimation {i}: {exc}; the record up to there is in "
-                              f"{writer.plant_loop_path(i)}")
-                raise
+            run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
             df = rec.frame()
             r = df["r"].to_numpy()
-            ml = simulate_loop(model.a, model.b, discretise(ctrl, Ts, *limits), r, Ts)
+            ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
             writer.model_loop(i, ml)
             y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
-            J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, mu, phi)
+            J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, ctrl.mu, ctrl.phi)
             t = df["t"].to_numpy()
-            ov = overshoot_pct(t, y_dev, r0, r1, t_step)
-            st = settling_time(t, y_dev, r0, r1, t_step)
             ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
                              iterations=sc.identification.iterations, tol=sc.identification.tol,
                              min_excitation=sc.identification.min_excitation,
                              initial_nR=online.n_R)
-            gap = float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
-            comparison = _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev)
             tail = tail_error(y_dev, r)
-            step = abs(r1 - r0) or 1.0
-            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident, gap, comparison, tail,
-                             tail < Estimation.CONVERGED_SHARE * step,
+            est = Estimation(i, model, ctrl, df, ml, overshoot_pct(t, y_dev, r0, r1, t_step),
+                             settling_time(t, y_dev, r0, r1, t_step), J, ident,
+                             float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
+                             _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev),
+                             tail, tail < Estimation.CONVERGED_SHARE * (abs(r1 - r0) or 1.0),
                              choice.predicted_overshoot_pct, choice.predicted_settling_s)
             writer.estimation(est)
             results.append(est)
             model = ident.model
+    except Exception as exc:
+        where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
+                 if isinstance(exc, RunError) else "")
+        writer.failed(f"estimation {i}: {exc}{where}")
+        raise
     finally:
         plant.close()
     writer.finish(results)

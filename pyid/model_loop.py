@@ -51,7 +51,7 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     Phi, Gam, C, _ = plant_ss(a, b, Ts)
     noise = np.zeros(N) if noise is None else np.asarray(noise, float)
     ctrl.reset()
-    n_p, n_c = Phi.shape[0], ctrl.n
+    n_p = Phi.shape[0]
     Pc, Ge, Gv, Cc = (np.array(ctrl.Phi), np.array(ctrl.Ge), np.array(ctrl.Gv), np.array(ctrl.C))
     A = np.block([[Phi, np.outer(Gam, Cc)], [-np.outer(Ge, C), Pc + np.outer(Gv, Cc)]])
     B = np.r_[np.zeros(n_p), Ge]

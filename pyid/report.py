@@ -107,7 +107,7 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
              f"- nominal model G_N = {tf_str(nominal.b, nominal.a)} (deviations, user units)",
              f"- design: μ = {sc.design.mu}, φ = {sc.design.phi}, observer {sc.design.observer}, "
              f"redesign rule `{sc.design.redesign.rule}`",
-             f"- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
+             "- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
              "Overshoot and settling time (2 % band) are measured on the **noise-free** plant output "
              "(the FMU's temperature before measurement noise is added).", "",
              "## Summary", "",

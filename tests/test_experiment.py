@@ -1,5 +1,4 @@
 """Experiments end to end on the FMU: short scenario, failure mid-run, the paper's acceptance."""
-import shutil
 from pathlib import Path
 
 import numpy as np

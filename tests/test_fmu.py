@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cstr_reference import P, rhs, simulate, steady_state
+from cstr_reference import rhs, simulate, steady_state
 from pyid.plant import FMUPlant
 
 ROOT = Path(__file__).resolve().parents[1]

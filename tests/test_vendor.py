@@ -93,6 +93,9 @@ def test_unexcited_record_through_a_scenario(tmp_path):
                        estimations=1)
     with pytest.raises(ExcitationError, match="no useful excitation"):
         run_experiment(sc, tmp_path / "o", progress=False)
+    status = (tmp_path / "o" / "status.txt").read_text()
+    assert status.startswith("failed: estimation 1: record has no useful excitation")
+    assert len(pd.read_csv(tmp_path / "o" / "estimation_1" / "plant_loop.csv")) == 4000
 
 
 def test_controller_that_does_not_stabilise_the_model():
