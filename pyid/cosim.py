@@ -18,6 +18,7 @@ record up to that point.
 from __future__ import annotations
 
 import csv
+import operator
 import sys
 from pathlib import Path
 from typing import Protocol, Sequence
@@ -137,6 +138,8 @@ class Recorder:
     def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200):
         self.inputs = tuple(columns)
         self.columns = ["k", "t", *columns]
+        get = operator.itemgetter(*columns) if columns else (lambda s: ())
+        self._get = get if len(columns) != 1 else (lambda s: (get(s),))
         self.rows: list = []
         self.path = Path(path) if path else None
         self.flush_every = flush_every
@@ -150,7 +153,7 @@ class Recorder:
             self._file.flush()
 
     def output(self, k, t, s):
-        self.rows.append((k, t, *[s[c] for c in self.inputs]))
+        self.rows.append((k, t) + self._get(s))
         if self._file is not None and len(self.rows) - self._written >= self.flush_every:
             self.flush()
 
