@@ -28,7 +28,8 @@ test: $(STAMP)
 
 # --- FMU pipeline (see tools/fmu.py) -------------------------------------------------------
 compiler: $(STAMP)
-	@wheel=$$($(PY) tools/rumoca_wheel.py) && $(VENV)/bin/pip install -q --no-deps "$$wheel"
+	@wheel=$$($(PY) tools/rumoca_wheel.py | tail -n 1) && test -f "$$wheel" && \
+	$(VENV)/bin/pip install -q --no-deps "$$wheel"
 
 fmu-sources: compiler
 	$(PY) tools/fmu.py sources

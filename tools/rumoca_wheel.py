@@ -91,8 +91,9 @@ def build() -> Path:
         env = dict(os.environ, MATURIN_PEP517_ARGS=f"--features {FEATURES}")
         print(f"rumoca_wheel: building rumoca {VERSION} with --features {FEATURES} "
               "(about 30-35 min on 2 cores)", file=sys.stderr, flush=True)
+        # pip's progress goes to stderr: stdout carries only the wheel's path (see main)
         subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-w", str(out), str(src)],
-                       env=env, check=True)
+                       env=env, check=True, stdout=sys.stderr)
         wheels = list(out.glob("rumoca-*.whl"))
         if len(wheels) != 1:
             raise SystemExit(f"rumoca_wheel: expected one wheel, got {wheels}")
@@ -108,6 +109,7 @@ def cached() -> Path | None:
 
 
 def main() -> None:
+    """Print the cached wheel's path (and nothing else) on stdout, building it when absent."""
     wheel = cached() or build()
     print(wheel)
 
