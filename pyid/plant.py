@@ -125,18 +125,13 @@ class FMUPlant:
         if not (self.tolerance > 0 and math.isfinite(self.tolerance)):
             raise PlantError(f"{self.path}: tolerance must be positive, got {tolerance}")
         real_types = ("Real", "Float64")
-        for sig in self.inputs:
-            v = _variable(md, self.path, sig.name, "input")
-            if v.causality != "input" or v.type not in real_types:
-                raise PlantError(f"{self.path}: input '{sig.name}' has causality '{v.causality}' and "
-                                 f"type {v.type}; a plant input must be a Real with causality 'input'")
-        for sig in self.outputs:
-            v = _variable(md, self.path, sig.name, "output")
-            if v.causality not in ("output", "local") or v.type not in real_types:
-                raise PlantError(f"{self.path}: output '{sig.name}' has causality '{v.causality}' and "
-                                 f"type {v.type}; a plant output must be a Real output or local variable")
-        for sig, role in [(s_, "input") for s_ in self.inputs] + [(s_, "output") for s_ in self.outputs]:
+        for sig, role, causalities in [(x, "input", ("input",)) for x in self.inputs] + \
+                [(x, "output", ("output", "local")) for x in self.outputs]:
             v = _variable(md, self.path, sig.name, role)
+            if v.causality not in causalities or v.type not in real_types:
+                raise PlantError(f"{self.path}: {role} '{sig.name}' has causality '{v.causality}' and "
+                                 f"type {v.type}; a plant {role} must be a Real with causality "
+                                 f"{' or '.join(repr(c) for c in causalities)}")
             if v.variability not in ("continuous", "discrete"):
                 raise PlantError(f"{self.path}: {role} '{sig.name}' has variability '{v.variability}'; "
                                  "a mapped signal must be continuous or discrete")
