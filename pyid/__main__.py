@@ -54,6 +54,18 @@ def cmd_check(args) -> int:
     return 1 if problems else 0
 
 
+def cmd_sweep(args) -> int:
+    from .sweep import main as sweep_main
+    return sweep_main([args.sweep] + (["--workers", str(args.workers)] if args.workers else [])
+                      + (["--out", args.out] if args.out else []))
+
+
+def cmd_bench(args) -> int:
+    from .bench import main as bench_main
+    bench_main()
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -72,6 +84,13 @@ def main(argv=None) -> int:
     p.add_argument("--out")
     p.add_argument("--no-run", action="store_true", help="compare the existing results folder")
     p.set_defaults(fn=cmd_check)
+    p = sub.add_parser("sweep", help="run a robustness sweep file on Dask")
+    p.add_argument("sweep")
+    p.add_argument("--workers", type=int)
+    p.add_argument("--out")
+    p.set_defaults(fn=cmd_sweep)
+    p = sub.add_parser("bench", help="benchmarks -> results/bench/")
+    p.set_defaults(fn=cmd_bench)
     args = ap.parse_args(argv)
     try:
         return args.fn(args)

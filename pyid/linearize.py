@@ -27,10 +27,9 @@ import numpy as np
 import scipy.optimize
 
 import fmpy
-from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-from .plant import PlantError, Signal, _variable
+from .plant import PlantError, Signal, _variable, read_fmu
 
 __all__ = ["OperatingPoint", "Linearisation", "linearise", "first_order", "steady_state_cs",
            "operating_point"]
@@ -59,7 +58,7 @@ class _ME:
     """Minimal Model Exchange evaluator: f(x, u) and y(x, u) at t = 0."""
 
     def __init__(self, path, inp: Signal, out: Signal, start_values: dict):
-        md = read_model_description(str(path), validate=False)
+        md = read_fmu(path)
         if md.modelExchange is None or not md.fmiVersion.startswith("2"):
             raise PlantError(f"{path}: linearisation needs an FMI 2.0 Model Exchange interface; "
                              "give nominal.polynomials and operating_point.u instead")
@@ -212,7 +211,7 @@ def steady_state_cs(path, inp, out, y_op: float, u_range, Ts: float, tolerance: 
 def operating_point(path, inp, out, y_op: float, u_range, Ts: float, tolerance: float,
                     start_values: dict | None = None) -> float:
     """u at the operating point: Model Exchange root search when the FMU has it, else simulation."""
-    md = read_model_description(str(path), validate=False)
+    md = read_fmu(path)
     if md.modelExchange is not None and md.fmiVersion.startswith("2"):
         return linearise(path, inp, out, y_op, start_values).op.u
     return steady_state_cs(path, inp, out, y_op, u_range, Ts, tolerance, start_values)

@@ -30,7 +30,7 @@ import fmpy
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu"]
+__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu", "read_fmu"]
 
 DEFAULT_TOLERANCE = 1e-8
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
@@ -69,8 +69,9 @@ def _platform_dir(fmi_version: str) -> str:
     return fmpy.platform if fmi_version.startswith("2") else fmpy.platform_tuple
 
 
-def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
-    """Read and check an FMU file as a Co-Simulation plant; returns its model description."""
+def read_fmu(path) -> "fmpy.model_description.ModelDescription":
+    """Read an FMU file's model description; PlantError for a missing file, not a zip, a broken
+    description or an FMI version other than 2.0 and 3.0."""
     path = Path(path)
     if not path.is_file():
         raise PlantError(f"{path}: FMU file not found")
@@ -82,6 +83,13 @@ def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
         raise PlantError(f"{path}: cannot read modelDescription.xml: {exc}") from exc
     if md.fmiVersion not in ("2.0", "3.0"):
         raise PlantError(f"{path}: FMI version {md.fmiVersion} is not supported (need 2.0 or 3.0)")
+    return md
+
+
+def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
+    """Read and check an FMU file as a Co-Simulation plant; returns its model description."""
+    path = Path(path)
+    md = read_fmu(path)
     if md.coSimulation is None:
         kinds = [k for k, v in (("Model Exchange", md.modelExchange),
                                 ("Scheduled Execution", getattr(md, "scheduledExecution", None))) if v]

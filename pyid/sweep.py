@@ -30,6 +30,7 @@ import pandas as pd
 import yaml
 from pydantic import Field, ValidationError
 
+from .plant import PlantError, read_fmu
 from .scenario import ScenarioError, _format_errors, _Strict, load_scenario
 
 __all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
@@ -85,9 +86,8 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
 
 
 def _base_values(scenario_path: Path, names) -> dict:
-    from fmpy import read_model_description
     sc = load_scenario(scenario_path)
-    md = read_model_description(str(sc.fmu_path), validate=False)
+    md = read_fmu(sc.fmu_path)
     starts = {v.name: v.start for v in md.modelVariables}
     missing = [n for n in names if n not in starts or starts[n] is None]
     if missing:
@@ -299,7 +299,7 @@ def main(argv=None) -> int:
     try:
         spec = load_sweep(args.sweep)
         table = run_sweep(spec, Path(args.out) if args.out else None, args.workers)
-    except ScenarioError as exc:
+    except (ScenarioError, PlantError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     st = table["stable"].astype(bool)

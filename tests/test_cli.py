@@ -1,0 +1,33 @@
+"""The command line: a clean run, and errors as one clear line with exit code 2."""
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def cli(*args, cwd=ROOT):
+    return subprocess.run([sys.executable, "-m", "pyid", *args], capture_output=True, text=True, cwd=cwd)
+
+
+def test_run_short_scenario(tmp_path):
+    out = cli("run", "scenarios/short.yaml", "--out", str(tmp_path / "o"), "--quiet")
+    assert out.returncode == 0, out.stderr
+    assert "estimation 1: overshoot" in out.stdout and (tmp_path / "o" / "summary.csv").is_file()
+
+
+def test_bad_scenario_is_one_clear_error(tmp_path):
+    bad = tmp_path / "bad.yaml"
+    bad.write_text((ROOT / "scenarios" / "short.yaml").read_text().replace("horizon:", "horizn:"))
+    out = cli("run", str(bad))
+    assert out.returncode == 2
+    assert out.stderr.startswith(f"error: {bad}: ") and "Traceback" not in out.stderr
+    assert "did you mean 'horizon'?" in out.stderr
+
+
+def test_missing_fmu_is_one_clear_error(tmp_path):
+    bad = tmp_path / "nofmu.yaml"
+    bad.write_text((ROOT / "scenarios" / "short.yaml").read_text().replace("../fmus/CSTR.fmu", "nope.fmu"))
+    out = cli("run", str(bad), "--out", str(tmp_path / "o"))
+    assert out.returncode == 2 and "nope.fmu: FMU file not found" in out.stderr
+    assert "Traceback" not in out.stderr
