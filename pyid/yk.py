@@ -235,13 +235,15 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
         raise IdentificationError("record contains NaN or inf")
     model = model0
-    m3m4, _ = first_iteration_filters(Ts, in_loop, model0)               # (m3m4)_0 from G_N
+    m3m4, filters = first_iteration_filters(Ts, in_loop, model0)         # (m3m4)_0 from G_N
     hist = []
     converged = False
     for i in range(1, iterations + 1):
         m1, m2 = split_m1m2(closed_loop_poly(model.a, model.b, in_loop.p, in_loop.q),
                             in_loop.observer)                                   # step 5 / step 1
-        target, X, exc = regressors(u, y, Ts, in_loop, model, m3m4, m1, m2)      # step 1
+        if i > 1:                               # iteration 1's filters came with (m3m4)_0
+            filters = regression_filters(Ts, in_loop, model, m3m4, m1, m2)
+        target, X, exc = filters.batch(u, y)                                     # step 1
         if i == 1 and initial_nR is not None:
             if exc < min_excitation:
                 estimate_nR(target, X, min_excitation, exc)                      # raises
