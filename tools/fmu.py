@@ -125,11 +125,6 @@ def cmd_verify_sources(_args) -> None:
 
 
 # -- stage 2: binaries and zip ---------------------------------------------------------------
-def _layout(target: str, src: Path, unzip: Path) -> None:
-    """FMU folder layout as rumoca writes it: modelDescription.xml and sources/."""
-    shutil.copytree(src, unzip)
-
-
 def _zip(folder: Path, out: Path) -> None:
     entries = sorted(p for p in folder.rglob("*") if p.is_file())
     with zipfile.ZipFile(out, "w") as z:
@@ -188,7 +183,8 @@ def build_fmus(src_root: Path, out_dir: Path) -> dict:
     _use_pinned_cmake()
     shas = {}
     for target, name in TARGETS.items():
-        _build_one(lambda unzip, t=target: _layout(t, src_root / t, unzip), out_dir / name)
+        # the FMU folder layout is the one rumoca writes: modelDescription.xml and sources/
+        _build_one(lambda unzip, t=target: shutil.copytree(src_root / t, unzip), out_dir / name)
     for folder, (name, headers) in VENDOR.items():
         _build_one(_vendor_layout(folder, headers), out_dir / name)
     for name in list(TARGETS.values()) + [v[0] for v in VENDOR.values()]:
