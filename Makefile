@@ -8,9 +8,10 @@ STAMP   := $(VENV)/.requirements-installed
 
 .PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless sweep clean
 
-$(STAMP): requirements.txt
+# The package itself, editable, with its extras; requirements.txt is the frozen lock (constraints).
+$(STAMP): requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
-	$(VENV)/bin/pip install -q -r requirements.txt
+	$(VENV)/bin/pip install -q -c requirements.txt -e ".[test,dask,fmu-build]"
 	touch $@
 
 venv: $(STAMP)

@@ -6,14 +6,9 @@ import sys
 import time
 from pathlib import Path
 
-from .cosim import RunError
-from .design import DesignError
-from .experiment import ExperimentError, run_experiment
-from .plant import PlantError
-from .scenario import ScenarioError, load_scenario
-from .yk import IdentificationError
-
-ERRORS = (ValueError, ScenarioError, PlantError, RunError, DesignError, IdentificationError, ExperimentError)
+from .errors import PyidError
+from .experiment import run_experiment
+from .scenario import load_scenario
 
 
 def cmd_run(args) -> int:
@@ -94,9 +89,9 @@ def main(argv=None) -> int:
     args = ap.parse_args(argv)
     try:
         return args.fn(args)
-    except ERRORS as exc:
+    except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return exc.exit_code
 
 
 if __name__ == "__main__":

@@ -26,6 +26,7 @@ import scipy.signal
 
 from . import poly
 from .design import Controller
+from .errors import DesignError
 
 __all__ = ["DiscreteController", "discretise"]
 
@@ -70,16 +71,16 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     p, q = poly.as_poly(ctrl.p), poly.as_poly(ctrl.q)
     n = poly.degree(p)
     if poly.degree(q) >= n:
-        raise ValueError("controller q/p must be strictly proper for the anti-windup form")
+        raise DesignError("controller q/p must be strictly proper for the anti-windup form")
     num, den, _ = scipy.signal.cont2discrete((q, p), Ts, method="zoh")
     num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
     lam = np.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
     if lam.size != n or np.any(lam.real >= 0):
-        raise ValueError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")
+        raise DesignError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")
     A_z = poly.from_roots(np.exp(lam * Ts))
     nv = A_z - den                                   # degree < n: leading coefficients cancel
     if abs(num[0]) > 1e-12 * np.max(np.abs(num)):
-        raise ValueError("ZOH equivalent of q/p has a direct feed-through")
+        raise DesignError("ZOH equivalent of q/p has a direct feed-through")
     # observable canonical form with inputs (e, v): x_{k+1} = A x_k + B [e_k, v_k], u_k = x_k[0]
     A = np.zeros((n, n))
     A[:, 0] = -A_z[1:]

@@ -43,13 +43,7 @@ class Block(Protocol):
     def update(self, k: int, t: float, s: dict) -> None: ...
 
 
-class RunError(RuntimeError):
-    """A co-simulation run stopped before its end; ``step`` and ``time`` say where."""
-
-    def __init__(self, message: str, step: int, time: float):
-        super().__init__(message)
-        self.step = step
-        self.time = time
+from .errors import RunError, WiringError  # noqa: E402  (re-exported)
 
 
 class PlantBlock:
@@ -186,7 +180,7 @@ def _check_wiring(blocks):
         missing = [i for i in b.inputs if i not in avail]
         if missing:
             where = "earlier block" if avail is published else "block"
-            raise ValueError(f"block {type(b).__name__} needs signals {missing} that no {where} "
+            raise WiringError(f"block {type(b).__name__} needs signals {missing} that no {where} "
                              f"publishes (available: {sorted(avail)})")
         published.update(b.outputs)
 

@@ -27,8 +27,7 @@ from . import poly
 __all__ = ["Controller", "lq_design", "DesignError", "closed_loop_poly", "check_factors"]
 
 
-class DesignError(ValueError):
-    """The design has no valid result: weights, degrees, or an unstable loop."""
+from .errors import DesignError  # noqa: E402  (re-exported)
 
 
 @dataclass(frozen=True)

@@ -41,8 +41,7 @@ from .yk import Identification, Model, identify
 __all__ = ["Estimation", "run_experiment", "nominal_model", "ExperimentError"]
 
 
-class ExperimentError(RuntimeError):
-    """The experiment cannot continue; the message says at which estimation and why."""
+from .errors import ExperimentError  # noqa: E402  (re-exported)
 
 
 @dataclass(frozen=True)

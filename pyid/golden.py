@@ -20,6 +20,8 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from .errors import GoldenError
+
 __all__ = ["compare", "bless", "GOLDEN", "golden_files"]
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -98,7 +100,7 @@ def compare(run_dir: Path, scenario: str) -> list[str]:
 def bless(run_dir: Path, scenario: str, reason: str) -> Path:
     """Copy run_dir's result files to tests/golden/<scenario> and record why in the manifest."""
     if not reason or not reason.strip():
-        raise ValueError("bless needs a reason (REASON=\"...\"): it is recorded in the golden manifest")
+        raise GoldenError("bless needs a reason (REASON=\"...\"): it is recorded in the golden manifest")
     from .report import _versions
     run_dir, gdir = Path(run_dir), GOLDEN / scenario
     if gdir.exists():

@@ -13,6 +13,7 @@ import scipy.signal
 
 from . import poly
 from .controller import DiscreteController
+from .errors import PolynomialError
 from .sampled import simulate_states
 
 __all__ = ["LoopRecord", "simulate_loop", "plant_ss"]
@@ -32,7 +33,7 @@ def plant_ss(a, b, Ts: float):
     """ZOH-exact discrete state space of the strictly proper plant b/a (time-scaled realisation)."""
     a, b = poly.as_poly(a), poly.as_poly(b)
     if poly.degree(b) >= poly.degree(a):
-        raise ValueError(f"plant {b}/{a} must be strictly proper")
+        raise PolynomialError(f"plant {b}/{a} must be strictly proper")
     A, B, C, D = scipy.signal.tf2ss(b, a)
     Phi, Gam, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, D), Ts, method="zoh")
     return Phi, Gam[:, 0], Cd[0], float(Dd[0, 0])

@@ -40,17 +40,7 @@ def _label(status: int) -> str:
     return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
 
 
-class PlantError(RuntimeError):
-    """The FMU cannot serve as the plant (file, format, platform, variables)."""
-
-
-class StepError(PlantError):
-    """The FMU failed during a step; ``time`` and ``step_index`` say where."""
-
-    def __init__(self, message: str, time: float, step_index: int):
-        super().__init__(message)
-        self.time = time
-        self.step_index = step_index
+from .errors import PlantError, StepError  # noqa: E402  (re-exported)
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,7 @@ __all__ = [
 ]
 
 
-class PolynomialError(ValueError):
-    """A polynomial problem without a valid solution (degrees, singular Sylvester matrix)."""
+from .errors import PolynomialError  # noqa: E402  (re-exported)
 
 
 def as_poly(p) -> np.ndarray:

@@ -26,6 +26,7 @@ import scipy.linalg
 import scipy.signal
 
 from . import poly
+from .errors import PolynomialError
 
 __all__ = ["FilterBank", "simulate_states", "time_scale"]
 
@@ -93,9 +94,9 @@ class FilterBank:
         den = poly.as_poly(den)
         den = den / den[0]
         if not poly.is_hurwitz(den):
-            raise ValueError(f"filter denominator {den} is not Hurwitz: roots {np.roots(den)}")
+            raise PolynomialError(f"filter denominator {den} is not Hurwitz: roots {np.roots(den)}")
         if hold not in ("zoh", "foh"):
-            raise ValueError(f"hold must be 'zoh' or 'foh', got {hold!r}")
+            raise PolynomialError(f"hold must be 'zoh' or 'foh', got {hold!r}")
         T0 = time_scale(den) if T0 is None else float(T0)
         dt = poly.scale_s(den, 1.0 / T0)          # D(s~/T0)
         dt = dt / dt[0]
@@ -128,7 +129,7 @@ class FilterBank:
         num = poly.as_poly(num)
         n = self.order
         if poly.degree(num) > n:
-            raise ValueError(f"filter {num}/{self.den} is not proper")
+            raise PolynomialError(f"filter {num}/{self.den} is not proper")
         # scale both by s = s~/T0 with the same power so that the ratio is unchanged
         nt = np.concatenate([np.zeros(n + 1 - num.size), num]) * self.T0 ** -(n - np.arange(n + 1))
         dt = self.den * self.T0 ** -(n - np.arange(n + 1))

@@ -15,8 +15,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_valida
 __all__ = ["Scenario", "ScenarioError", "load_scenario"]
 
 
-class ScenarioError(ValueError):
-    """A scenario file is malformed or invalid; the message names the file and the key."""
+from .errors import ScenarioError  # noqa: E402  (re-exported)
 
 
 class _Strict(BaseModel):

@@ -32,16 +32,7 @@ __all__ = ["Model", "Iteration", "Identification", "IdentificationError", "Excit
            "first_iteration_filters"]
 
 
-class IdentificationError(ValueError):
-    """The identification cannot proceed (bad record, degrees, unstable intermediate model)."""
-
-
-class ExcitationError(IdentificationError):
-    """The record does not excite the loop enough to identify n_R."""
-
-
-class UnstableModelError(IdentificationError):
-    """An intermediate model is not stabilised by the in-loop controller (m3m4 not Hurwitz)."""
+from .errors import ExcitationError, IdentificationError, UnstableModelError  # noqa: E402
 
 
 @dataclass(frozen=True)

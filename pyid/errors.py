@@ -1,0 +1,97 @@
+"""The toolchain's exceptions: one base class, :class:`PyidError`, and a subclass per concept.
+
+Every error the toolchain raises on purpose derives from :class:`PyidError`, so a script or the
+command line can catch them all with one ``except``. Each message is one line that names the
+file, key or variable concerned and what was expected. ``exit_code`` is the exit status of the
+command line for that kind of error (see README, "Exit codes").
+
+The specific classes stay importable from their concept's module (``pyid.plant.PlantError``,
+``pyid.scenario.ScenarioError``, ...), which re-export them from here.
+
+Examples
+--------
+>>> from pyid.errors import PyidError, ScenarioError
+>>> issubclass(ScenarioError, PyidError) and issubclass(ScenarioError, ValueError)
+True
+"""
+from __future__ import annotations
+
+__all__ = ["PyidError", "ScenarioError", "PlantError", "StepError", "RunError", "DesignError",
+           "PolynomialError", "IdentificationError", "ExcitationError", "UnstableModelError",
+           "ExperimentError", "OperatingPointError", "SweepError", "ExportError", "WiringError",
+           "GoldenError"]
+
+
+class PyidError(Exception):
+    """Base class of every error the toolchain raises on purpose (CLI exit code 2)."""
+    exit_code = 2
+
+
+class ScenarioError(PyidError, ValueError):
+    """A scenario or sweep file is malformed or invalid; the message names the file and key."""
+
+
+class PlantError(PyidError, RuntimeError):
+    """The FMU cannot serve as the plant (file, format, platform, variables)."""
+
+
+class StepError(PlantError):
+    """The FMU failed during a step; ``time`` and ``step_index`` say where."""
+
+    def __init__(self, message: str, time: float, step_index: int):
+        super().__init__(message)
+        self.time = time
+        self.step_index = step_index
+
+
+class OperatingPointError(PlantError):
+    """The operating point cannot be found, reached or held (range, set point, settling)."""
+
+
+class RunError(PyidError, RuntimeError):
+    """A co-simulation run stopped before its end; ``step`` and ``time`` say where."""
+
+    def __init__(self, message: str, step: int, time: float):
+        super().__init__(message)
+        self.step = step
+        self.time = time
+
+
+class PolynomialError(PyidError, ValueError):
+    """A polynomial operation is not defined for its arguments (degree, division, roots)."""
+
+
+class DesignError(PyidError, ValueError):
+    """The LQ design or its checks failed (properness, stability, Bezout identity)."""
+
+
+class IdentificationError(PyidError, ValueError):
+    """The identification cannot proceed on this record."""
+
+
+class ExcitationError(IdentificationError):
+    """The record does not excite the regression (no reference in x = P u + Q y)."""
+
+
+class UnstableModelError(IdentificationError):
+    """An intermediate model that the in-loop controller does not stabilise, after damping."""
+
+
+class ExperimentError(PyidError, RuntimeError):
+    """The experiment cannot continue; the message says at which estimation and why."""
+
+
+class SweepError(PyidError, RuntimeError):
+    """A sweep cannot start or finish (cluster, environment, variants)."""
+
+
+class ExportError(PyidError, RuntimeError):
+    """A controller cannot be exported (results folder, estimation, build)."""
+
+
+class WiringError(PyidError, ValueError):
+    """Blocks of a co-simulation read signals that no block publishes, or publish one twice."""
+
+
+class GoldenError(PyidError, ValueError):
+    """Golden results cannot be blessed or compared (reason, folder, run status)."""
