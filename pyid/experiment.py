@@ -28,10 +28,14 @@ from .controller import discretise
 from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, RunError, run
 from .design import Controller, DesignError
 from .identifier import OnlineIdentifier
-from .linearize import first_order, linearise, operating_point
-from .metrics import PerformanceError, overshoot_pct, performance_error, settling_time, tail_error
+from .errors import OperatingPointError, PlantError
+from .linearize import first_order, linearise
+from .metrics import PerformanceError, performance_error, setpoint_steps, step_metrics, tail_error
 from .model_loop import LoopRecord, simulate_loop
-from .plant import FMUPlant, Signal
+from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
+                              check_setpoints,
+                              default_settle_time, find_operating_point)
+from .plant import FMUArchive, FMUPlant, Signal
 from .redesign import choose_design
 from .standard_yk import identify_standard
 from .results import ResultWriter
@@ -61,8 +65,15 @@ class Estimation:
     converged: bool                     # plant-loop check: tail_error < 20 % of the step
     predicted_overshoot_pct: float      # model loop of the design (redesign rule's prediction)
     predicted_settling_s: float
+    start: RecordStart = None           # how the record's first sample came about
+    steps: tuple = ()                   # StepMetrics of every set-point step (noise-free output)
 
     CONVERGED_SHARE = 0.2
+
+    @property
+    def setpoint_reached(self) -> bool:
+        """Every set-point step settled into its 2 % band within its window."""
+        return all(m.reached for m in self.steps)
 
     @property
     def model(self) -> Model:
@@ -73,27 +84,77 @@ def _signal(spec) -> Signal:
     return Signal(spec.name, spec.scale, spec.offset)
 
 
+@dataclass(frozen=True)
+class Preparation:
+    """What a run establishes before its first record (docs/method.md section 8)."""
+    nominal: Model
+    op: OperatingPoint
+    setpoints: list                     # [SetpointCheck] for every distinct set-point value
+    steps: list                         # [SetpointStep] of the set-point profile
+    settle_time: float
+
+    @property
+    def unreachable(self) -> list:
+        return [c for c in self.setpoints if not c.reachable]
+
+
+def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
+    """Operating point, set-point reachability and nominal model, before any record.
+
+    Raises
+    ------
+    OperatingPointError
+        u_op outside the input range, a set point that no input in the range can hold (unless
+        ``operating_point.allow_unreachable_setpoint``), a nominal linearisation on a limit.
+    """
+    inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
+    rng = sc.plant.input.range
+    y_op = sc.operating_point.y
+    search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
+    try:
+        try:
+            op = find_operating_point(archive, inp, out, y_op, rng, sc.sampling_time, sc.plant.tolerance,
+                                      sc.plant.start_values, u_given=sc.operating_point.u, search=search)
+        except OperatingPointError:
+            raise
+        except PlantError as exc:
+            raise OperatingPointError(f"{sc.source or sc.name}: the steady-state search for the "
+                                      f"operating point failed: {exc}") from exc
+        try:
+            checks = check_setpoints(search, [s.value for s in sc.setpoint], y_op, op.u)
+        except PlantError as exc:
+            if not sc.operating_point.allow_unreachable_setpoint:
+                raise OperatingPointError(f"{sc.source or sc.name}: the steady-state check of the set "
+                                          f"points failed: {exc}") from exc
+            checks = [SetpointCheck(float(s.value), True, float("nan"), f"not checked: {exc}")
+                      for s in sc.setpoint]
+    finally:
+        search.close()
+    bad = [c for c in checks if not c.reachable]
+    if bad and not sc.operating_point.allow_unreachable_setpoint:
+        c = bad[0]
+        need = f"about {c.u_needed:.4g}" if np.isfinite(c.u_needed) else "an input"
+        raise OperatingPointError(
+            f"{sc.source or sc.name}: set point {c.value:g} cannot be held in steady state: it needs "
+            f"{need} of {sc.plant.input.name} (user units), outside plant.input.range "
+            f"[{rng[0]:g}, {rng[1]:g}]; set operating_point.allow_unreachable_setpoint: true to run "
+            "anyway")
+    if sc.nominal.polynomials is not None:
+        model = Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num)
+    else:
+        lin = linearise(archive, inp, out, y_op, sc.nominal.linearise.start_values,
+                        sc.nominal.linearise.relative_step, u_range=rng)
+        model = Model.of(*first_order(lin))
+    steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
+    settle = sc.operating_point.settle_time or default_settle_time(model.a)
+    return Preparation(model, op, checks, steps, settle)
+
+
 def nominal_model(sc: Scenario):
     """(model_0, u at the operating point of the plant)."""
-    u_op = sc.operating_point.u
-    inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
-    if u_op is None:
-        u_op = operating_point(sc.fmu_path, inp, out, sc.operating_point.y, sc.plant.input.range,
-                               sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
-    if sc.nominal.polynomials is not None:
-        return Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num), u_op
-    lin = linearise(sc.fmu_path, inp, out, sc.operating_point.y, sc.nominal.linearise.start_values,
-                    sc.nominal.linearise.relative_step)
-    a, b = first_order(lin)
-    return Model.of(a, b), u_op
-
-
-def _step_info(sc: Scenario):
-    y_op = sc.operating_point.y
-    r0 = sc.setpoint[0].value - y_op
-    r1 = sc.setpoint[-1].value - y_op
-    t_step = sc.setpoint[-1].time if len(sc.setpoint) > 1 else 0.0
-    return r0, r1, t_step
+    with FMUArchive(sc.fmu_path) as archive:
+        prep = prepare(sc, archive)
+    return prep.nominal, prep.op.u
 
 
 def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
@@ -118,42 +179,46 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
                    writer: ResultWriter | None = None) -> list[Estimation]:
     out_dir = Path(out_dir) if out_dir else sc.output_dir
-    model, u_op = nominal_model(sc)
-    lo, hi = sc.plant.input.range
-    # the plant starts from its own start values (the Modelica model derives them at the
-    # operating point); the scenario may override parameters of the "true" plant
-    start_values = dict(sc.plant.start_values)
-    Ts, N = sc.sampling_time, sc.steps
-    monitors = [m.name for m in sc.plant.monitor]
-    plant = FMUPlant(sc.fmu_path, [_signal(sc.plant.input)],
-                     [_signal(sc.plant.output)] + [_signal(m) for m in sc.plant.monitor],
-                     tolerance=sc.plant.tolerance, start_values=start_values)
-    plant.check_step(Ts)
     writer = writer or ResultWriter(out_dir, sc)
-    writer.start(model, u_op)
-    r0, r1, t_step = _step_info(sc)
-    rd = sc.design.redesign
-    ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
-    r_design = np.array([ref.value(k * Ts) for k in range(N)])
-    limits = (lo - u_op, hi - u_op)
-    cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
+    archive = FMUArchive(sc.fmu_path)           # extracted once, shared by every FMU use of the run
+    plant = None
     results = []
     i = 0
     try:
+        prep = prepare(sc, archive)
+        model, u_op, steps = prep.nominal, prep.op.u, prep.steps
+        lo, hi = sc.plant.input.range
+        Ts, N = sc.sampling_time, sc.steps
+        monitors = [m.name for m in sc.plant.monitor]
+        plant = FMUPlant(sc.fmu_path, [_signal(sc.plant.input)],
+                         [_signal(sc.plant.output)] + [_signal(m) for m in sc.plant.monitor],
+                         tolerance=sc.plant.tolerance, start_values=dict(sc.plant.start_values),
+                         archive=archive, initial_inputs=[u_op])
+        plant.check_step(Ts)
+        starter = PlantStarter(plant, u_op, sc.operating_point.y, sc.operating_point.tolerance,
+                               prep.settle_time, Ts)
+        writer.start(model, u_op, prep)
+        first = steps[0] if steps else None
+        r0, r1, t_step = (first.r_from, first.r_to, first.time) if first else (0.0, 0.0, 0.0)
+        profile = steps if len(steps) > 1 else None
+        rd = sc.design.redesign
+        ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+        r_design = np.array([ref.value(k * Ts) for k in range(N)])
+        limits = (lo - u_op, hi - u_op)
+        cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
         for i in range(1, sc.estimations + 1):
             try:
                 choice = choose_design(
                     model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
                     observer=sc.design.observer, rule="fixed" if i == 1 else rd.rule,
                     redesign_index=i - 1, factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct,
-                    Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step)
+                    Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile)
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc
             ctrl = choice.controller
             dc = discretise(ctrl, Ts, *limits)
-            if i > 1:
-                plant.reset(start_values)
+            start = starter.start()
             rec = Recorder(cols, writer.plant_loop_path(i), sc.output.flush_every)
             online = OnlineIdentifier(Ts, ctrl, model)
             blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
@@ -172,21 +237,25 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                              min_excitation=sc.identification.min_excitation,
                              initial_nR=online.n_R)
             tail = tail_error(y_dev, r)
-            est = Estimation(i, model, ctrl, df, ml, overshoot_pct(t, y_dev, r0, r1, t_step),
-                             settling_time(t, y_dev, r0, r1, t_step), J, ident,
+            sm = tuple(step_metrics(t, y_dev, steps))
+            ov = max((m.overshoot_pct for m in sm), default=float("nan"))
+            st = max((m.settling_time_s for m in sm), default=float("nan"))
+            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
                              _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev),
                              tail, tail < Estimation.CONVERGED_SHARE * (abs(r1 - r0) or 1.0),
-                             choice.predicted_overshoot_pct, choice.predicted_settling_s)
+                             choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm)
             writer.estimation(est)
             results.append(est)
             model = ident.model
     except Exception as exc:
         where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
                  if isinstance(exc, RunError) else "")
-        writer.failed(f"estimation {i}: {exc}{where}")
+        writer.failed(f"estimation {i}: {exc}{where}" if i else f"before the first record: {exc}")
         raise
     finally:
-        plant.close()
+        if plant is not None:
+            plant.close()
+        archive.close()
     writer.finish(results)
     return results

@@ -1,50 +1,51 @@
-"""Operating point and nominal model from a plant FMU.
+"""Nominal model from a plant FMU: steady state, Jacobians, first-order reduction.
 
-Operating point: with a Model Exchange interface, a root search on the derivatives (below); a
-Co-Simulation-only FMU (a vendor's) is searched by simulation instead (:func:`steady_state_cs`):
-the input held constant until the output settles, and Brent's method on the input.
+The nominal model of the first estimation is the linearisation of the plant model at the
+operating point, computed by the toolchain itself from the FMU's Model Exchange interface
+(FMI 2.0 or 3.0; nothing typed in by hand):
 
-The nominal model of the first estimation is the linearisation of the Modelica model at the
-operating point, computed by the toolchain itself (nothing typed in by hand):
-
-1. steady state: solve f(x, u) = 0 and y(x) = y_op for the states x and the input u
+1. steady state: solve f(x, u) = 0 and y(x, u) = y_op for the states x and the input u
    (scipy.optimize.fsolve on the FMU's derivatives, parameter overrides applied as start values);
 2. Jacobians A, B, C, D by central finite differences of the FMU's derivatives and outputs;
-3. reduction to the design order (first order, METHOD.md section 5) by matching the DC gain
+3. reduction to the design order (first order, docs/method.md section 5) by matching the DC gain
    K = G(0) and the first time moment tau = -G'(0)/G(0) (the mean delay of the step response):
    G_N = K / (tau s + 1), i.e. a = s + 1/tau, b = K/tau.
 
+A steady state that needs the input on a limit of its range (the valve fully open or closed)
+has no usable linearisation: the model's own saturation makes df/du = 0 there. That is
+reported as such, not as the root finder's message.
+
 All values are in the user units of the scenario's signal mapping (fmu = scale * user + offset).
+Finding the plant's operating point for the records is :mod:`pyid.operating_point`'s job.
 """
 from __future__ import annotations
 
-import ctypes
-import shutil
-import tempfile
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
-
-import fmpy
 from fmpy.fmi1 import FMICallException
 
-from .plant import PlantError, Signal, _variable, read_fmu
+from .errors import OperatingPointError, PlantError
+from .plant import FMUArchive, ModelExchange, Signal
 
-__all__ = ["OperatingPoint", "Linearisation", "linearise", "first_order", "steady_state_cs",
-           "operating_point"]
+__all__ = ["SteadyState", "Linearisation", "linearise", "first_order", "me_steady_state"]
 
 
 @dataclass(frozen=True)
-class OperatingPoint:
+class SteadyState:
+    """A steady state of the FMU: output y and input u (user units), states (FMU units)."""
     y: float
     u: float
-    states: dict          # FMU state name -> value (FMU units)
+    states: dict
+
+
+OperatingPoint = SteadyState          # the name of earlier versions
 
 
 @dataclass(frozen=True)
 class Linearisation:
-    op: OperatingPoint
+    op: SteadyState
     A: np.ndarray
     B: np.ndarray
     C: np.ndarray
@@ -54,79 +55,82 @@ class Linearisation:
         return (self.C @ np.linalg.solve(s * np.eye(self.A.shape[0]) - self.A, self.B) + self.D).item()
 
 
-class _ME:
-    """Minimal Model Exchange evaluator: f(x, u) and y(x, u) at t = 0."""
-
-    def __init__(self, path, inp: Signal, out: Signal, start_values: dict):
-        md = read_fmu(path)
-        if md.modelExchange is None or not md.fmiVersion.startswith("2"):
-            raise PlantError(f"{path}: linearisation needs an FMI 2.0 Model Exchange interface; "
-                             "give nominal.polynomials and operating_point.u instead")
-        self.md = md
-        self.inp, self.out = inp, out
-        vr = {v.name: v.valueReference for v in md.modelVariables}
-        for name in [inp.name, out.name, *start_values]:
-            _variable(md, path, name, "linearisation")
-        self.nx = md.numberOfContinuousStates
-        self.state_names = [d.variable.derivative.name for d in md.derivatives]
-        self._dir = tempfile.mkdtemp(prefix="pyid-me-")
-        fmpy.extract(str(path), self._dir)
-        self.fmu = fmpy.fmi2.FMU2Model(guid=md.guid, unzipDirectory=self._dir,
-                                       modelIdentifier=md.modelExchange.modelIdentifier,
-                                       instanceName="linearise")
-        self.fmu.instantiate()
-        for name, value in start_values.items():
-            self.fmu.setReal([vr[name]], [float(value)])
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-        self.fmu.enterContinuousTimeMode()
-        self.vr_u, self.vr_y = [vr[inp.name]], [vr[out.name]]
-        self._x = (ctypes.c_double * self.nx)()
-        self._dx = (ctypes.c_double * self.nx)()
-        self.fmu.getContinuousStates(self._x, self.nx)
-        self.x0 = np.array(self._x[:])
-        self.u0 = self.fmu.getReal(self.vr_u)[0]
-
-    def eval(self, x, u_fmu):
-        self._x[:] = list(map(float, x))
-        self.fmu.setContinuousStates(self._x, self.nx)
-        self.fmu.setReal(self.vr_u, [float(u_fmu)])
-        self.fmu.getDerivatives(self._dx, self.nx)
-        return np.array(self._dx[:]), self.fmu.getReal(self.vr_y)[0]
-
-    def close(self):
-        try:
-            self.fmu.terminate(); self.fmu.freeInstance()
-        except Exception:
-            pass
-        shutil.rmtree(self._dir, ignore_errors=True)
+def _archive(fmu) -> tuple[FMUArchive, bool]:
+    return (fmu, False) if isinstance(fmu, FMUArchive) else (FMUArchive(fmu), True)
 
 
-def linearise(path, inp, out, y_op: float, start_values: dict | None = None,
-              relative_step: float = 1e-6) -> Linearisation:
-    """Steady state at output y_op (user units) and the Jacobians there, in user units."""
-    inp, out = Signal.of(inp), Signal.of(out)
-    me = _ME(path, inp, out, dict(start_values or {}))
+def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
+    """Joint root search f(x, u) = 0, y(x, u) = y_op on a Model Exchange evaluator.
+
+    Returns ``(x, u)`` in FMU units, or None when the search does not converge to 1e-8 (scaled
+    residual). ``u_range`` (FMU units) sets the scale of u, so an input start value of 0 does
+    not wreck the conditioning.
+    """
+    inp, out = me.inp, me.out
+    y_fmu = y_op * out.scale + out.offset
+    xs = np.maximum(np.abs(me.x0), 1e-12)
+    span = abs(u_range[1] - u_range[0]) if u_range is not None else 0.0
+    us = max(abs(me.u0), span, 1e-12)
+    u_guess = me.u0
+    if u_range is not None and not (min(u_range) <= me.u0 <= max(u_range)):
+        u_guess = 0.5 * (u_range[0] + u_range[1])
+
+    def residual(z):
+        x, u = z[:-1] * xs, z[-1] * us
+        dx, y = me.eval(x, u)
+        return np.r_[dx * 1e3 / xs, (y - y_fmu) / max(abs(y_fmu), 1.0)]
+
     try:
-        y_fmu = y_op * out.scale + out.offset
-        xs = np.maximum(np.abs(me.x0), 1e-12)
-        us = max(abs(me.u0), 1e-12)
+        z, info, ier, msg = scipy.optimize.fsolve(residual, np.r_[np.ones(me.nx), u_guess / us],
+                                                  full_output=True, xtol=1e-13)
+        res = np.max(np.abs(residual(z)))
+    except FMICallException as exc:
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}") from exc
+    if ier != 1 and not res <= 1e-10 or not res <= 1e-8:
+        return None
+    return z[:-1] * xs, float(z[-1] * us)
 
-        def residual(z):
-            x, u = z[:-1] * xs, z[-1] * us
-            dx, y = me.eval(x, u)
-            return np.r_[dx * 1e3 / xs, (y - y_fmu) / max(abs(y_fmu), 1.0)]
 
-        try:
-            z, info, ier, msg = scipy.optimize.fsolve(residual, np.ones(me.nx + 1), full_output=True,
-                                                      xtol=1e-13)
-        except FMICallException as exc:
-            raise PlantError(f"{path}: FMU failed during the steady-state search: {exc}") from exc
-        if ier != 1 or np.max(np.abs(residual(z))) > 1e-8:
-            raise PlantError(f"{path}: no steady state found at {out.name} = {y_op}: {msg}")
-        x_ss, u_ss = z[:-1] * xs, z[-1] * us
-        # central differences, step relative to each variable's magnitude
+def linearise(fmu, inp, out, y_op: float, start_values: dict | None = None,
+              relative_step: float = 1e-6, u_range=None) -> Linearisation:
+    """Steady state at output y_op (user units) and the Jacobians there, in user units.
+
+    Parameters
+    ----------
+    fmu : str, Path or FMUArchive
+        The plant FMU (with a Model Exchange interface, FMI 2.0 or 3.0).
+    inp, out : Signal or str
+        The mapped input and output (user units: fmu = scale * user + offset).
+    y_op : float
+        Output at the operating point (user units).
+    start_values : dict, optional
+        Parameter overrides of the model that is linearised.
+    relative_step : float
+        Central-difference step, relative to each variable's magnitude.
+    u_range : (float, float), optional
+        The input's range (user units): scales the search, and a steady state on its limits is
+        reported as such.
+
+    Raises
+    ------
+    OperatingPointError
+        No steady state at y_op, or one whose input sits on a limit of ``u_range``.
+    """
+    inp, out = Signal.of(inp), Signal.of(out)
+    archive, own = _archive(fmu)
+    me = None
+    try:
+        me = ModelExchange(archive, inp, out, dict(start_values or {}))
+        path = archive.path
+        rng_fmu = None if u_range is None else [u_range[0] * inp.scale + inp.offset,
+                                                u_range[1] * inp.scale + inp.offset]
+        sol = me_steady_state(me, y_op, rng_fmu)
+        if sol is None:
+            raise OperatingPointError(f"{path}: no steady state found at {out.name} = {y_op} for the "
+                                      "linearisation (the root search did not converge); give "
+                                      "nominal.polynomials instead")
+        x_ss, u_ss = sol
+        u_user = (u_ss - inp.offset) / inp.scale
         n = me.nx
         A = np.zeros((n, n)); B = np.zeros((n, 1)); C = np.zeros((1, n)); D = np.zeros((1, 1))
         for j in range(n):
@@ -137,14 +141,34 @@ def linearise(path, inp, out, y_op: float, start_values: dict | None = None,
         h = relative_step * max(abs(u_ss), 1e-9)
         fp, yp = me.eval(x_ss, u_ss + h); fm, ym = me.eval(x_ss, u_ss - h)
         B[:, 0] = (fp - fm) / (2 * h); D[0, 0] = (yp - ym) / (2 * h)
+        # one-sided differences tell a limit apart from a genuinely weak input
+        fp1, _ = me.eval(x_ss, u_ss + h)
+        f0, _ = me.eval(x_ss, u_ss)
+        fm1, _ = me.eval(x_ss, u_ss - h)
+        on_limit = (not np.any(np.abs(B) > 0)) or np.allclose(fp1, f0, rtol=0, atol=0) \
+            or np.allclose(fm1, f0, rtol=0, atol=0)
+        if u_range is not None:
+            lo, hi = u_range
+            tol = 1e-9 * max(1.0, abs(hi - lo))
+            on_limit = on_limit or u_user <= lo + tol or u_user >= hi - tol
+        if on_limit:
+            raise OperatingPointError(
+                f"{path}: the nominal linearisation's steady state at {out.name} = {y_op} needs "
+                f"{inp.name} = {u_user:.6g} (user units), on a limit of its range "
+                f"{list(u_range) if u_range is not None else ''}: the input has no effect there "
+                "(df/du = 0); choose nominal start values whose operating point is inside the range, "
+                "or give nominal.polynomials")
         # to user units: u_fmu = su u + ou, y_user = (y_fmu - oy) / sy
         B, D = B * inp.scale, D * inp.scale
         C, D = C / out.scale, D / out.scale
-        op = OperatingPoint(y=float(y_op), u=float((u_ss - inp.offset) / inp.scale),
-                            states=dict(zip(me.state_names, map(float, x_ss))))
+        op = SteadyState(y=float(y_op), u=float(u_user),
+                         states=dict(zip(me.state_names, map(float, x_ss))))
         return Linearisation(op, A, B, C, D)
     finally:
-        me.close()
+        if me is not None:
+            me.close()
+        if own:
+            archive.close()
 
 
 def first_order(lin: Linearisation) -> tuple[np.ndarray, np.ndarray]:
@@ -162,56 +186,3 @@ def first_order(lin: Linearisation) -> tuple[np.ndarray, np.ndarray]:
     if not tau > 0:
         raise PlantError(f"first-moment time constant is not positive ({tau}); cannot reduce to first order")
     return np.array([1.0, 1.0 / tau]), np.array([K / tau])
-
-
-def steady_state_cs(path, inp, out, y_op: float, u_range, Ts: float, tolerance: float,
-                    start_values: dict | None = None, window: float = 1000.0,
-                    max_time: float = 200000.0) -> float:
-    """Input u (user units) whose settled output is y_op, by simulating the CS FMU.
-
-    Each evaluation resets the FMU, holds u and steps it (in multiples of Ts) until the output
-    changes by less than 1e-10 relative over ``window`` seconds. The range's ends must bracket y_op.
-    """
-    import scipy.optimize
-
-    from .plant import FMUPlant
-    plant = FMUPlant(path, [inp], [out], tolerance=tolerance, start_values=start_values)
-    try:
-        h = Ts if not plant.md.coSimulation.canHandleVariableCommunicationStepSize else Ts * max(1, round(10 / Ts))
-        per_window = max(1, int(round(window / h)))
-
-        def settled(u: float) -> float:
-            plant.reset()
-            plant.set_inputs([u])
-            y_prev = plant.get_outputs()[0]
-            t = 0.0
-            while t < max_time:
-                for _ in range(per_window):
-                    plant.set_inputs([u])
-                    plant.do_step(h)
-                t += per_window * h
-                y = plant.get_outputs()[0]
-                if abs(y - y_prev) <= 1e-10 * max(1.0, abs(y)):
-                    return y
-                y_prev = y
-            raise PlantError(f"{path}: the output did not settle within {max_time:g} s at input {u:g}")
-
-        lo, hi = float(u_range[0]), float(u_range[1])
-        f_lo, f_hi = settled(lo) - y_op, settled(hi) - y_op
-        if f_lo * f_hi > 0:
-            raise PlantError(f"{path}: no steady state with {out.name if hasattr(out, 'name') else out} = "
-                             f"{y_op} in the input range [{lo}, {hi}] (settled outputs "
-                             f"{f_lo + y_op:.6g} and {f_hi + y_op:.6g})")
-        return float(scipy.optimize.brentq(lambda u: settled(u) - y_op, lo, hi,
-                                           xtol=1e-10 * max(1.0, abs(hi - lo)), rtol=1e-12))
-    finally:
-        plant.close()
-
-
-def operating_point(path, inp, out, y_op: float, u_range, Ts: float, tolerance: float,
-                    start_values: dict | None = None) -> float:
-    """u at the operating point: Model Exchange root search when the FMU has it, else simulation."""
-    md = read_fmu(path)
-    if md.modelExchange is not None and md.fmiVersion.startswith("2"):
-        return linearise(path, inp, out, y_op, start_values).op.u
-    return steady_state_cs(path, inp, out, y_op, u_range, Ts, tolerance, start_values)

@@ -10,28 +10,30 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["overshoot_pct", "settling_time", "tail_error", "PerformanceError", "performance_error"]
+__all__ = ["overshoot_pct", "settling_time", "tail_error", "PerformanceError", "performance_error",
+           "SetpointStep", "setpoint_steps", "StepMetrics", "step_metrics"]
 
 
-def overshoot_pct(t, y, r0: float, r1: float, t_step: float = 0.0) -> float:
-    """Largest excursion of y beyond r1, in the step's direction, in % of |r1 - r0| (>= 0).
-    NaN when there is no set-point step (r1 = r0): overshoot is then undefined."""
+def overshoot_pct(t, y, r0: float, r1: float, t_step: float = 0.0, t_end: float = np.inf) -> float:
+    """Largest excursion of y beyond r1, in the step's direction, in % of |r1 - r0| (>= 0), over
+    t_step <= t < t_end. NaN when there is no set-point step (r1 = r0)."""
     t, y = np.asarray(t), np.asarray(y)
     step = r1 - r0
     if step == 0:
         return float("nan")
-    after = y[t >= t_step]
+    after = y[(t >= t_step) & (t < t_end)]
     return float(max(0.0, np.max((after - r1) * np.sign(step))) / abs(step) * 100.0)
 
 
-def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float = 0.02) -> float:
-    """Time after t_step from which y stays within band*|r1 - r0| of r1; inf if it never does.
-    NaN when there is no set-point step (r1 = r0)."""
+def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float = 0.02,
+                  t_end: float = np.inf) -> float:
+    """Time after t_step from which y stays within band*|r1 - r0| of r1 until t_end; inf if it is
+    still outside at the last sample before t_end. NaN when there is no step (r1 = r0)."""
     t, y = np.asarray(t), np.asarray(y)
     if r1 == r0:
         return float("nan")
     tol = band * abs(r1 - r0)
-    mask = t >= t_step
+    mask = (t >= t_step) & (t < t_end)
     tt, yy = t[mask], y[mask]
     outside = np.flatnonzero(np.abs(yy - r1) > tol)
     if outside.size == 0:
@@ -73,3 +75,47 @@ def performance_error(y, y_c, u, u_c, Ts: float, mu: float, phi: float) -> Perfo
     J_y = float(mu * np.sum((y - y_c) ** 2) * Ts)
     J_du = float(phi * np.sum((du - du_c) ** 2) * Ts)
     return PerformanceError(J_y + J_du, J_y, J_du, float(mu), float(phi))
+
+
+@dataclass(frozen=True)
+class SetpointStep:
+    """One step of a set-point profile (deviations): r_from -> r_to at ``time``, until ``end``."""
+    time: float
+    r_from: float
+    r_to: float
+    end: float
+
+
+def setpoint_steps(profile, y_op: float, horizon: float) -> list[SetpointStep]:
+    """The steps of a piecewise-constant set point given as (time, value) pairs in absolute
+    units, in deviations from y_op. A first value other than y_op is a step at t = 0 from the
+    operating point; repeated values are no step."""
+    steps, prev = [], 0.0
+    times = [float(t) for t, _ in profile]
+    for j, (t, v) in enumerate(profile):
+        r = float(v) - y_op
+        if r != prev:
+            end = next((tt for tt in times[j + 1:] if tt > t), horizon)
+            steps.append(SetpointStep(float(t), prev, r, float(end)))
+        prev = r
+    # the window of a step ends where the next real step starts
+    return [SetpointStep(s.time, s.r_from, s.r_to, steps[k + 1].time if k + 1 < len(steps) else float(horizon))
+            for k, s in enumerate(steps)]
+
+
+@dataclass(frozen=True)
+class StepMetrics:
+    """Overshoot [%] and settling time [s] of one set-point step, and whether it settled."""
+    step: SetpointStep
+    overshoot_pct: float
+    settling_time_s: float
+
+    @property
+    def reached(self) -> bool:
+        return bool(np.isfinite(self.settling_time_s))
+
+
+def step_metrics(t, y, steps, band: float = 0.02) -> list[StepMetrics]:
+    """Overshoot and settling time of y (deviations) for every step, each within its window."""
+    return [StepMetrics(s, overshoot_pct(t, y, s.r_from, s.r_to, s.time, s.end),
+                        settling_time(t, y, s.r_from, s.r_to, s.time, band, s.end)) for s in steps]

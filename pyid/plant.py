@@ -20,6 +20,7 @@ from __future__ import annotations
 import ctypes
 import difflib
 import math
+import re
 import shutil
 import tempfile
 import zipfile
@@ -27,10 +28,12 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import fmpy
+import numpy as np
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu", "read_fmu"]
+__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "FMUArchive", "DEFAULT_TOLERANCE",
+           "inspect_fmu", "read_fmu", "ModelExchange"]
 
 DEFAULT_TOLERANCE = 1e-8
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
@@ -76,10 +79,10 @@ def read_fmu(path) -> "fmpy.model_description.ModelDescription":
     return md
 
 
-def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
+def inspect_fmu(path, md=None) -> "fmpy.model_description.ModelDescription":
     """Read and check an FMU file as a Co-Simulation plant; returns its model description."""
     path = Path(path)
-    md = read_fmu(path)
+    md = md or read_fmu(path)
     if md.coSimulation is None:
         kinds = [k for k, v in (("Model Exchange", md.modelExchange),
                                 ("Scheduled Execution", getattr(md, "scheduledExecution", None))) if v]
@@ -97,88 +100,280 @@ def inspect_fmu(path) -> "fmpy.model_description.ModelDescription":
     return md
 
 
+def _close_matches(md, name: str) -> str:
+    lower = {}
+    for v in md.modelVariables:
+        lower.setdefault(v.name.lower(), v.name)
+    base = name.split("[")[0].lower()
+    close = [lower[c] for c in difflib.get_close_matches(name.lower(), list(lower), n=5, cutoff=0.5)]
+    if not close and base != name.lower():
+        close = [lower[c] for c in difflib.get_close_matches(base, list(lower), n=5, cutoff=0.5)]
+    return f"; close matches: {', '.join(close)}" if close else ""
+
+
 def _variable(md, path, name: str, role: str):
+    """The model variable called ``name`` (an array variable for ``x[2]``); PlantError with close
+    matches when there is none."""
     vars_ = {v.name: v for v in md.modelVariables}
-    if name not in vars_:
-        lower = {}
-        for n in vars_:
-            lower.setdefault(n.lower(), n)
-        close = [lower[c] for c in difflib.get_close_matches(name.lower(), list(lower), n=5, cutoff=0.5)]
-        hint = f"; close matches: {', '.join(close)}" if close else ""
-        raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU{hint}")
-    return vars_[name]
+    if name in vars_:
+        return vars_[name]
+    m = _ELEMENT.match(name)
+    if m and m.group(1) in vars_ and vars_[m.group(1)].dimensions:
+        return vars_[m.group(1)]
+    raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU{_close_matches(md, name)}")
+
+
+_ELEMENT = re.compile(r"^(.+)\[\s*(\d+(?:\s*,\s*\d+)*)\s*\]$")
+_REAL = ("Real", "Float64")
+_INTEGER = ("Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64")
+
+
+def _shape(md, v, start_values: dict) -> tuple:
+    """Current shape of variable v: fixed dimensions, or the value of the structural parameter
+    that holds each dimension (the scenario's start value when it sets one)."""
+    by_vr = {x.valueReference: x for x in md.modelVariables}
+    shape = []
+    for d in v.dimensions:
+        if d.start is not None:
+            shape.append(int(d.start))
+        else:
+            holder = by_vr[d.valueReference]
+            shape.append(int(start_values.get(holder.name, holder.start)))
+    return tuple(shape)
+
+
+def _element(md, path, name: str, role: str, start_values: dict):
+    """(variable, flat index or None, size): ``x[i,j]`` is element (i, j) (1-based, row-major as
+    FMI 3 serialises arrays) of the array variable x; a one-element array may be named plainly."""
+    v = _variable(md, path, name, role)
+    if not v.dimensions:
+        return v, None, 1
+    shape = _shape(md, v, start_values)
+    size = int(np.prod(shape)) if shape else 1
+    if v.name == name:
+        if size != 1:
+            raise PlantError(f"{path}: {role} '{name}' is an array of shape {shape}; map one element, "
+                             f"e.g. '{name}[1]'")
+        return v, 0, 1
+    idx = [int(i) for i in _ELEMENT.match(name).group(2).split(",")]
+    if len(idx) != len(shape) or any(not 1 <= i <= n for i, n in zip(idx, shape)):
+        raise PlantError(f"{path}: {role} '{name}': index out of range for array '{v.name}' of "
+                         f"shape {shape} (indices start at 1)")
+    flat = int(np.ravel_multi_index([i - 1 for i in idx], shape))
+    return v, flat, size
+
+
+def _array_start(v, size: int) -> list:
+    """Start values of an array variable as a flat list of floats."""
+    if v.start is None:
+        return [0.0] * size
+    vals = [float(x) for x in str(v.start).split()]
+    if len(vals) == 1 and size > 1:
+        vals = vals * size
+    if len(vals) != size:
+        return (vals + [0.0] * size)[:size]
+    return vals
+
+
+def _flat(value) -> list:
+    return [float(x) for x in np.ravel(np.asarray(value, dtype=float))]
+
+
+class FMUArchive:
+    """An FMU file read and extracted once per run, shared by every instance made from it (the
+    Co-Simulation plant, the Model Exchange evaluator of the steady-state search and the
+    linearisation).
+
+    Parameters
+    ----------
+    path : str or Path
+        The FMU file.
+    """
+
+    def __init__(self, path):
+        self.path = Path(path)
+        self.md = read_fmu(self.path)
+        self._dir = None
+
+    @property
+    def unzip_dir(self) -> str:
+        """The folder the FMU is extracted to (extracted on first use)."""
+        if self._dir is None:
+            d = tempfile.mkdtemp(prefix="pyid-fmu-")
+            try:
+                _extract(self.path, d)
+            except BaseException:
+                shutil.rmtree(d, ignore_errors=True)
+                raise
+            self._dir = d
+        return self._dir
+
+    def close(self) -> None:
+        if self._dir is not None:
+            shutil.rmtree(self._dir, ignore_errors=True)
+            self._dir = None
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def _extract(path, dest) -> None:
+    try:
+        fmpy.extract(str(path), dest)
+    except Exception as exc:
+        raise PlantError(f"{path}: cannot extract the FMU: {exc}") from exc
 
 
 class FMUPlant:
-    """A Co-Simulation FMU as the plant block: named inputs in, named outputs out, one step."""
+    """A Co-Simulation FMU as the plant block: named inputs in, named outputs out, one step.
+
+    Initialisation follows the FMI standard's order (docs/method.md, "Operating point"): structural
+    parameters in configuration mode (FMI 3), start values after instantiation, then the mapped
+    inputs before and during initialisation mode, so the FMU's initial equations see the input
+    the loop will apply (``initialise(inputs=...)``).
+    """
 
     def __init__(self, path, inputs, outputs, tolerance: float = DEFAULT_TOLERANCE,
-                 start_values: dict | None = None, instance_name: str = "plant"):
-        self.path = Path(path)
-        self.md = md = inspect_fmu(self.path)
+                 start_values: dict | None = None, instance_name: str = "plant",
+                 archive: FMUArchive | None = None, initial_inputs=None):
+        self._own_archive = archive is None
+        self.archive = archive or FMUArchive(path)
+        self.path = self.archive.path
+        self.md = md = self.archive.md
+        try:
+            self._setup(md, inputs, outputs, tolerance, start_values, instance_name, initial_inputs)
+        except BaseException:
+            self.close()
+            raise
+
+    def _setup(self, md, inputs, outputs, tolerance, start_values, instance_name, initial_inputs):
+        inspect_fmu(self.path, md)
         self.fmi3 = md.fmiVersion.startswith("3")
         self.inputs = [Signal.of(s) for s in inputs]
         self.outputs = [Signal.of(s) for s in outputs]
         self.tolerance = float(tolerance)
+        self.instance_name = instance_name
         if not (self.tolerance > 0 and math.isfinite(self.tolerance)):
             raise PlantError(f"{self.path}: tolerance must be positive, got {tolerance}")
-        real_types = ("Real", "Float64")
+        self.start_values = dict(start_values or {})
+        self._check_start_values()
+        mapped = []
         for sig, role, causalities in [(x, "input", ("input",)) for x in self.inputs] + \
                 [(x, "output", ("output", "local")) for x in self.outputs]:
-            v = _variable(md, self.path, sig.name, role)
-            if v.causality not in causalities or v.type not in real_types:
+            v, flat, size = _element(md, self.path, sig.name, role, self.start_values)
+            if v.causality not in causalities or v.type not in _REAL:
                 raise PlantError(f"{self.path}: {role} '{sig.name}' has causality '{v.causality}' and "
                                  f"type {v.type}; a plant {role} must be a Real with causality "
                                  f"{' or '.join(repr(c) for c in causalities)}")
             if v.variability not in ("continuous", "discrete"):
                 raise PlantError(f"{self.path}: {role} '{sig.name}' has variability '{v.variability}'; "
                                  "a mapped signal must be continuous or discrete")
-        self.start_values = dict(start_values or {})
-        for name in self.start_values:
-            v = _variable(md, self.path, name, "start value")
-            if v.variability == "constant" or v.causality in ("independent", "calculatedParameter") \
-                    or v.type not in real_types:
-                raise PlantError(f"{self.path}: cannot set a start value of '{name}' "
-                                 f"(causality {v.causality}, variability {v.variability}, type {v.type})")
+            mapped.append((v, flat, size))
+        self._vars = {v.name: v for v in md.modelVariables}
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
-        self._unzip = tempfile.mkdtemp(prefix="pyid-fmu-")
-        try:
-            fmpy.extract(str(self.path), self._unzip)
-            cls = fmpy.fmi3.FMU3Slave if self.fmi3 else fmpy.fmi2.FMU2Slave
-            self.fmu = cls(guid=md.guid if not self.fmi3 else md.instantiationToken,
-                           unzipDirectory=self._unzip,
-                           modelIdentifier=md.coSimulation.modelIdentifier,
-                           instanceName=instance_name)
-            self.fmu.instantiate()
-        except Exception as exc:
-            shutil.rmtree(self._unzip, ignore_errors=True)
-            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}") from exc
-        n_in, n_out = len(self.inputs), len(self.outputs)
-        vr_t = ctypes.c_uint32
-        self._in_vr = (vr_t * n_in)(*[self._vr[s.name] for s in self.inputs])
-        self._out_vr = (vr_t * n_out)(*[self._vr[s.name] for s in self.outputs])
-        self._in_val = (ctypes.c_double * n_in)()
-        self._out_val = (ctypes.c_double * n_out)()
+        n_in = len(self.inputs)
+        in_map, out_map = mapped[:n_in], mapped[n_in:]
+        # unique value references in order; each mapped signal is an index into the flat buffer
+        self._in_vars, self._in_idx, self._in_size = self._layout(in_map)
+        self._out_vars, self._out_idx, self._out_size = self._layout(out_map)
+        # the full input arrays: elements the scenario does not map keep their start values
+        self._in_buf = (ctypes.c_double * self._in_size)(*self._input_start())
+        self._out_val = (ctypes.c_double * self._out_size)()
         self._in_scale = [(s.scale, s.offset) for s in self.inputs]
         self._out_scale = [(1.0 / s.scale, s.offset) for s in self.outputs]
-        # hot path: fmpy's raw ctypes functions (argtypes set by fmpy), status checked here
+        self._fixed_h = None
+        self.fmu = None
+        self.reinstantiated = 0
+        self._instantiate()
+        self.initialise(inputs=initial_inputs)
+
+    @staticmethod
+    def _layout(mapped):
+        order, offsets, idx, total = [], {}, [], 0
+        for v, flat, size in mapped:
+            if v.name not in offsets:
+                offsets[v.name] = total
+                order.append((v, size))
+                total += size
+            idx.append(offsets[v.name] + (flat or 0))
+        return order, idx, total
+
+    def _input_start(self) -> list:
+        vals = []
+        for v, size in self._in_vars:
+            if v.name in self.start_values:
+                vals += _flat(self.start_values[v.name])
+            elif v.dimensions:
+                vals += _array_start(v, size)
+            else:
+                vals.append(float(v.start) if v.start is not None else 0.0)
+        return vals
+
+    def _check_start_values(self) -> None:
+        for name, value in self.start_values.items():
+            v = _variable(self.md, self.path, name, "start value")
+            if v.name != name:
+                raise PlantError(f"{self.path}: start value '{name}': set the whole array '{v.name}' "
+                                 "(a list), not one element")
+            if v.variability == "constant" or v.causality in ("independent", "calculatedParameter") \
+                    or v.type not in _REAL + _INTEGER:
+                raise PlantError(f"{self.path}: cannot set a start value of '{name}' "
+                                 f"(causality {v.causality}, variability {v.variability}, type {v.type})")
+            vals = np.ravel(np.asarray(value, dtype=float))
+            if not np.all(np.isfinite(vals)):
+                raise PlantError(f"{self.path}: start value '{name}' is not finite: {value}")
+            if v.type in _INTEGER and np.any(vals != np.round(vals)):
+                raise PlantError(f"{self.path}: start value '{name}' must be a whole number "
+                                 f"(type {v.type}), got {value}")
+            if v.causality == "structuralParameter" and not self.md.fmiVersion.startswith("3"):
+                raise PlantError(f"{self.path}: structural parameter '{name}' needs FMI 3")
+            size = int(np.prod(_shape(self.md, v, self.start_values))) if v.dimensions else 1
+            if vals.size != size:
+                raise PlantError(f"{self.path}: start value '{name}' has {vals.size} values; "
+                                 f"'{name}' has {size} (shape {_shape(self.md, v, self.start_values)})")
+
+    def _instantiate(self) -> None:
+        md = self.md
+        try:
+            cls = fmpy.fmi3.FMU3Slave if self.fmi3 else fmpy.fmi2.FMU2Slave
+            self.fmu = cls(guid=md.guid if not self.fmi3 else md.instantiationToken,
+                           unzipDirectory=self.archive.unzip_dir,
+                           modelIdentifier=md.coSimulation.modelIdentifier,
+                           instanceName=self.instance_name)
+            self.fmu.instantiate()
+        except PlantError:
+            raise
+        except Exception as exc:
+            self.fmu = None
+            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}") from exc
+        self._bind()
+
+    def _bind(self) -> None:
+        """Hot path: fmpy's raw ctypes functions (argtypes set by fmpy), status checked here."""
+        vr_t = ctypes.c_uint32
+        in_vr = (vr_t * len(self._in_vars))(*[v.valueReference for v, _ in self._in_vars])
+        out_vr = (vr_t * len(self._out_vars))(*[v.valueReference for v, _ in self._out_vars])
+        self._in_vr, self._out_vr = in_vr, out_vr
+        n_in, n_out = len(in_vr), len(out_vr)
+        ni, no = self._in_size, self._out_size
         raw = self.fmu._functions
         comp = self.fmu.component
+        buf, out = self._in_buf, self._out_val
         if self.fmi3:
             fset, fget, fdo = raw["fmi3SetFloat64"], raw["fmi3GetFloat64"], raw["fmi3DoStep"]
             ev, term, early, last = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
             refs = (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
-            self._set = lambda: fset(comp, self._in_vr, n_in, self._in_val, n_in)
-            self._get = lambda: fget(comp, self._out_vr, n_out, self._out_val, n_out)
+            self._set = lambda: fset(comp, in_vr, n_in, buf, ni)
+            self._get = lambda: fget(comp, out_vr, n_out, out, no)
             self._do = lambda t, h: fdo(comp, t, h, True, *refs)
         else:
             fset, fget, fdo = raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
-            self._set = lambda: fset(comp, self._in_vr, n_in, self._in_val)
-            self._get = lambda: fget(comp, self._out_vr, n_out, self._out_val)
+            self._set = lambda: fset(comp, in_vr, n_in, buf)
+            self._get = lambda: fget(comp, out_vr, n_out, out)
             self._do = lambda t, h: fdo(comp, t, h, True)
-        self._initialised = False
-        self._fixed_h = None
-        self.initialise()
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
@@ -193,36 +388,106 @@ class FMUPlant:
         if not getattr(cs, "canHandleVariableCommunicationStepSize", True):
             self._fixed_h = h        # every doStep must then use this one step
 
+    @property
+    def can_save_state(self) -> bool:
+        """True when the FMU declares canGetAndSetFMUState."""
+        return bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False))
+
     # -- lifecycle -----------------------------------------------------------------------------
-    def initialise(self, start_values: dict | None = None) -> None:
-        """Set start values, enter and exit initialisation at t = 0 with the tolerance."""
+    def _set_values(self, items) -> None:
+        _set_named(self.fmu, self.fmi3, self._vars, items)
+
+    def initialise(self, start_values: dict | None = None, inputs=None) -> None:
+        """Initialise at t = 0: structural parameters in configuration mode (FMI 3), start values,
+        then the mapped ``inputs`` (user units; default: their start values) before and during
+        initialisation mode, then exit initialisation with the tolerance."""
         if start_values is not None:
             self.start_values = dict(start_values)
+            self._check_start_values()
+        if inputs is not None:
+            for i, (v, (sc, off)) in enumerate(zip(inputs, self._in_scale)):
+                x = float(v)
+                if not math.isfinite(x):
+                    raise PlantError(f"{self.path}: input '{self.inputs[i].name}' = {v} is not finite")
+                self._in_buf[self._in_idx[i]] = x * sc + off
+        structural = [(n, x) for n, x in self.start_values.items()
+                      if self._vars[n].causality == "structuralParameter"]
+        others = [(n, x) for n, x in self.start_values.items()
+                  if self._vars[n].causality != "structuralParameter"]
+        step = "start values"
         try:
-            for name, value in self.start_values.items():
-                vr = [self._vr[name]]
-                (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vr, [float(value)])
+            if structural:
+                step = "configuration mode (structural parameters)"
+                self.fmu.enterConfigurationMode()
+                self._set_values(structural)
+                self.fmu.exitConfigurationMode()
+            step = "start values"
+            self._set_values(others)
+            step = "inputs before initialisation"
+            if not self.fmi3 and self._in_size:
+                self._set_inputs_checked()
+            step = "initialisation mode"
             if self.fmi3:
                 self.fmu.enterInitializationMode(tolerance=self.tolerance, startTime=0.0)
             else:
                 self.fmu.setupExperiment(tolerance=self.tolerance, startTime=0.0)
                 self.fmu.enterInitializationMode()
+            step = "inputs in initialisation mode"
+            if self._in_size:
+                self._set_inputs_checked()
+            step = "exitInitializationMode"
             self.fmu.exitInitializationMode()
-        except FMICallException as exc:
-            raise PlantError(f"{self.path}: initialisation failed: {exc}") from exc
+        except (FMICallException, AttributeError) as exc:
+            raise PlantError(f"{self.path}: initialisation failed ({step}): {exc}") from exc
         self.time = 0.0
         self.step_index = 0
         self._initialised = True
+        self.initial_inputs = [(self._in_buf[j] - off) / sc
+                               for j, (sc, off) in zip(self._in_idx, self._in_scale)]
 
-    def reset(self, start_values: dict | None = None) -> None:
-        """Back to t = 0 and re-initialise (FMI reset), optionally with new start values."""
+    def _set_inputs_checked(self) -> None:
+        status = self._set()
+        if status > 1:
+            raise FMICallException(function="fmiSetReal (inputs)", status=status)
+
+    def reset(self, start_values: dict | None = None, inputs=None) -> str:
+        """Back to t = 0 and re-initialise, optionally with new start values and inputs.
+
+        Uses fmi2Reset / fmi3Reset; when the FMU's reset fails, the instance is freed and
+        instantiated again. Returns ``"reset"`` or ``"re-instantiated"``.
+        """
+        how = "reset"
         try:
             self.fmu.reset()
-        except FMICallException as exc:
-            raise PlantError(f"{self.path}: reset failed: {exc}") from exc
-        self.initialise(start_values)
+        except FMICallException:
+            how = "re-instantiated"
+            self._free()
+            self._instantiate()
+            self.reinstantiated += 1
+        self.initialise(start_values, inputs)
+        return how
 
-    def close(self) -> None:
+    def save_state(self):
+        """The FMU's internal state (fmiGetFMUstate) and the adapter's time; see restore_state."""
+        if not self.can_save_state:
+            raise PlantError(f"{self.path}: the FMU cannot get and set its state "
+                             "(canGetAndSetFMUState is not true)")
+        try:
+            return (self.fmu.getFMUState(), self.time)
+        except FMICallException as exc:
+            raise PlantError(f"{self.path}: fmiGetFMUstate failed: {exc}") from exc
+
+    def restore_state(self, saved) -> None:
+        """Restore a state from :meth:`save_state`; the step counter starts again at 0."""
+        state, time = saved
+        try:
+            self.fmu.setFMUState(state)
+        except FMICallException as exc:
+            raise PlantError(f"{self.path}: fmiSetFMUstate failed: {exc}") from exc
+        self.time = time
+        self.step_index = 0
+
+    def _free(self) -> None:
         if getattr(self, "fmu", None) is not None:
             try:
                 self.fmu.terminate()
@@ -233,7 +498,11 @@ class FMUPlant:
             except Exception:
                 pass
             self.fmu = None
-        shutil.rmtree(getattr(self, "_unzip", ""), ignore_errors=True)
+
+    def close(self) -> None:
+        self._free()
+        if getattr(self, "_own_archive", False) and getattr(self, "archive", None) is not None:
+            self.archive.close()
 
     def __enter__(self):
         return self
@@ -244,8 +513,9 @@ class FMUPlant:
     # -- signals -------------------------------------------------------------------------------
     def set_inputs(self, values) -> None:
         """Set the mapped inputs (user units)."""
+        buf, idx = self._in_buf, self._in_idx
         for i, (v, (sc, off)) in enumerate(zip(values, self._in_scale)):
-            self._in_val[i] = v * sc + off
+            buf[idx[i]] = v * sc + off
         status = self._set()
         if status > 1:
             self._fail(f"fmiSetReal returned {_label(status)}")
@@ -255,7 +525,8 @@ class FMUPlant:
         status = self._get()
         if status > 1:
             self._fail(f"fmiGetReal returned {_label(status)}")
-        out = [(self._out_val[i] - off) * isc for i, (isc, off) in enumerate(self._out_scale)]
+        val = self._out_val
+        out = [(val[j] - off) * isc for j, (isc, off) in zip(self._out_idx, self._out_scale)]
         for sig, v in zip(self.outputs, out):
             if not math.isfinite(v):
                 self._fail(f"output '{sig.name}' is {v}")
@@ -276,3 +547,134 @@ class FMUPlant:
     def _fail(self, what: str, where: bool = True) -> None:
         loc = f" at t = {self.time:g} s (step {self.step_index})" if where else ""
         raise StepError(f"{self.path}: {what}{loc}", self.time, self.step_index)
+
+
+class ModelExchange:
+    """Model Exchange evaluator of an FMU (FMI 2.0 or 3.0): f(x, u) and y(x, u) at t = 0.
+
+    Used by the steady-state search and the linearisation; never for the records (those use the
+    Co-Simulation interface). Inputs and outputs are in FMU units; ``inp`` and ``out`` are the
+    mapped variables (a scalar or an element ``x[i]`` of an FMI 3 array).
+
+    Parameters
+    ----------
+    archive : FMUArchive
+        The FMU, extracted once per run.
+    inp, out : Signal
+        The mapped input and output.
+    start_values : dict
+        Parameter overrides applied before initialisation.
+    u_start : float, optional
+        The input (FMU units) set before and during initialisation.
+    """
+
+    def __init__(self, archive: FMUArchive, inp, out, start_values: dict, u_start=None):
+        md = archive.md
+        path = archive.path
+        if md.modelExchange is None:
+            raise PlantError(f"{path}: the FMU has no Model Exchange interface; give "
+                             "nominal.polynomials (and operating_point.u, or let the Co-Simulation "
+                             "steady-state search find it)")
+        self.md, self.path = md, path
+        self.fmi3 = md.fmiVersion.startswith("3")
+        self.inp, self.out = Signal.of(inp), Signal.of(out)
+        sv = dict(start_values)
+        vin, self._iu, nin = _element(md, path, self.inp.name, "linearisation input", sv)
+        vout, self._iy, nout = _element(md, path, self.out.name, "linearisation output", sv)
+        self._iu, self._iy = self._iu or 0, self._iy or 0
+        for name in sv:
+            _variable(md, path, name, "linearisation start value")
+        vars_ = {v.name: v for v in md.modelVariables}
+        self.nx = int(md.numberOfContinuousStates)
+        self.state_names = [d.variable.derivative.name if d.variable.derivative is not None else d.variable.name
+                            for d in md.derivatives]
+        cls = fmpy.fmi3.FMU3Model if self.fmi3 else fmpy.fmi2.FMU2Model
+        token = md.instantiationToken if self.fmi3 else md.guid
+        self.fmu = cls(guid=token, unzipDirectory=archive.unzip_dir,
+                       modelIdentifier=md.modelExchange.modelIdentifier, instanceName="model_exchange")
+        self._get = self.fmu.getFloat64 if self.fmi3 else (lambda vr, n: self.fmu.getReal(vr))
+        self._setr = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
+        self.vr_u, self.vr_y = [vin.valueReference], [vout.valueReference]
+        self._nu, self._ny = nin, nout
+        self._ubuf = (_input_buffer(vin, nin, sv))
+        try:
+            self.fmu.instantiate()
+            structural = [(n, x) for n, x in sv.items() if vars_[n].causality == "structuralParameter"]
+            if structural:
+                self.fmu.enterConfigurationMode()
+                _set_named(self.fmu, self.fmi3, vars_, structural)
+                self.fmu.exitConfigurationMode()
+            _set_named(self.fmu, self.fmi3, vars_,
+                       [(n, x) for n, x in sv.items() if vars_[n].causality != "structuralParameter"])
+            if u_start is not None:
+                self._ubuf[self._iu] = float(u_start)
+                if not self.fmi3:
+                    self._set_u()
+            if self.fmi3:
+                self.fmu.enterInitializationMode(startTime=0.0)
+            else:
+                self.fmu.setupExperiment(startTime=0.0)
+                self.fmu.enterInitializationMode()
+            if u_start is not None:
+                self._set_u()
+            self.fmu.exitInitializationMode()
+            if self.fmi3:
+                self.fmu.updateDiscreteStates()
+            self.fmu.enterContinuousTimeMode()
+            self._x = (ctypes.c_double * max(self.nx, 1))()
+            self._dx = (ctypes.c_double * max(self.nx, 1))()
+            self.fmu.getContinuousStates(self._x, self.nx)
+            self.x0 = np.array(self._x[:self.nx])
+            self.u0 = self._get(self.vr_u, self._nu)[self._iu]
+        except FMICallException as exc:
+            self.close()
+            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}") from exc
+        except BaseException:
+            self.close()
+            raise
+
+    def _set_u(self):
+        self._setr(self.vr_u, list(self._ubuf))
+
+    def eval(self, x, u_fmu):
+        """(dx/dt, y) at states x and input u (FMU units)."""
+        self._x[:self.nx] = list(map(float, x))
+        self.fmu.setContinuousStates(self._x, self.nx)
+        self._ubuf[self._iu] = float(u_fmu)
+        self._set_u()
+        if self.fmi3:
+            self.fmu.getContinuousStateDerivatives(self._dx, self.nx)
+        else:
+            self.fmu.getDerivatives(self._dx, self.nx)
+        return np.array(self._dx[:self.nx]), self._get(self.vr_y, self._ny)[self._iy]
+
+    def close(self):
+        if getattr(self, "fmu", None) is not None:
+            try:
+                self.fmu.terminate()
+            except Exception:
+                pass
+            try:
+                self.fmu.freeInstance()
+            except Exception:
+                pass
+            self.fmu = None
+
+
+def _input_buffer(v, size, start_values) -> list:
+    if v.name in start_values:
+        return _flat(start_values[v.name])
+    if v.dimensions:
+        return _array_start(v, size)
+    return [float(v.start) if v.start is not None else 0.0]
+
+
+def _set_named(fmu, fmi3: bool, vars_: dict, items) -> None:
+    for name, value in items:
+        v = vars_[name]
+        vals = _flat(value)
+        if v.type in _REAL:
+            (fmu.setFloat64 if fmi3 else fmu.setReal)([v.valueReference], vals)
+        else:
+            getattr(fmu, f"set{v.type}" if fmi3 else "setInteger")([v.valueReference],
+                                                                   [int(round(x)) for x in vals])

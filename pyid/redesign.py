@@ -26,7 +26,7 @@ import numpy as np
 
 from .controller import discretise
 from .design import Controller, DesignError, lq_design
-from .metrics import overshoot_pct, settling_time
+from .metrics import overshoot_pct, settling_time, step_metrics
 from .model_loop import simulate_loop
 
 __all__ = ["DesignChoice", "choose_design"]
@@ -39,19 +39,27 @@ class DesignChoice:
     predicted_settling_s: float
 
 
-def _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step):
+def _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps=None):
     ml = simulate_loop(a, b, discretise(ctrl, Ts, *limits), r, Ts)
     t = ml.t
-    return overshoot_pct(t, ml.y, r0, r1, t_step), settling_time(t, ml.y, r0, r1, t_step)
+    if steps is None:
+        return overshoot_pct(t, ml.y, r0, r1, t_step), settling_time(t, ml.y, r0, r1, t_step)
+    # a set-point profile: the worst step decides
+    m = step_metrics(t, ml.y, steps)
+    return max(x.overshoot_pct for x in m), max(x.settling_time_s for x in m)
 
 
 def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_index: int,
                   factor: float, max_overshoot_pct: float, Ts: float, limits, r, r0: float,
-                  r1: float, t_step: float, grid: int = 48) -> DesignChoice:
-    """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring)."""
+                  r1: float, t_step: float, grid: int = 48, steps=None) -> DesignChoice:
+    """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring).
+
+    ``steps`` (a list of :class:`pyid.metrics.SetpointStep`) makes the prediction use every step
+    of a set-point profile (the worst overshoot and settling time); without it the single step
+    r0 -> r1 at t_step is used."""
     if rule == "fixed":
         ctrl = lq_design(a, b, mu, phi, observer)
-        ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step)
+        ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
         return DesignChoice(ctrl, ov, st)
     if rule != "zero_overshoot":
         raise DesignError(f"unknown redesign rule {rule!r}")
@@ -66,7 +74,7 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
                 ctrl = lq_design(a, b, mu, phi_i, -o)
             except DesignError:
                 continue
-            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step)
+            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
             if ov <= max_overshoot_pct and (best is None or st < best.predicted_settling_s):
                 best = DesignChoice(ctrl, ov, st)
         if best is not None:

@@ -75,7 +75,7 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float) -> str:
     return name
 
 
-def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
+def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
     d = Path(d)
     y_op = sc.operating_point.y
     figs = [_fig_loop(d, est, y_op, u_op) for est in results]
@@ -101,7 +101,8 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
     fmu = sc.fmu_path
     lines = [f"# Scenario `{sc.name}`", "", sc.description.strip(), "",
              f"- plant FMU: `{sc.plant.fmu}` (sha256 `{_sha256(fmu)}`)",
-             f"- operating point: y = {y_op} K, u = {u_op:.6g} (user units)",
+             f"- operating point: y = {y_op}, u = {u_op:.6g} (user units; "
+             f"{prep.op.method if prep else 'given'})",
              f"- T_s = {sc.sampling_time} s, horizon {sc.horizon} s per record, noise σ = "
              f"{sc.noise.sigma} (seed {sc.noise.seed})",
              f"- nominal model G_N = {tf_str(nominal.b, nominal.a)} (deviations, user units)",
@@ -119,6 +120,32 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
                      f"{e.settling_time_s:.0f} ({e.predicted_settling_s:.0f}) | {e.J.J:.4g} | "
                      f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {tf_str(e.controller.q, e.controller.p)} | "
                      f"{tf_str(e.model.b, e.model.a)} |")
+    lines += ["", "## Start of each record", "",
+              f"Every record must start within operating_point.tolerance = {sc.operating_point.tolerance:g} "
+              "of y_op; the input is set to u_op before and during the FMU's initialisation.", "",
+              "| estimation | y(0) | y(0) − y_op | settled s | how the start state was obtained |",
+              "|---|---|---|---|---|"]
+    for e in results:
+        if e.start is not None:
+            lines.append(f"| {e.index} | {e.start.y0:.6g} | {e.start.y0 - y_op:.2e} | "
+                         f"{e.start.settled_s:g} | {e.start.how} |")
+    if any(len(e.steps) > 1 for e in results) or any(not e.setpoint_reached for e in results):
+        lines += ["", "## Set-point steps", "",
+                  "| estimation | step | time s | from → to | overshoot % | settling s | reached |",
+                  "|---|---|---|---|---|---|---|"]
+        for e in results:
+            for j, m in enumerate(e.steps, 1):
+                lines.append(f"| {e.index} | {j} | {m.step.time:g} | {m.step.r_from + y_op:g} → "
+                             f"{m.step.r_to + y_op:g} | {m.overshoot_pct:.2f} | {m.settling_time_s:.0f} | "
+                             f"{'yes' if m.reached else '**set point not reached**'} |")
+    if prep is not None and any(c.note for c in prep.setpoints):
+        lines += ["", "Set-point reachability: " + "; ".join(f"{c.value:g}: {c.note}"
+                                                            for c in prep.setpoints if c.note)]
+    if prep is not None and prep.unreachable:
+        lines += ["", "**Set point not reached:** " + "; ".join(
+            f"{c.value:g} needs about {c.u_needed:.4g} (outside the input range "
+            f"[{sc.plant.input.range[0]:g}, {sc.plant.input.range[1]:g}])" for c in prep.unreachable)
+            + " — the run was allowed by operating_point.allow_unreachable_setpoint."]
     lines += ["", "Predicted: the model loop of C_i with the model it was designed for. "
               f"J^Δ weights: μ and φ of each design (φ = {', '.join(f'{e.J.phi:g}' for e in results)})."]
     lines += ["", "## Modified vs standard dual-YK scheme on the same records", "",

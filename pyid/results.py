@@ -24,7 +24,10 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", 
                    "design_model_den", "controller_num", "controller_den", "m1", "m2",
                    "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged",
                    "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
-                   "predicted_settling_time_s"]
+                   "predicted_settling_time_s", "y0", "start_settled_s", "start_method",
+                   "setpoint_reached"]
+STEP_COLUMNS = ["estimation", "step", "time_s", "r_from", "r_to", "overshoot_pct", "settling_time_s",
+                "reached"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
                       "loop_gap_rms"]
 ITERATION_COLUMNS = ["estimation", "iteration", "nR", "nR_rel", "model_num", "model_den", "m3m4",
@@ -51,10 +54,11 @@ class ResultWriter:
     def _status(self, text: str) -> None:
         (self.dir / "status.txt").write_text(text + "\n")
 
-    def start(self, nominal, u_op: float) -> None:
+    def start(self, nominal, u_op: float, prep=None) -> None:
         self.dir.mkdir(parents=True, exist_ok=True)
+        self.prep = prep
         for name, cols in (("summary.csv", SUMMARY_COLUMNS), ("iterations.csv", ITERATION_COLUMNS),
-                           ("comparison.csv", COMPARISON_COLUMNS)):
+                           ("comparison.csv", COMPARISON_COLUMNS), ("steps.csv", STEP_COLUMNS)):
             with open(self.dir / name, "w", newline="") as f:
                 csv.writer(f).writerow(cols)
         self.u_op = u_op
@@ -81,7 +85,9 @@ class ResultWriter:
                fmt_poly(est.controller.m1), fmt_poly(est.controller.m2),
                fmt_float(est.y_loop_gap), fmt_float(it[0].n_R_rel), fmt_float(it[-1].n_R_rel),
                len(it), est.identification.converged, fmt_float(est.tail_error), est.converged,
-               fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s)]
+               fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s),
+               fmt_float(est.start.y0) if est.start else "", fmt_float(est.start.settled_s) if est.start else "",
+               est.start.how if est.start else "", est.setpoint_reached]
         with open(self.dir / "summary.csv", "a", newline="") as f:
             csv.writer(f).writerow(row)
         with open(self.dir / "iterations.csv", "a", newline="") as f:
@@ -95,13 +101,22 @@ class ResultWriter:
             for scheme, order, m, g in est.comparison:
                 w.writerow([est.index, scheme, order, fmt_poly(m.b) if m else "", fmt_poly(m.a) if m else "",
                             fmt_float(g)])
+        y_op = self.scenario.operating_point.y
+        with open(self.dir / "steps.csv", "a", newline="") as f:
+            w = csv.writer(f)
+            for j, m in enumerate(est.steps, 1):
+                w.writerow([est.index, j, fmt_float(m.step.time), fmt_float(m.step.r_from + y_op),
+                            fmt_float(m.step.r_to + y_op), fmt_float(m.overshoot_pct),
+                            fmt_float(m.settling_time_s), m.reached])
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
+        self.dir.mkdir(parents=True, exist_ok=True)
         self._status(f"failed: {message}")
 
     def finish(self, results) -> None:
         from .report import write_report
         if self.scenario.output.figures:
-            write_report(self.dir, self.scenario, results, self.nominal, self.u_op)
+            write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
+                         getattr(self, "prep", None))
         self._status(f"finished: scenario {self.scenario.name}, {len(results)} estimations")

@@ -52,12 +52,17 @@ class PlantSpec(_Strict):
     output: SignalSpec
     monitor: list[SignalSpec] = Field(default_factory=list)
     tolerance: float = Field(1e-8, gt=0, lt=1)
-    start_values: dict[str, float] = Field(default_factory=dict)
+    start_values: dict[str, Union[float, list[float], list[list[float]]]] = Field(default_factory=dict)
 
 
 class OperatingPoint(_Strict):
     y: float
     u: Optional[float] = None
+    tolerance: float = Field(1e-3, gt=0, description="largest accepted |y(0) - y_op| (output units)")
+    settle_time: Optional[float] = Field(None, gt=0, description="longest hold of u_op before a "
+                                         "record [s]; default 10 time constants of the nominal model")
+    allow_unreachable_setpoint: bool = Field(False, description="run even when a set-point value "
+                                             "cannot be held with an input inside the range")
 
 
 class SetpointStep(_Strict):
@@ -76,7 +81,7 @@ class Polynomials(_Strict):
 
 
 class Linearise(_Strict):
-    start_values: dict[str, float] = Field(default_factory=dict)
+    start_values: dict[str, Union[float, list[float], list[list[float]]]] = Field(default_factory=dict)
     relative_step: float = Field(1e-6, gt=0, lt=1e-2)
 
 

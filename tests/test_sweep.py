@@ -45,7 +45,8 @@ def test_failing_variant_is_reported_while_others_complete(tmp_path, client):
     spec = sweep_file(tmp_path, overrides={1: {"E": 5.0e6}})      # exp() overflows in the FMU
     t = run_sweep(spec, tmp_path / "f", progress=False, client=client)
     assert list(t["status"]) == ["ok", "failed", "ok", "ok"]
-    assert str(t["error"][1]).startswith("PlantError") and "CSTR.fmu" in str(t["error"][1])
+    err = str(t["error"][1])
+    assert err.startswith("OperatingPointError") and "CSTR.fmu" in err and "returned Error" in err
     report = (tmp_path / "f" / "report.md").read_text()
     assert "3 of 4" in report and "## Failed variants" in report
     # written as it finished, not only at the end
@@ -63,7 +64,7 @@ def test_bad_sweep_file(tmp_path):
 def test_killed_worker_loses_only_its_variant(tmp_path, client):
     d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
     d.update({"name": "crash", "horizon": 1000.0, "estimations": 1,
-              "operating_point": {"y": 313.15, "u": 0.836}})
+              "operating_point": {"y": 313.15, "u": 0.836, "allow_unreachable_setpoint": True}})
     d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu")
     (tmp_path / "crash.yaml").write_text(yaml.safe_dump(d))
     p = tmp_path / "sweep.yaml"

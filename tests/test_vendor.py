@@ -72,7 +72,7 @@ def test_faulty_fmu_mid_run(tmp_path, mode, pattern):
     sc = scenario_file(tmp_path, "heated_tank.yaml", **{
         "plant.fmu": str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu"),
         "plant.start_values": {"fail_time": 500.0, "fail_mode": float(mode)},
-        "operating_point.u": 0.836})
+        "operating_point.u": 0.836, "operating_point.allow_unreachable_setpoint": True})
     out = tmp_path / "out"
     with pytest.raises(RunError, match=pattern) as ei:
         run_experiment(sc, out, progress=False)
