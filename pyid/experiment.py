@@ -35,7 +35,7 @@ from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
                               check_setpoints,
                               default_settle_time, find_operating_point)
-from .plant import FMUArchive, FMUPlant, Signal
+from .plant import FMUArchive, FMUPlant, Signal, check_communication_step, inspect_fmu
 from .redesign import choose_design
 from .standard_yk import identify_standard
 from .results import ResultWriter
@@ -110,6 +110,8 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
     rng = sc.plant.input.range
     y_op = sc.operating_point.y
+    inspect_fmu(archive.path, archive.md)
+    check_communication_step(archive.md, archive.path, sc.sampling_time)
     search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
     try:
         try:
@@ -142,12 +144,41 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     if sc.nominal.polynomials is not None:
         model = Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num)
     else:
-        lin = linearise(archive, inp, out, y_op, sc.nominal.linearise.start_values,
-                        sc.nominal.linearise.relative_step, u_range=rng)
+        nsv = sc.nominal.linearise.start_values
+        try:
+            lin = linearise(archive, inp, out, y_op, nsv, sc.nominal.linearise.relative_step, u_range=rng)
+        except OperatingPointError as exc:
+            if "did not converge" not in str(exc):
+                raise
+            _nominal_limit(sc, archive, inp, out, nsv, exc)
+            raise
         model = Model.of(*first_order(lin))
     steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)
+
+
+def _nominal_limit(sc, archive, inp, out, nsv, exc) -> None:
+    """Explain a failed nominal steady-state search when the nominal model cannot reach y_op with
+    an input in the range (its valve saturates there, so df/du = 0 and the root finder stalls)."""
+    rng = sc.plant.input.range
+    search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, nsv)
+    try:
+        y_lo, y_hi = search.ends()
+        y_op = sc.operating_point.y
+        if (y_lo - y_op) * (y_hi - y_op) > 0:
+            need = search.needed_input(y_op)
+            raise OperatingPointError(
+                f"{sc.source or sc.name}: the nominal linearisation (nominal.linearise.start_values "
+                f"{dict(nsv)}) has no steady state at {out.name} = {y_op:g} with {inp.name} inside "
+                f"plant.input.range [{rng[0]:g}, {rng[1]:g}]: it would need about {need:.4g}, so its "
+                "operating point sits on the valve limit, where the input has no effect (df/du = 0); "
+                "choose other nominal start values or give nominal.polynomials") from exc
+    except PlantError as other:
+        if isinstance(other, OperatingPointError) and "nominal linearisation" in str(other):
+            raise
+    finally:
+        search.close()
 
 
 def nominal_model(sc: Scenario):

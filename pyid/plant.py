@@ -100,6 +100,18 @@ def inspect_fmu(path, md=None) -> "fmpy.model_description.ModelDescription":
     return md
 
 
+def check_communication_step(md, path, h: float) -> None:
+    """PlantError unless h suits the FMU's Co-Simulation interface (a whole multiple of its
+    ``fixedInternalStepSize``, if it declares one)."""
+    fixed = getattr(md.coSimulation, "fixedInternalStepSize", None)
+    if fixed:
+        fixed = float(fixed)         # fmpy keeps the attribute as text
+        n = h / fixed
+        if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+            raise PlantError(f"{path}: sampling_time {h:g} s is not a whole multiple of the "
+                             f"FMU's fixedInternalStepSize {fixed:g} s")
+
+
 def _close_matches(md, name: str) -> str:
     lower = {}
     for v in md.modelVariables:
@@ -377,15 +389,8 @@ class FMUPlant:
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
-        cs = self.md.coSimulation
-        fixed = getattr(cs, "fixedInternalStepSize", None)
-        if fixed:
-            fixed = float(fixed)         # fmpy keeps the attribute as text
-            n = h / fixed
-            if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
-                raise PlantError(f"{self.path}: sampling_time {h:g} s is not a whole multiple of the "
-                                 f"FMU's fixedInternalStepSize {fixed:g} s")
-        if not getattr(cs, "canHandleVariableCommunicationStepSize", True):
+        check_communication_step(self.md, self.path, h)
+        if not getattr(self.md.coSimulation, "canHandleVariableCommunicationStepSize", True):
             self._fixed_h = h        # every doStep must then use this one step
 
     @property

@@ -41,7 +41,9 @@ VENDOR_SRC = FMUS / "vendor" / "src"
 # third-party stand-ins (not from the Modelica pipeline): folder -> FMU, with shared headers
 VENDOR = {"reactor_vendor": ("vendor/ReactorVendor.fmu", ["cs_skeleton.h"]),
           "heated_tank": ("vendor/HeatedTank.fmu", ["cs_skeleton.h", "tank_model.h"]),
-          "faulty_tank": ("vendor/FaultyTank.fmu", ["cs_skeleton.h", "tank_model.h"])}
+          "faulty_tank": ("vendor/FaultyTank.fmu", ["cs_skeleton.h", "tank_model.h"]),
+          "reactor_init": ("vendor/ReactorInit.fmu", ["cs_skeleton.h"]),
+          "state_space": ("vendor/StateSpace.fmu", ["fmi3_stubs.h"])}
 VENDOR_PROVENANCE = ("hand-written C (fmus/vendor/src), compiled with fmpy.build.build_platform_binary "
                      "(cmake + gcc); not produced by the Modelica pipeline")
 RUMOCA_FEATURES = "rumoca/fmi"
@@ -165,6 +167,8 @@ def _vendor_layout(folder: str, headers):
     def layout(unzip: Path) -> None:
         (unzip / "sources").mkdir(parents=True)
         shutil.copy2(VENDOR_SRC / folder / "modelDescription.xml", unzip / "modelDescription.xml")
+        if (VENDOR_SRC / folder / "buildDescription.xml").exists():      # FMI 3 lists its sources there
+            shutil.copy2(VENDOR_SRC / folder / "buildDescription.xml", unzip / "sources" / "buildDescription.xml")
         for f in ["model.c", *headers]:
             src = VENDOR_SRC / folder / f if (VENDOR_SRC / folder / f).exists() else VENDOR_SRC / f
             shutil.copy2(src, unzip / "sources" / f)
@@ -219,7 +223,8 @@ def cmd_build(_args) -> None:
                  for target, name in TARGETS.items()},
     }
     for folder, (name, headers) in VENDOR.items():
-        manifest["fmus"][name] = {"sha256": shas[name], "fmi": "fmi2", "provenance": VENDOR_PROVENANCE,
+        fmi = "fmi3" if 'fmiVersion="3.0"' in (VENDOR_SRC / folder / "modelDescription.xml").read_text() else "fmi2"
+        manifest["fmus"][name] = {"sha256": shas[name], "fmi": fmi, "provenance": VENDOR_PROVENANCE,
                                   "vendor_sources": folder,
                                   "sources_sha256": vendor_sources_hash(folder, headers)}
     MANIFEST.write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")

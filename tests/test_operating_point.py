@@ -1,0 +1,253 @@
+"""The plant as vendors ship it: every record starts at the operating point, whatever the FMU does
+at initialisation; set points are checked before any record; FMI 3 arrays and Model Exchange."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from pyid import golden
+from pyid.errors import OperatingPointError, PlantError
+from pyid.experiment import nominal_model, run_experiment
+from pyid.linearize import first_order, linearise
+from pyid.operating_point import PlantStarter
+from pyid.plant import FMUPlant, Signal
+from pyid.results import parse_poly
+from pyid.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+SC = ROOT / "scenarios"
+FMUS = ROOT / "fmus"
+
+
+def variant(tmp_path, base: str, name: str, **changes):
+    """A copy of scenarios/<base> with dotted-key changes, its FMU path made absolute."""
+    d = yaml.safe_load((SC / base).read_text())
+    d["name"] = name
+    d["plant"]["fmu"] = str((SC / d["plant"]["fmu"]).resolve())
+    for key, value in changes.items():
+        node = d
+        *path, last = key.split(".")
+        for p in path:
+            node = node.setdefault(p, {})
+        if value is None:
+            node.pop(last, None)
+        else:
+            node[last] = value
+    p = tmp_path / f"{name}.yaml"
+    p.write_text(yaml.safe_dump(d))
+    return load_scenario(p)
+
+
+def summary(out):
+    return pd.read_csv(out / "summary.csv")
+
+
+def gain_tau(row):
+    a, b = parse_poly(row["model_den"]), parse_poly(row["model_num"])
+    return b[-1] / a[-1], 1.0 / a[-1]
+
+
+# -- records start at the operating point ------------------------------------------------------
+def test_cstr_records_start_at_the_operating_point(paper_run):
+    s = summary(paper_run)
+    assert np.all(np.abs(s["y0"] - 303.15) <= 1e-3)
+    assert s["start_method"][0] == "initialised at u_op"
+    assert all(m.startswith("reset, initialised at u_op") for m in s["start_method"][1:])
+    for i in (1, 2, 3):
+        rec = pd.read_csv(paper_run / f"estimation_{i}" / "plant_loop.csv")
+        assert rec["y"].iloc[0] == pytest.approx(303.15, abs=1e-9)
+    report = (paper_run / "report.md").read_text()
+    assert "## Start of each record" in report and "initialised at u_op" in report
+
+
+def test_input_is_set_before_initialisation(tmp_path):
+    """The heated tank initialises at the steady state of the input it sees during initialisation:
+    at a new operating point (318.15 K instead of its start value's 313.15 K) the record starts
+    there only because u_op reaches the FMU before exitInitializationMode."""
+    sc = variant(tmp_path, "heated_tank.yaml", "tank318", **{
+        "operating_point.y": 318.15, "setpoint": [{"time": 0.0, "value": 318.15},
+                                                  {"time": 100.0, "value": 321.15}],
+        "estimations": 1})
+    run_experiment(sc, tmp_path / "o", progress=False)
+    s = summary(tmp_path / "o")
+    assert s["start_settled_s"][0] == 0 and s["start_method"][0] == "initialised at u_op"
+    assert abs(s["y0"][0] - 318.15) < 1e-9
+    # the FMU's own start value would have put it 5 K lower
+    with FMUPlant(FMUS / "vendor" / "HeatedTank.fmu", ["Q_set"], ["T_s"]) as p:
+        assert p.get_outputs()[0] == pytest.approx(313.15, abs=0.01)
+
+
+def test_fmu_that_initialises_elsewhere_is_settled_and_reinstantiated(tmp_path):
+    """ReactorInit starts at the steady state of its own calibration flow (~5 K off), cannot save
+    its state and its reset fails: every record is re-instantiated and settled, and the campaign
+    improves as on our own FMU."""
+    sc = variant(tmp_path, "reactor_init.yaml", "ri")
+    out = tmp_path / "ri"
+    run_experiment(sc, out, progress=False)
+    s = summary(out)
+    assert np.all(np.abs(s["y0"] - 303.15) <= 1e-3)
+    assert np.all(s["start_settled_s"] > 0)
+    assert "settled" in s["start_method"][0]
+    assert all(m.startswith("re-instantiated (reset failed)") for m in s["start_method"][1:])
+    # without the settling, the FMU would have started far away
+    with FMUPlant(FMUS / "vendor" / "ReactorInit.fmu", [Signal("Fc_cmd", 3.6)],
+                  [Signal("T_reactor", 1.0, -273.15)], initial_inputs=[1.5]) as p:
+        assert abs(p.get_outputs()[0] - 303.15) > 1.0
+    ov, st, J = s["overshoot_pct"], s["settling_time_s"], s["J_delta"]
+    assert len(s) == 3
+    assert ov[2] <= 1.0 and J[2] <= J[0] and st[2] <= 1.1 * st[1]
+    for i in (1, 2, 3):
+        rec = pd.read_csv(out / f"estimation_{i}" / "plant_loop.csv")
+        assert abs(rec["y"].iloc[0] - 303.15) <= 1e-3
+
+
+def test_settling_that_does_not_reach_the_operating_point_is_one_clear_error():
+    with FMUPlant(FMUS / "vendor" / "ReactorInit.fmu", [Signal("Fc_cmd", 3.6)],
+                  [Signal("T_reactor", 1.0, -273.15)], initial_inputs=[1.5029]) as p:
+        starter = PlantStarter(p, 1.5029, 303.15, 1e-3, settle_time=50.0, Ts=1.0)
+        with pytest.raises(OperatingPointError) as ei:
+            starter.start()
+    msg = str(ei.value)
+    assert "\n" not in msg
+    for part in ("y(0) = ", "y_op = 303.15", "u_op = 1.5029", "for 50 s", "operating_point.tolerance"):
+        assert part in msg, part
+
+
+def test_saved_state_is_restored_before_each_record(tmp_path):
+    """StateSpace can get and set its state: started off the operating point (x0 = 0.5), it is
+    settled once, and every record starts from the same restored state."""
+    sc = variant(tmp_path, "state_space.yaml", "ss_off", **{
+        "plant.start_values.x0": [0.5], "horizon": 1000.0, "estimations": 2})
+    run_experiment(sc, tmp_path / "o", progress=False)
+    s = summary(tmp_path / "o")
+    assert "FMU state saved" in s["start_method"][0]
+    assert "state restored" in s["start_method"][1]
+    assert s["y0"][0] == s["y0"][1] and abs(s["y0"][0]) <= 1e-3
+    r1 = pd.read_csv(tmp_path / "o" / "estimation_1" / "plant_loop.csv")
+    r2 = pd.read_csv(tmp_path / "o" / "estimation_2" / "plant_loop.csv")
+    assert r1["y"].iloc[0] == r2["y"].iloc[0]
+
+
+# -- checks before any record ------------------------------------------------------------------
+def test_operating_point_input_outside_range(tmp_path):
+    sc = variant(tmp_path, "short.yaml", "uout", **{"operating_point.u": 3.0})
+    with pytest.raises(OperatingPointError, match=r"operating_point.u = 3 is outside plant.input.range \[0, 2.33\]"):
+        run_experiment(sc, tmp_path / "o", progress=False)
+    assert not (tmp_path / "o" / "estimation_1").exists()
+
+
+def test_unreachable_setpoint_is_refused_then_allowed(tmp_path):
+    """A -3 K step needs about 3 cm3/s of coolant, more than the 2.33 cm3/s valve."""
+    sc = variant(tmp_path, "short.yaml", "minus3", **{
+        "setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 300.15}]})
+    with pytest.raises(OperatingPointError) as ei:
+        run_experiment(sc, tmp_path / "o", progress=False)
+    msg = str(ei.value)
+    assert "set point 300.15 cannot be held" in msg and "[0, 2.33]" in msg
+    need = float(msg.split("needs about ")[1].split()[0])
+    assert 2.6 < need < 3.3
+    assert "allow_unreachable_setpoint" in msg
+    assert not (tmp_path / "o" / "estimation_1").exists()
+    sc = variant(tmp_path, "short.yaml", "minus3ok", **{
+        "setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 300.15}],
+        "operating_point.allow_unreachable_setpoint": True})
+    res = run_experiment(sc, tmp_path / "ok", progress=False)
+    assert not res[0].setpoint_reached
+    assert "set point not reached" in (tmp_path / "ok" / "report.md").read_text()
+    assert summary(tmp_path / "ok")["setpoint_reached"][0] == False  # noqa: E712
+
+
+def test_unreachable_setpoint_cli_exit_code(tmp_path):
+    sc = variant(tmp_path, "short.yaml", "minus3cli", **{
+        "setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 300.15}]})
+    out = subprocess.run([sys.executable, "-m", "pyid", "run", sc.source, "--out", str(tmp_path / "o"),
+                          "--quiet"], capture_output=True, text=True)
+    assert out.returncode == 2 and "Traceback" not in out.stderr
+    assert len(out.stderr.strip().splitlines()) == 1 and "set point 300.15" in out.stderr
+
+
+def test_nominal_linearisation_on_the_valve_limit_is_named(tmp_path):
+    """Nominal kinetics so fast that 303.15 K would need more coolant than the valve gives: the
+    error says so instead of the root finder's message."""
+    sc = variant(tmp_path, "short.yaml", "limit", **{
+        "nominal.linearise.start_values": {"k": 1.19e-2, "E": 40000.0}})
+    with pytest.raises(OperatingPointError) as ei:
+        nominal_model(sc)
+    msg = str(ei.value)
+    assert "nominal" in msg and "valve" in msg.lower() or "limit" in msg
+    assert "not making good progress" not in msg
+
+
+# -- FMI 3 -------------------------------------------------------------------------------------
+def test_fmi3_linearisation_equals_fmi2():
+    sv = {"k": 1.785e-3, "E": 10000.0}
+    inp, out = Signal("q_CH_cmd", 1e-6), Signal("T")
+    l2 = linearise(FMUS / "CSTR.fmu", inp, out, 303.15, sv, u_range=(0.0, 2.33))
+    l3 = linearise(FMUS / "CSTR_fmi3.fmu", inp, out, 303.15, sv, u_range=(0.0, 2.33))
+    a2, b2 = first_order(l2)
+    a3, b3 = first_order(l3)
+    assert np.allclose(np.r_[a3, b3], np.r_[a2, b2], rtol=1e-9, atol=0)
+    assert l3.op.u == pytest.approx(l2.op.u, rel=1e-9)
+
+
+def test_fmi3_paper_scenario_agrees_with_golden(tmp_path):
+    sc = variant(tmp_path, "paper.yaml", "paper", **{"plant.fmu": str(FMUS / "CSTR_fmi3.fmu")})
+    run_experiment(sc, tmp_path / "p3", progress=False)
+    assert golden.compare(tmp_path / "p3", "paper") == []
+
+
+def test_state_space_fmu_with_arrays_is_identified(tmp_path):
+    """StateSpace (FMI 3 arrays, forward Euler at 1 s) configured as K = -3.6, tau = 300 s."""
+    sc = load_scenario(SC / "state_space.yaml")
+    run_experiment(sc, tmp_path / "ss", progress=False)
+    s = summary(tmp_path / "ss")
+    for _, row in s.iterrows():
+        K, tau = gain_tau(row)
+        assert K == pytest.approx(-3.6, rel=5e-3)
+        assert tau == pytest.approx(300.0, rel=1e-2)
+    assert np.all(np.abs(s["y0"]) <= 1e-3)
+
+
+def test_array_element_mapping_errors():
+    f = FMUS / "vendor" / "StateSpace.fmu"
+    one = {"m": 1, "n": 1, "r": 1, "A": [[-0.01]], "B": [[1.0]], "C": [[1.0]], "D": [[0.0]], "x0": [0.0]}
+    with pytest.raises(PlantError, match=r"'y\[2\]': index out of range for array 'y' of shape \(1,\)"):
+        FMUPlant(f, ["u[1]"], ["y[2]"], start_values=one)
+    with pytest.raises(PlantError, match=r"'y' is an array of shape \(3,\); map one element"):
+        FMUPlant(f, ["u[1]"], ["y"])
+    with pytest.raises(PlantError, match=r"start value 'A' has 4 values; 'A' has 1"):
+        FMUPlant(f, ["u[1]"], ["y[1]"], start_values={**one, "A": [[1.0, 0.0], [0.0, 1.0]]})
+    with pytest.raises(PlantError, match=r"input variable 'uu\[1\]' not found.*close matches: u"):
+        FMUPlant(f, ["uu[1]"], ["y[1]"], start_values=one)
+    # the whole array is read and the element mapped: y[2] of the default 3x3 identity system
+    with FMUPlant(f, ["u[2]"], ["y[2]", "y[3]"]) as p:
+        p.check_step(1.0)
+        p.set_inputs([5.0])
+        assert p.get_outputs() == [5.0, 3.0]          # D = I: y = u, u[3] keeps its start value 3
+
+
+def test_fixed_step_fmu_refuses_other_sampling_times(tmp_path):
+    sc = variant(tmp_path, "state_space.yaml", "ss_half", **{"sampling_time": 0.5})
+    with pytest.raises(PlantError, match=r"sampling_time 0.5 s is not a whole multiple of the FMU's "
+                                         r"fixedInternalStepSize 1 s"):
+        run_experiment(sc, tmp_path / "o", progress=False)
+
+
+# -- set-point profiles ------------------------------------------------------------------------
+def test_two_step_profile_has_finite_metrics_per_step(tmp_path):
+    sc = variant(tmp_path, "paper.yaml", "profile", **{
+        "setpoint": [{"time": 0.0, "value": 303.15}, {"time": 100.0, "value": 306.15},
+                     {"time": 2600.0, "value": 303.15}],
+        "horizon": 5000.0, "identification.standard_order": 0})
+    res = run_experiment(sc, tmp_path / "o", progress=False)
+    assert len(res) == 3
+    steps = pd.read_csv(tmp_path / "o" / "steps.csv")
+    assert len(steps) == 6 and list(steps["r_to"][:2]) == [306.15, 303.15]
+    assert np.all(np.isfinite(steps["overshoot_pct"])) and np.all(np.isfinite(steps["settling_time_s"]))
+    s = summary(tmp_path / "o")
+    assert np.all(np.isfinite(s["J_delta"])) and s["setpoint_reached"].all()
+    assert "## Set-point steps" in (tmp_path / "o" / "report.md").read_text()
