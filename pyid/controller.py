@@ -1,6 +1,6 @@
 """Discrete controller block: C = q/p at period Ts, valve saturation and anti-windup.
 
-METHOD.md section 5. C is discretised **ZOH-exactly**: C_d(z) = N(z)/P(z) is the ZOH
+docs/method.md section 6, eqs. (20)-(21). C is discretised **ZOH-exactly**: C_d(z) = N(z)/P(z) is the ZOH
 equivalent of q/p (exact for the sampled error held over each period). Being strictly proper,
 C_d has no direct feed-through: u_k depends on past samples only, so there is no algebraic
 loop through the saturation. Wind-up is prevented in the discrete anti-windup observer form
@@ -27,13 +27,42 @@ import scipy.signal
 from . import poly
 from .design import Controller
 from .errors import DesignError
+from .interop import is_tf, make_tf, tf_pair
 
 __all__ = ["DiscreteController", "discretise"]
 
 
 @dataclass
 class DiscreteController:
-    """ZOH-discretised anti-windup controller. ``step`` costs a few float operations."""
+    """ZOH-discretised controller with valve saturation and anti-windup (docs/method.md §6).
+
+    The state-space form of eq. (21) with inputs (e, v = sat(u)): x_{k+1} = Phi x_k + Ge e_k +
+    Gv v_k, u_k = C x_k. Made by :func:`discretise`; ``step`` costs a few float operations.
+    All signals are deviations from the operating point.
+
+    Parameters
+    ----------
+    Phi : list of list of float, shape (n, n)
+        State matrix (observable canonical form of A(z)).
+    Ge, Gv : list of float, shape (n,)
+        Input vectors of the control error e [K] and of the applied input v [cm³/s].
+    C : list of float, shape (n,)
+        Output row, u_k = C x_k.
+    u_min, u_max : float
+        Saturation limits of u [cm³/s] (deviations: valve range minus the operating flow).
+    Ts : float
+        Sampling period [s].
+
+    Examples
+    --------
+    >>> from pyid import lq_design, discretise
+    >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+    >>> Cd = discretise(C, Ts=1.0, u_min=-1.5, u_max=0.8)
+    >>> [round(Cd.step(r=3.0, y=0.0), 4) for _ in range(3)]   # no direct feed-through: u_0 = 0
+    [0.0, -0.0028, -0.0055]
+    >>> Cd.reset(); min(Cd.step(3.0, 0.0) for _ in range(2000))   # held at the valve limit
+    -1.5
+    """
     Phi: list
     Ge: list
     Gv: list
@@ -47,7 +76,35 @@ class DiscreteController:
         self.reset()
 
     def reset(self) -> None:
+        """Set the state to zero (the loop at rest at the operating point)."""
         self.x = [0.0] * self.n
+
+    def to_tf(self):
+        """The unsaturated controller N(z)/P(z) as a discrete ``control.TransferFunction``.
+
+        While the valve is not saturated v = u and eq. (21) reduces to P(z) u = N(z) e, the
+        ZOH equivalent of q/p (eq. (20)); the anti-windup polynomial A(z) cancels.
+
+        Returns
+        -------
+        control.TransferFunction
+            SISO, discrete with dt = ``Ts``: u [cm³/s] per e [K].
+
+        Examples
+        --------
+        >>> import control
+        >>> from pyid import lq_design, discretise
+        >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+        >>> Cz = discretise(C, Ts=1.0).to_tf()
+        >>> Cz.dt, bool(abs(Cz.poles()).max() > 1 - 1e-12)    # the integrator at z = 1
+        (1.0, True)
+        """
+        A = np.array(self.Phi) + np.outer(self.Gv, self.C)
+        num, den = scipy.signal.ss2tf(A, np.array(self.Ge)[:, None], np.array(self.C)[None, :],
+                                      np.zeros((1, 1)))
+        num = np.ravel(num)
+        num = num[np.flatnonzero(np.abs(num) > 1e-14 * np.max(np.abs(num)))[0]:]
+        return make_tf(num, den, dt=self.Ts)
 
     def output(self) -> tuple[float, float]:
         """(u, sat(u)) from the current state."""
@@ -67,8 +124,58 @@ class DiscreteController:
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,
                aw_roots=None) -> DiscreteController:
-    """ZOH-exact discrete C = q/p in the anti-windup form (see the module docstring)."""
-    p, q = poly.as_poly(ctrl.p), poly.as_poly(ctrl.q)
+    """ZOH-exact discrete controller with saturation and anti-windup (docs/method.md §6).
+
+    C_d(z) = N(z)/P(z) is the ZOH equivalent of q/p (eq. (20)); it runs in the anti-windup
+    form A(z) u = N(z) e + (A(z) - P(z)) sat(u) (eq. (21)).
+
+    Parameters
+    ----------
+    ctrl : Controller or control.TransferFunction
+        The continuous controller q/p (strictly proper). A transfer function has no design
+        factors, so ``aw_roots`` must then be given.
+    Ts : float
+        Sampling period [s] (> 0).
+    u_min, u_max : float, optional
+        Saturation limits of u in deviation units [cm³/s] (default: none).
+    aw_roots : array_like, shape (deg p,), optional
+        Continuous-time roots [1/s] whose exp(root Ts) are the roots of A(z); default the roots
+        of the design's m2 (the LQ poles).
+
+    Returns
+    -------
+    DiscreteController
+
+    Raises
+    ------
+    DesignError
+        q/p not strictly proper, bad ``Ts`` or limits, anti-windup roots that are missing,
+        of the wrong number or not stable.
+
+    Examples
+    --------
+    >>> import control
+    >>> from pyid import lq_design, discretise
+    >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+    >>> Cz = discretise(C, 1.0).to_tf()
+    >>> ref = control.sample_system(C.to_tf(), 1.0, method="zoh")
+    >>> bool(abs(Cz(0.5) - ref(0.5)) < 1e-9 * abs(ref(0.5)))
+    True
+    """
+    if not (np.isfinite(Ts) and Ts > 0):
+        raise DesignError(f"discretise: sampling period Ts must be positive and finite, got {Ts}")
+    if not u_min < u_max:
+        raise DesignError(f"discretise: need u_min < u_max, got u_min={u_min}, u_max={u_max}")
+    if is_tf(ctrl):
+        if aw_roots is None:
+            raise DesignError("discretise: a TransferFunction controller needs aw_roots (the "
+                              "roots of the anti-windup polynomial A)")
+        p, q = tf_pair(ctrl, "discretise controller", error=DesignError)
+    elif isinstance(ctrl, Controller):
+        p, q = poly.as_poly(ctrl.p), poly.as_poly(ctrl.q)
+    else:
+        raise DesignError(f"discretise: ctrl must be a Controller or a control.TransferFunction, "
+                          f"got {type(ctrl).__name__}")
     n = poly.degree(p)
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")

@@ -1,13 +1,13 @@
-"""Polynomial LQ controller design with integral action (METHOD.md section 5).
+"""Polynomial LQ controller design with integral action (docs/method.md section 5).
 
 Cost  J = int mu e^2 + phi u'^2 dt  for the model G_N = b/a (deviation variables, a monic of
 degree n, deg b < n). The integrator is put in the plant side: the LQ problem is solved for
 b / (s a) with input u', whose optimal closed-loop poles are the roots of the stable spectral
 factor d of
 
-    d(-s) d(s) = phi (-s a(-s)) (s a(s)) + mu b(-s) b(s).                     (section 5)
+    d(-s) d(s) = phi (-s a(-s)) (s a(s)) + mu b(-s) b(s).                     (18)
 
-Structure chosen (the "clean choice" of METHOD.md section 5):
+Structure chosen (docs/method.md section 5, eq. (19)):
 
     p = s p~,  p~ monic of degree n,   q of degree n   (C = q/p strictly proper, integral action)
     a p + b q = m1 m2,   m2 = d (degree n+1),   m1 = observer polynomial (degree n, real roots)
@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import poly
+from .interop import is_tf, make_tf, tf_pair
 
 __all__ = ["Controller", "lq_design", "DesignError", "closed_loop_poly", "check_factors"]
 
@@ -32,7 +33,35 @@ from .errors import DesignError  # noqa: E402  (re-exported)
 
 @dataclass(frozen=True)
 class Controller:
-    """C = q/p with its Bezout factors m1, m2 (a p + b q = m1 m2) and the design inputs."""
+    """Continuous controller C = q/p with its Bezout factors and design inputs.
+
+    Made by :func:`lq_design`; u = C (r - y) in deviation variables (docs/method.md eqs. (4),
+    (6), (19)).
+
+    Parameters
+    ----------
+    p : ndarray, shape (n + 2,)
+        Controller denominator, highest power first, p = s p~ (integral action).
+    q : ndarray, shape (n + 1,)
+        Controller numerator; input units (cm³/s) per output units (K).
+    m1 : ndarray, shape (n + 1,)
+        Observer factor of the closed-loop polynomial, roots = ``observer`` [1/s].
+    m2 : ndarray, shape (n + 2,)
+        The LQ factor (stable spectral factor d, monic), eq. (18).
+    mu, phi : float
+        The weights of J = ∫ mu e² + phi u̇² dt, eq. (18).
+    observer : tuple of float, length n
+        Roots of m1 [1/s], negative.
+
+    Examples
+    --------
+    >>> from pyid import lq_design
+    >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+    >>> C.p[-1], C.gain_sign                  # integral action; negative plant gain
+    (np.float64(0.0), -1.0)
+    >>> C.to_tf().poles()[-1]                 # the integrator
+    np.complex128(0j)
+    """
     p: np.ndarray
     q: np.ndarray
     m1: np.ndarray
@@ -43,7 +72,29 @@ class Controller:
 
     @property
     def gain_sign(self) -> float:
+        """Sign of the controller's low-frequency gain (that of q's constant term)."""
         return float(np.sign(self.q[-1]))
+
+    def to_tf(self):
+        """C(s) = q(s)/p(s) as a continuous ``control.TransferFunction``.
+
+        Returns
+        -------
+        control.TransferFunction
+            SISO, continuous time (dt = 0): u [cm³/s] per e [K].
+
+        Examples
+        --------
+        >>> import control
+        >>> import numpy as np
+        >>> from pyid import Model, lq_design
+        >>> G = Model.of([1, 1 / 300], [-2 / 300])
+        >>> C = lq_design(G.to_tf(), mu=1.0, phi=1e6, observer=-0.003)
+        >>> cl = control.feedback(G.to_tf() * C.to_tf(), 1)     # poles = roots of m1 m2 (7)
+        >>> np.allclose(np.sort_complex(cl.poles()), np.sort_complex(np.roots(np.polymul(C.m1, C.m2))))
+        True
+        """
+        return make_tf(self.q, self.p)
 
 
 def closed_loop_poly(a, b, p, q) -> np.ndarray:
@@ -66,12 +117,60 @@ def check_factors(a, b, ctrl: Controller, tol: float = 1e-10) -> None:
             raise DesignError(f"{name} is not proper: deg {poly.degree(num)} > deg {poly.degree(den)}")
 
 
-def lq_design(a, b, mu: float, phi: float, observer) -> Controller:
-    """LQ design with integral action for b/a (METHOD.md section 5).
+def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
+              observer=None) -> Controller:
+    """LQ design with integral action for the model b/a (docs/method.md section 5).
 
-    ``observer`` gives the n real, negative roots of m1 (a scalar is used n times).
-    Returns the controller and checks its factors (Bezout to 1e-10, properness, stability).
+    Minimises J = ∫ mu e² + phi u̇² dt: the LQ poles are the roots of the stable spectral
+    factor d of eq. (18); the controller C = q/p has p = s p~ and solves
+    a p + b q = m1 d (eq. (19)) with m1 = the observer polynomial. The result is checked:
+    Bezout identity (7) to 1e-10, A_N, B_N, P, Q proper and stable.
+
+    Parameters
+    ----------
+    a : array_like, shape (n + 1,), or control.TransferFunction
+        Model denominator, highest power first, monic, n >= 1 (time in s); or the model as a
+        continuous SISO transfer function b/a (then ``b`` is omitted and the denominator is
+        made monic).
+    b : array_like, shape (m + 1,), m < n, optional
+        Model numerator [output units per input units]; required unless ``a`` is a
+        transfer function.
+    mu : float
+        Weight of the squared control error e² [1/K²] (> 0).
+    phi : float
+        Weight of the squared input rate u̇² [s²/(cm³/s)²] (> 0).
+    observer : float or array_like, shape (n,)
+        The n real negative roots of m1 [1/s]; a scalar is used n times.
+
+    Returns
+    -------
+    Controller
+
+    Raises
+    ------
+    DesignError
+        A non-monic or zero-degree a, deg b >= deg a, missing or non-positive weights,
+        observer roots that are not negative (the message names the argument), or a failed
+        check of the factors.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pyid import lq_design
+    >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+    >>> np.roots(C.m1), C.p.size - 1, C.q.size - 1   # observer root; deg p = 2, deg q = 1
+    (array([-0.003]), 2, 1)
     """
+    if is_tf(a):
+        if b is not None and not is_tf(b):
+            raise DesignError("lq_design: give the model either as a TransferFunction or as "
+                              "(a, b), not both")
+        a, b = tf_pair(a, "lq_design model", error=DesignError)
+    elif b is None:
+        raise DesignError("lq_design: model numerator b is missing (or pass a TransferFunction)")
+    for name, val in (("mu", mu), ("phi", phi), ("observer", observer)):
+        if val is None:
+            raise DesignError(f"lq_design: {name} is required")
     a, b = poly.as_poly(a), poly.as_poly(b)
     n = poly.degree(a)
     if n < 1 or abs(a[0] - 1.0) > 1e-12:

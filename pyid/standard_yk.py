@@ -17,7 +17,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import control
 import numpy as np
 
 from . import poly
@@ -82,6 +81,7 @@ def identify_standard(u, y, Ts: float, in_loop: Controller, model0: Model, order
         raise IdentificationError(f"standard scheme: the rebuilt model of order {poly.degree(full.a)} "
                                   "is not stable, balanced truncation needs a stable model")
     n = poly.degree(model0.a)
+    import control          # here, not at import time: it imports matplotlib
     sys = control.balred(control.ss(control.tf(full.b, full.a)), n, method="truncate")
     tf = control.ss2tf(sys)
     den_r, num_r = np.ravel(tf.den[0][0]), np.ravel(tf.num[0][0])

@@ -1,4 +1,4 @@
-"""Modified dual Youla-Kucera identification: identify n_R only (METHOD.md sections 3-4).
+"""Modified dual Youla-Kucera identification: identify n_R only (docs/method.md sections 3-4).
 
 With the in-loop controller C = q/p and the nominal model G_N = b_N/a_N,
     z   = A_N y - B_N u = (a_N y - b_N u) / m1,       x = Q y + P u = (q y + p u) / m2,
@@ -24,6 +24,7 @@ import numpy as np
 
 from . import poly
 from .design import Controller, closed_loop_poly
+from .interop import is_tf, make_tf, tf_pair
 from .sampled import FilterBank
 
 __all__ = ["Model", "Iteration", "Identification", "IdentificationError", "ExcitationError",
@@ -37,14 +38,84 @@ from .errors import ExcitationError, IdentificationError, UnstableModelError  # 
 
 @dataclass(frozen=True)
 class Model:
-    """G = b / a in deviation variables (a monic)."""
+    """Linear plant model G = b / a in deviation variables (docs/method.md eq. (5)).
+
+    Parameters
+    ----------
+    a : ndarray, shape (n + 1,)
+        Denominator coefficients in s, highest power first, monic (``a[0] == 1``); time in s.
+    b : ndarray, shape (m + 1,)
+        Numerator coefficients, highest power first, m < n; output units (K) per input units
+        (cm³/s) times s^-k.
+
+    See Also
+    --------
+    Model.of : build from any (a, b) pair or a ``control.TransferFunction``, normalised.
+
+    Examples
+    --------
+    >>> from pyid import Model
+    >>> G = Model.of([300.0, 1.0], [-3.6])       # gain -3.6 K/(cm³/s), time constant 300 s
+    >>> G.a, G.b
+    (array([1.        , 0.00333333]), array([-0.012]))
+    >>> round(G.gain, 6)
+    -3.6
+    >>> import control
+    >>> round(float(control.dcgain(G.to_tf())), 6)
+    -3.6
+    """
     a: np.ndarray
     b: np.ndarray
 
     @staticmethod
-    def of(a, b) -> "Model":
+    def of(a, b=None) -> "Model":
+        """Model b/a with a made monic; ``a`` may instead be a ``control.TransferFunction``.
+
+        Parameters
+        ----------
+        a : array_like, shape (n + 1,), or control.TransferFunction
+            Denominator (highest power first), or a continuous SISO transfer function (then
+            ``b`` must be None).
+        b : array_like, shape (m + 1,), optional
+            Numerator (highest power first).
+
+        Returns
+        -------
+        Model
+
+        Raises
+        ------
+        IdentificationError
+            When both a transfer function and ``b`` are given, ``b`` is missing, or the
+            transfer function is not continuous SISO.
+        """
+        if is_tf(a):
+            if b is not None:
+                raise IdentificationError("Model.of: give either a TransferFunction or (a, b), not both")
+            a, b = tf_pair(a, "model", error=IdentificationError)
+        elif b is None:
+            raise IdentificationError("Model.of: numerator b is missing (or pass a TransferFunction)")
         a, b = poly.as_poly(a), poly.as_poly(b)
+        if a[0] == 0:
+            raise IdentificationError(f"Model.of: denominator a must be nonzero, got {a}")
         return Model(a / a[0], b / a[0])
+
+    def to_tf(self):
+        """The model as a continuous ``control.TransferFunction`` b(s)/a(s).
+
+        Returns
+        -------
+        control.TransferFunction
+            SISO, continuous time (dt = 0), time in s.
+
+        Examples
+        --------
+        >>> from pyid import Model
+        >>> import control
+        >>> float(control.dcgain(Model.of([1, 0.01], [-0.02]).to_tf()))
+        -2.0
+        """
+        return make_tf(self.b, self.a)
 
     @property
     def gain(self) -> float:
@@ -57,7 +128,10 @@ class Model:
 
 @dataclass(frozen=True)
 class Iteration:
-    """One pass of steps 1-5 on a record: the n_R found and the model after the update."""
+    """One pass of steps 1-5 on a record: the n_R found (13) and the model after the update (14).
+
+    ``excitation`` is the share of eq. (16); ``damping`` the factor applied to the update
+    (1.0: none, 0.5: halved once, ...)."""
     index: int
     n_R: np.ndarray
     model: Model
@@ -75,7 +149,34 @@ class Iteration:
 
 @dataclass(frozen=True)
 class Identification:
-    """Full history of the iterations on one record (in_loop: the controller of that record)."""
+    """Full history of the iterations on one record (docs/method.md section 4).
+
+    Parameters
+    ----------
+    in_loop : Controller
+        The controller that was in the loop when the record was taken; every iteration's
+        filters use it (eq. (12)).
+    initial : Model
+        The nominal model G_N the iterations started from.
+    iterations : list of Iteration
+        One entry per iteration: ``n_R`` (eq. (13)), the updated ``model`` (eq. (14)), ``m3m4``
+        (eq. (8)), ``damping`` (1 = undamped update) and ``excitation`` (eq. (16)).
+    converged : bool
+        True when the iterations stopped because max|n_R| / max|coefficient| fell below ``tol``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pyid import Model, lq_design, discretise, identify
+    >>> from pyid.model_loop import simulate_loop
+    >>> true, nominal = Model.of([1, 1 / 300], [-2 / 300]), Model.of([1, 1 / 450], [-1.2 / 450])
+    >>> C = lq_design(nominal.a, nominal.b, mu=1.0, phi=200.0, observer=-0.01)
+    >>> r = np.where(np.arange(1500) >= 50, 1.0, 0.0)
+    >>> rec = simulate_loop(true.a, true.b, discretise(C, 1.0), r, 1.0)
+    >>> ident = identify(rec.u, rec.y, 1.0, C, nominal, iterations=10)
+    >>> ident.model is ident.iterations[-1].model, len(ident.iterations)
+    (True, 10)
+    """
     in_loop: Controller
     initial: Model
     iterations: list = field(default_factory=list)
@@ -213,13 +314,74 @@ def first_iteration_filters(Ts: float, in_loop: Controller, model0: Model):
 def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: int = 10,
              tol: float = 0.0, min_excitation: float = 0.05, max_halvings: int = 8,
              initial_nR=None) -> Identification:
-    """Iterate steps 1-5 of METHOD.md section 4 on one record {u, y} (deviations, period Ts).
+    """Identify a model from one closed-loop record by the modified dual-YK scheme.
 
-    Stops after ``iterations`` or when n_R relative falls below ``tol``. An update whose
-    m3m4 = a^0 p + b^0 q is not Hurwitz is damped towards the previous model by halving;
-    after ``max_halvings`` halvings UnstableModelError is raised. ``initial_nR`` (the online
-    identifier's estimate on this record) replaces the least squares of iteration 1.
+    Iterates steps 1-5 of docs/method.md section 4.3 on the record {u, y}: filters (12),
+    least squares for n_R (13), model update (14), m3m4 = a^0 p + b^0 q (8), re-split of
+    m1 m2. Stops after ``iterations`` or when max|n_R| / max|coefficient| < ``tol``. An
+    update whose m3m4 is not Hurwitz is damped towards the previous model by halving
+    (section 4.4).
+
+    Parameters
+    ----------
+    u : array_like, shape (N,)
+        Applied (saturated) input, deviation from the operating point, e.g. cm³/s; sample k
+        is held over [k Ts, (k + 1) Ts). N >= 10.
+    y : array_like, shape (N,)
+        Measured output at t = k Ts, deviation from the operating point, e.g. K.
+    Ts : float
+        Sampling period [s].
+    in_loop : Controller
+        The controller that was in the loop when the record was taken (used for every
+        iteration, docs/method.md section 4.3).
+    model0 : Model or control.TransferFunction
+        The nominal model G_N the iterations start from (continuous SISO, strictly proper).
+    iterations : int, optional
+        Maximum number of iterations (default 10).
+    tol : float, optional
+        Stop early when max|n_R| / max|coefficient| falls below it (default 0: never).
+    min_excitation : float, optional
+        Smallest acceptable excitation share of x = P u + Q y, eq. (16) (default 0.05).
+    max_halvings : int, optional
+        Halvings of an update towards the previous model before giving up (default 8).
+    initial_nR : array_like, shape (deg a + deg b + 1,), optional
+        An estimate of n_R (e.g. the online identifier's) that replaces the least squares of
+        iteration 1.
+
+    Returns
+    -------
+    Identification
+        The history of the iterations; ``.model`` is the last model.
+
+    Raises
+    ------
+    IdentificationError
+        Bad record shapes or values, or a filter that is not proper.
+    ExcitationError
+        The record does not excite the regression (eq. (16) below ``min_excitation``, or
+        collinear regressors).
+    UnstableModelError
+        The in-loop controller does not stabilise the initial model, or an update even after
+        ``max_halvings`` halvings.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pyid import Model, lq_design, discretise, identify
+    >>> from pyid.model_loop import simulate_loop
+    >>> true, nominal = Model.of([1, 1 / 300], [-2 / 300]), Model.of([1, 1 / 450], [-1.2 / 450])
+    >>> C = lq_design(nominal.a, nominal.b, mu=1.0, phi=200.0, observer=-0.01)
+    >>> r = np.where(np.arange(1500) >= 50, 1.0, 0.0)       # unit set-point step at 50 s
+    >>> rec = simulate_loop(true.a, true.b, discretise(C, 1.0), r, 1.0)
+    >>> G = identify(rec.u, rec.y, 1.0, C, nominal.to_tf(), iterations=10).model
+    >>> np.round(G.b / G.a[-1], 3), np.round(1 / G.a[-1], 1)     # gain and time constant
+    (array([-2.]), np.float64(300.0))
     """
+    if is_tf(model0):
+        model0 = Model.of(model0)
+    elif not isinstance(model0, Model):
+        raise IdentificationError(f"model0 must be a Model or a control.TransferFunction, "
+                                  f"got {type(model0).__name__}")
     u, y = np.asarray(u, float), np.asarray(y, float)
     if u.shape != y.shape or u.ndim != 1 or u.size < 10:
         raise IdentificationError(f"record u, y must be 1-D of equal length >= 10, got {u.shape}, {y.shape}")
