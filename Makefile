@@ -24,7 +24,7 @@ scenario: $(STAMP) fmus/CSTR.fmu
 	$(PY) -m pyid run $(S)
 
 test: $(STAMP)
-	@$(PY) -m pytest -q tests; rc=$$?; \
+	@$(PY) -m pytest -q --doctest-modules pyid tests; rc=$$?; \
 	if [ $$rc -eq 5 ]; then echo "make test: pytest collected no tests" >&2; exit 1; fi; exit $$rc
 
 # --- FMU pipeline (see tools/fmu.py) -------------------------------------------------------

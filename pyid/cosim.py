@@ -34,6 +34,45 @@ __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "Referen
 
 
 class Block(Protocol):
+    """The interface of a block in the loop run by :func:`run` (docs/method.md section 7).
+
+    Any class with these four members is a block; no base class is needed.
+
+    Attributes
+    ----------
+    inputs : tuple of str
+        Names of the signals it reads from the signal dict ``s``.
+    outputs : tuple of str
+        Names of the signals it writes in ``output``.
+    feedthrough : bool, optional
+        False when the inputs are read only in ``update`` (the plant): then they may come from
+        later blocks. Default True.
+
+    Methods
+    -------
+    output(k, t, s)
+        Publish the outputs at sample k, time t = k Ts [s], into ``s``.
+    update(k, t, s)
+        Advance the block's state from t_k to t_{k+1} (after every block's ``output``).
+    close()
+        Optional; called once when the run ends or fails.
+
+    Examples
+    --------
+    >>> from pyid import run
+    >>> class Ramp:
+    ...     inputs, outputs = (), ("r",)
+    ...     def output(self, k, t, s): s["r"] = 0.1 * t
+    ...     def update(self, k, t, s): pass
+    >>> class Integrator:
+    ...     inputs, outputs = ("r",), ("x",)
+    ...     def __init__(self): self.x = 0.0
+    ...     def output(self, k, t, s): s["x"] = self.x
+    ...     def update(self, k, t, s): self.x += s["r"]
+    >>> s = run([Ramp(), Integrator()], n_steps=5, Ts=1.0, progress=False)
+    >>> s["k"], round(s["x"], 9)            # x_4 = 0.1 (0 + 1 + 2 + 3): published before update
+    (4, 0.6)
+    """
     inputs: tuple          # signals read
     outputs: tuple         # signals published in output()
     # feedthrough: bool = True  (optional) False when inputs are read in update() only
@@ -47,7 +86,34 @@ from .errors import RunError, WiringError  # noqa: E402  (re-exported)
 
 
 class PlantBlock:
-    """FMU plant: publishes its mapped outputs at t_k, then applies u and calls doStep(Ts)."""
+    """FMU plant block: publishes its mapped outputs at t_k, then applies u and calls doStep(Ts).
+
+    Parameters
+    ----------
+    plant : FMUPlant
+        The opened FMU (one input, any number of outputs, in the toolchain's units).
+    Ts : float
+        Communication step [s].
+    input_signal : str, optional
+        The signal applied to the FMU's input (absolute value, e.g. cm³/s); default "u".
+    output_signals : sequence of str, optional
+        Names under which the FMU's outputs are published, in order; default ("y",).
+
+    Examples
+    --------
+    >>> import pyid
+    >>> from pyid import FMUPlant, PlantBlock, ReferenceBlock, Recorder, Signal, run
+    >>> plant = FMUPlant("fmus/CSTR.fmu", [Signal("q_CH_cmd", scale=1e-6)], ["T"])
+    >>> class Valve:                       # a user block: constant coolant flow [cm³/s]
+    ...     inputs, outputs = (), ("u",)
+    ...     def output(self, k, t, s): s["u"] = 1.6
+    ...     def update(self, k, t, s): pass
+    >>> rec = Recorder(["u", "y"])
+    >>> last = run([PlantBlock(plant, 1.0), Valve(), rec], n_steps=100, Ts=1.0, progress=False)
+    >>> plant.close()
+    >>> df = rec.frame(); bool(df["y"].iloc[-1] < df["y"].iloc[0])    # more coolant cools
+    True
+    """
     feedthrough = False    # u is read in update only: y_k depends on the state at t_k
 
     def __init__(self, plant: FMUPlant, Ts: float, input_signal: str = "u",
@@ -67,7 +133,22 @@ class PlantBlock:
 
 
 class ReferenceBlock:
-    """Piecewise-constant set point from (time, value) steps, in deviation from y_op."""
+    """Piecewise-constant set point r (deviation from y_op) from (time, value) steps.
+
+    Parameters
+    ----------
+    steps : sequence of (float, float)
+        (time [s], absolute set point [K]) pairs in increasing time, the first at 0.
+    y_op : float
+        The operating-point output [K]; r = value - y_op.
+
+    Examples
+    --------
+    >>> from pyid import ReferenceBlock
+    >>> ref = ReferenceBlock([(0.0, 303.15), (50.0, 306.15)], y_op=303.15)
+    >>> ref.value(0.0), round(ref.value(50.0), 6)
+    (0.0, 3.0)
+    """
     inputs = ()
     outputs = ("r",)
 
@@ -90,7 +171,26 @@ class ReferenceBlock:
 
 
 class NoiseBlock:
-    """Measured output y_meas = y - y_op + white Gaussian noise (sigma, seed): deviations."""
+    """Measured output: y_dev = y - y_op and y_meas = y_dev + white Gaussian noise.
+
+    Parameters
+    ----------
+    sigma : float
+        Standard deviation of the noise [K] (0: none).
+    seed : int
+        Seed of numpy's default generator; the n samples are drawn up front.
+    n : int
+        Number of samples of the run.
+    y_op : float
+        The operating-point output [K].
+
+    Examples
+    --------
+    >>> from pyid import NoiseBlock
+    >>> nb, s = NoiseBlock(sigma=0.0, seed=0, n=10, y_op=303.15), {"y": 304.15}
+    >>> nb.output(0, 0.0, s); round(s["y_dev"], 6), round(s["y_meas"], 6)
+    (1.0, 1.0)
+    """
     inputs = ("y",)
     outputs = ("y_dev", "y_meas")
 
@@ -108,7 +208,23 @@ class NoiseBlock:
 
 
 class ControllerBlock:
-    """Discrete controller: u_dev from (r, y_meas); publishes u (absolute) and u_dev."""
+    """Discrete controller block: u_dev from (r, y_meas); publishes u (absolute) and u_dev.
+
+    Parameters
+    ----------
+    ctrl : DiscreteController
+        From :func:`discretise` (reset here).
+    u_op : float
+        The operating-point input [cm³/s]; u = u_op + u_dev.
+
+    Examples
+    --------
+    >>> from pyid import ControllerBlock, lq_design, discretise
+    >>> C = lq_design([1, 1 / 300], [-2 / 300], mu=1.0, phi=1e6, observer=-0.003)
+    >>> cb, s = ControllerBlock(discretise(C, 1.0), u_op=1.5), {"r": 3.0, "y_meas": 0.0}
+    >>> cb.output(0, 0.0, s); s["u"], s["u_dev"]           # u_0 = u_op: no feed-through
+    (1.5, 0.0)
+    """
     inputs = ("r", "y_meas")
     outputs = ("u", "u_dev")
 
@@ -126,7 +242,29 @@ class ControllerBlock:
 
 
 class Recorder:
-    """Keeps every row and streams it to CSV every ``flush_every`` steps (and on close)."""
+    """Keeps every row and streams it to CSV every ``flush_every`` steps (and on close).
+
+    Parameters
+    ----------
+    columns : sequence of str
+        The signals to record (after k and t).
+    path : str or pathlib.Path, optional
+        CSV file to stream to (floats as repr: an exact round trip); none: memory only.
+    flush_every : int, optional
+        Rows between flushes (default 200).
+
+    Examples
+    --------
+    >>> from pyid import Recorder, run
+    >>> class Count:
+    ...     inputs, outputs = (), ("n",)
+    ...     def output(self, k, t, s): s["n"] = 2 * k
+    ...     def update(self, k, t, s): pass
+    >>> rec = Recorder(["n"])
+    >>> _ = run([Count(), rec], n_steps=3, Ts=0.5, progress=False)
+    >>> rec.frame().to_dict("list")
+    {'k': [0, 1, 2], 't': [0.0, 0.5, 1.0], 'n': [0, 2, 4]}
+    """
     outputs = ()
 
     def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200):
@@ -187,7 +325,53 @@ def _check_wiring(blocks):
 
 def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
         label: str = "co-simulation") -> dict:
-    """Run n_steps periods; returns the last signal dict. Raises RunError on any failure."""
+    """The step-synchronous master: run the blocks for n_steps sample periods.
+
+    Each period k (t = k Ts): ``output(k, t, s)`` of every block in list order, then
+    ``update(k, t, s)`` of every block; ``s`` is one dict of float signals (plus k, t).
+
+    Parameters
+    ----------
+    blocks : list of Block
+        In the order of the data flow; every input read in ``output`` must be published by an
+        earlier block (checked before the run).
+    n_steps : int
+        Number of sample periods.
+    Ts : float
+        Sample period [s].
+    progress : bool, optional
+        Show a progress bar (after 2 s); default when stderr is a terminal.
+    label : str, optional
+        Name of the run in messages.
+
+    Returns
+    -------
+    dict
+        The signal dict after the last period.
+
+    Raises
+    ------
+    WiringError
+        A block reads a signal that no (earlier) block publishes.
+    RunError
+        Any failure during the run (FMU error, NaN, Ctrl-C), with the step and time; every
+        block's ``close`` is still called.
+
+    Examples
+    --------
+    >>> import pyid
+    >>> from pyid import FMUPlant, PlantBlock, ReferenceBlock, Recorder, Signal, run
+    >>> plant = FMUPlant("fmus/CSTR.fmu", [Signal("q_CH_cmd", scale=1e-6)], ["T"])
+    >>> class Valve:                       # a user block: constant coolant flow [cm³/s]
+    ...     inputs, outputs = (), ("u",)
+    ...     def output(self, k, t, s): s["u"] = 1.6
+    ...     def update(self, k, t, s): pass
+    >>> rec = Recorder(["u", "y"])
+    >>> last = run([PlantBlock(plant, 1.0), Valve(), rec], n_steps=100, Ts=1.0, progress=False)
+    >>> plant.close()
+    >>> df = rec.frame(); bool(df["y"].iloc[-1] < df["y"].iloc[0])    # more coolant cools
+    True
+    """
     _check_wiring(blocks)
     s: dict = {}
     bar = None

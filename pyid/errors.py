@@ -23,7 +23,22 @@ __all__ = ["PyidError", "ScenarioError", "PlantError", "StepError", "RunError", 
 
 
 class PyidError(Exception):
-    """Base class of every error the toolchain raises on purpose (CLI exit code 2)."""
+    """Base class of every error the toolchain raises on purpose (CLI exit code 2).
+
+    Parameters
+    ----------
+    message : str
+        One line naming the file, key or variable concerned and what was expected.
+
+    Examples
+    --------
+    >>> import pyid
+    >>> try:
+    ...     pyid.lq_design([1, 0.01], [-1], mu=0.0, phi=1.0, observer=-0.1)
+    ... except pyid.PyidError as exc:
+    ...     print(type(exc).__name__, exc.exit_code)
+    DesignError 2
+    """
     exit_code = 2
 
 

@@ -1,4 +1,4 @@
-"""Estimations: run the loop on the plant FMU -> identify -> design -> next record (METHOD.md 6).
+"""Estimations: run the loop on the plant FMU -> identify -> design -> next record (docs/method.md 7).
 
 Estimation i (i = 1..E):
   1. C_i is designed from model_{i-1} (model_0 = the nominal model of the scenario): C_1 is the
@@ -46,6 +46,53 @@ from .errors import ExperimentError  # noqa: E402  (re-exported)
 
 @dataclass(frozen=True)
 class Estimation:
+    """One estimation: the record taken with C_i in the loop and what was learnt from it.
+
+    Signals are in the scenario's units (K, cm³/s); ``_dev`` columns are deviations from the
+    operating point.
+
+    Parameters
+    ----------
+    index : int
+        i = 1, 2, ...
+    design_model : Model
+        model_{i-1}, the model C_i was designed for (model_0: the nominal model).
+    controller : Controller
+        C_i, the controller in the loop for this record (``.to_tf()`` for python-control).
+    plant : pandas.DataFrame
+        The plant-loop record, one row per sample: k, t [s], r, y, y_dev, y_meas, u, u_dev and
+        the monitored outputs.
+    model_loop : LoopRecord
+        C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
+        ``.frame()`` gives a DataFrame.
+    overshoot_pct, settling_time_s : float
+        Of the noise-free plant output, eqs. (23)-(24) [%, s].
+    J : PerformanceError
+        J^Delta of eq. (15), with its y-term, u̇-term and weights.
+    identification : Identification
+        The iterations on this record; ``.model`` (also ``Estimation.model``) is model_i.
+    y_loop_gap : float
+        rms(y_plant - y_model_loop) [K].
+    comparison : list of tuple
+        (scheme, full order, model, loop gap rms) for the modified and the standard scheme.
+    tail_error : float
+        max |y - r| over the last fifth of the record [K].
+    converged : bool
+        ``tail_error`` < 20 % of the set-point step.
+    predicted_overshoot_pct, predicted_settling_s : float
+        The redesign rule's prediction on the model loop [%, s].
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pyid
+    >>> est = pyid.run_experiment(pyid.load_scenario("scenarios/short.yaml"),
+    ...                           tempfile.mkdtemp(), progress=False)[0]
+    >>> est.index, list(est.plant.columns[:4]), est.model_loop.frame().shape
+    (1, ['k', 't', 'r', 'y'], (1500, 5))
+    >>> bool(est.J.J == est.J.J_y + est.J.J_du), est.model.to_tf().ninputs
+    (True, 1)
+    """
     index: int
     design_model: Model
     controller: Controller
@@ -117,6 +164,48 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
 
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
                    writer: ResultWriter | None = None) -> list[Estimation]:
+    """Run a scenario's estimations on its plant FMU (docs/method.md section 7).
+
+    Each estimation designs C_i, takes one closed-loop record on the FMU with it, simulates
+    the model loop, identifies model_i from the record and writes its results as it goes.
+
+    Parameters
+    ----------
+    sc : Scenario
+        From :func:`load_scenario`.
+    out_dir : str or pathlib.Path, optional
+        Results folder (default ``sc.output_dir``): summary.csv, iterations.csv, the records,
+        figures and report.md (see :mod:`pyid.results`).
+    progress : bool, optional
+        Show a progress bar; default when stderr is a terminal.
+    writer : ResultWriter, optional
+        Writes the results; default a :class:`pyid.results.ResultWriter` on ``out_dir``.
+
+    Returns
+    -------
+    list of Estimation
+        One per estimation, in order.
+
+    Raises
+    ------
+    PlantError
+        The FMU cannot serve as the plant (also its subclasses for the operating point).
+    RunError
+        The co-simulation stopped (FMU error, NaN, Ctrl-C); the record up to there is on disk.
+    ExperimentError, DesignError, IdentificationError
+        A design or an identification failed; the message names the estimation.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pyid
+    >>> sc = pyid.load_scenario("scenarios/short.yaml")
+    >>> out = tempfile.mkdtemp()
+    >>> [e.index for e in pyid.run_experiment(sc, out, progress=False)]
+    [1]
+    >>> import pathlib; (pathlib.Path(out) / "status.txt").read_text().split(":")[0]
+    'finished'
+    """
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     model, u_op = nominal_model(sc)
     lo, hi = sc.plant.input.range

@@ -28,6 +28,12 @@ class LoopRecord:
     y_meas: np.ndarray
     u: np.ndarray
 
+    def frame(self):
+        """The record as a pandas DataFrame with columns t, r, y, y_meas, u."""
+        import pandas as pd
+        return pd.DataFrame({"t": self.t, "r": self.r, "y": self.y, "y_meas": self.y_meas,
+                             "u": self.u})
+
 
 def plant_ss(a, b, Ts: float):
     """ZOH-exact discrete state space of the strictly proper plant b/a (time-scaled realisation)."""

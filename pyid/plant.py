@@ -45,7 +45,23 @@ from .errors import PlantError, StepError  # noqa: E402  (re-exported)
 
 @dataclass(frozen=True)
 class Signal:
-    """A mapped FMU variable: fmu value = scale * user value + offset."""
+    """A mapped FMU variable: fmu value = scale * user value + offset.
+
+    Parameters
+    ----------
+    name : str
+        The FMU variable's name.
+    scale : float, optional
+        Factor from the toolchain's units to the FMU's (cm³/s -> m³/s: 1e-6). Default 1.
+    offset : float, optional
+        Added after scaling (°C -> K: 273.15). Default 0.
+
+    Examples
+    --------
+    >>> from pyid import Signal
+    >>> Signal("q_CH_cmd", scale=1e-6), Signal.of("T")
+    (Signal(name='q_CH_cmd', scale=1e-06, offset=0.0), Signal(name='T', scale=1.0, offset=0.0))
+    """
     name: str
     scale: float = 1.0
     offset: float = 0.0
@@ -110,7 +126,41 @@ def _variable(md, path, name: str, role: str):
 
 
 class FMUPlant:
-    """A Co-Simulation FMU as the plant block: named inputs in, named outputs out, one step."""
+    """A Co-Simulation FMU as the plant: named inputs in, named outputs out, one step.
+
+    Opening checks the file, FMI version (2.0 or 3.0), Co-Simulation interface, platform
+    binary, and the causality, type and variability of every mapped variable; then the FMU is
+    instantiated and initialised at t = 0. Use it as a context manager or call ``close``.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The FMU file.
+    inputs, outputs : sequence of Signal or str
+        The mapped input and output variables (a str is a Signal with scale 1, offset 0).
+    tolerance : float, optional
+        Tolerance of the FMU's solver (default 1e-8).
+    start_values : dict of str to float, optional
+        Parameter overrides (FMU units) set before initialisation.
+    instance_name : str, optional
+        The FMU instance's name.
+
+    Raises
+    ------
+    PlantError
+        The file cannot serve as the plant; the message names the file and the variable
+        (unknown names come with close matches).
+
+    Examples
+    --------
+    >>> from pyid import FMUPlant, Signal
+    >>> with FMUPlant("fmus/CSTR.fmu", [Signal("q_CH_cmd", scale=1e-6)], ["T"]) as plant:
+    ...     y0 = plant.get_outputs()[0]
+    ...     plant.set_inputs([1.5]); plant.do_step(1.0)
+    ...     t = plant.time
+    >>> round(y0, 2), t                      # starts at its operating point, 303.15 K
+    (303.15, 1.0)
+    """
 
     def __init__(self, path, inputs, outputs, tolerance: float = DEFAULT_TOLERANCE,
                  start_values: dict | None = None, instance_name: str = "plant"):

@@ -118,6 +118,34 @@ class OutputSpec(_Strict):
 
 
 class Scenario(_Strict):
+    """A validated scenario: plant FMU and mapping, operating point, set point, noise, nominal
+    model, design weights, number of estimations, identification and output settings.
+
+    Made by :func:`load_scenario` (or ``Scenario.model_validate(dict)``); immutable. The keys
+    and their units are those of the YAML file (README.md, "Scenario keys").
+
+    Parameters
+    ----------
+    name : str
+        Result folder name (letters, digits, ``_.-``).
+    plant, operating_point, setpoint, noise, nominal, design, identification, output
+        The sections of the file (pydantic models with the same keys).
+    sampling_time : float
+        T_s of controller, identifier and communication step [s].
+    horizon : float
+        Length of one record [s], a whole number of ``sampling_time``.
+    estimations : int
+        Number of records / estimations.
+
+    Examples
+    --------
+    >>> from pyid import load_scenario
+    >>> sc = load_scenario("scenarios/short.yaml")
+    >>> sc.design.mu, sc.design.phi, sc.estimations
+    (1.0, 1000000.0, 1)
+    >>> sc.model_copy(update={"estimations": 2}).estimations
+    2
+    """
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     description: str = ""
     plant: PlantSpec
@@ -212,7 +240,32 @@ def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
 
 
 def load_scenario(path) -> Scenario:
-    """Read and validate a scenario YAML file; raises ScenarioError with file, line or key."""
+    """Read and validate a scenario YAML file.
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The scenario file; the paths inside it (``plant.fmu``, ``output.dir``) are relative to
+        its folder. The keys are listed in README.md ("Scenario keys").
+
+    Returns
+    -------
+    Scenario
+        The validated, immutable scenario; ``source`` is ``path``.
+
+    Raises
+    ------
+    ScenarioError
+        Unreadable file, malformed YAML (with line and column), an unknown key (with a close
+        match), a missing key or an invalid value (with the key).
+
+    Examples
+    --------
+    >>> from pyid import load_scenario
+    >>> sc = load_scenario("scenarios/short.yaml")
+    >>> sc.name, sc.sampling_time, sc.steps, sc.fmu_path.name
+    ('short', 1.0, 1500, 'CSTR.fmu')
+    """
     path = Path(path)
     try:
         text = path.read_text()

@@ -1,0 +1,166 @@
+"""The public API: names, version, import cost, numpydoc docstrings, python-control interop."""
+import importlib.metadata
+import inspect
+import re
+import subprocess
+import sys
+
+import control
+import numpy as np
+import pytest
+
+import pyid
+from pyid import (Controller, DiscreteController, Model, PyidError, discretise, identify,
+                  lq_design)
+from pyid.errors import DesignError, IdentificationError
+from pyid.model_loop import simulate_loop
+
+TRUE = Model.of([1, 1 / 300], [-2 / 300])
+NOMINAL = Model.of([1, 1 / 450], [-1.2 / 450])
+CTRL = lq_design(NOMINAL.a, NOMINAL.b, 1.0, 200.0, -0.01)
+
+
+def test_version_is_single_sourced_with_the_installed_metadata():
+    assert re.fullmatch(r"\d+\.\d+\.\d+", pyid.__version__)
+    assert importlib.metadata.version("pyid") == pyid.__version__
+
+
+def test_all_names_exist_and_are_what_a_notebook_user_needs():
+    for name in pyid.__all__:
+        assert hasattr(pyid, name), name
+    needed = {"load_scenario", "run_experiment", "Estimation", "identify", "Model", "lq_design",
+              "Controller", "discretise", "DiscreteController", "FMUPlant", "Block", "run",
+              "PyidError", "__version__"}
+    assert needed <= set(pyid.__all__)
+    assert len(pyid.__all__) == len(set(pyid.__all__))
+
+
+def test_import_pyid_does_not_import_matplotlib_dask_or_control():
+    code = ("import sys, pyid; print(sorted(m for m in ('matplotlib', 'dask', 'distributed', "
+            "'control') if m in sys.modules))")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "[]"
+
+
+def _sections(doc: str) -> set:
+    """numpydoc section headers: a title line followed by a line of dashes of its length."""
+    lines = inspect.cleandoc(doc).splitlines()
+    return {a.strip() for a, b in zip(lines, lines[1:])
+            if b.strip() and set(b.strip()) == {"-"} and len(b.strip()) == len(a.strip())}
+
+
+@pytest.mark.parametrize("name", [n for n in pyid.__all__ if n != "__version__"])
+def test_every_public_name_has_a_numpydoc_docstring_with_an_example(name):
+    obj = getattr(pyid, name)
+    doc = inspect.getdoc(obj)
+    assert doc and len(doc.splitlines()[0]) > 10, f"pyid.{name}: no summary line"
+    sec = _sections(obj.__doc__)
+    assert "Examples" in sec and ">>>" in doc.split("Examples", 1)[1], f"pyid.{name}: no Examples"
+    if inspect.isfunction(obj):
+        assert {"Parameters", "Returns"} <= sec, f"pyid.{name}: sections {sec}"
+        assert "Raises" in sec, f"pyid.{name}: no Raises section"
+    else:
+        assert sec & {"Parameters", "Attributes"}, f"pyid.{name}: sections {sec}"
+
+
+def test_the_docstring_checker_rejects_a_missing_section():
+    def f(x):
+        """Do something.
+
+        Parameters
+        ----------
+        x : float
+        """
+    assert "Examples" not in _sections(f.__doc__) and "Parameters" in _sections(f.__doc__)
+
+
+# ---- python-control interop --------------------------------------------------------------------
+
+def test_model_to_tf_has_the_model_poles_and_gain():
+    G = Model.of([2.0, 0.02], [-0.04]).to_tf()          # non-monic input, normalised by of()
+    assert isinstance(G, control.TransferFunction) and G.dt == 0
+    assert np.allclose(G.poles(), [-0.01]) and float(control.dcgain(G)) == pytest.approx(-2.0)
+    back = Model.of(G)
+    assert np.allclose(back.a, [1, 0.01]) and np.allclose(back.b, [-0.02])
+
+
+def test_controller_to_tf_closed_loop_poles_are_m1_m2():
+    C = CTRL.to_tf()
+    assert isinstance(C, control.TransferFunction) and C.dt == 0
+    cl = control.feedback(NOMINAL.to_tf() * C, 1)
+    expected = np.roots(np.polymul(CTRL.m1, CTRL.m2))
+    assert np.allclose(np.sort_complex(cl.poles()), np.sort_complex(expected), rtol=1e-8, atol=1e-12)
+    # integral action: the controller has a pole at s = 0
+    assert np.min(np.abs(C.poles())) < 1e-12
+
+
+def test_discrete_to_tf_is_the_zoh_equivalent_of_control_sample_system():
+    for Ts in (0.5, 1.0, 5.0):
+        Cz = discretise(CTRL, Ts, -1.0, 1.0).to_tf()
+        ref = control.sample_system(CTRL.to_tf(), Ts, method="zoh")
+        assert isinstance(Cz, control.TransferFunction) and Cz.dt == Ts
+        num, den = np.ravel(Cz.num[0][0]), np.ravel(Cz.den[0][0])
+        rnum, rden = np.ravel(ref.num[0][0]) / ref.den[0][0][0], np.ravel(ref.den[0][0]) / ref.den[0][0][0]
+        rnum = rnum[np.flatnonzero(np.abs(rnum) > 1e-14 * np.max(np.abs(rnum)))[0]:]
+        assert np.allclose(den / den[0], rden, rtol=1e-9, atol=1e-12)
+        assert np.allclose(num / den[0], rnum, rtol=1e-7, atol=1e-14 * np.max(np.abs(rnum)))
+
+
+def test_discrete_to_tf_matches_the_controller_steps_while_unsaturated():
+    dc = discretise(CTRL, 1.0)
+    e = np.sin(np.arange(400) / 17.0) + (np.arange(400) > 30)
+    u = [dc.step(ek, 0.0) for ek in e]           # r = e, y = 0
+    resp = control.forced_response(dc.to_tf(), T=np.arange(400.0), U=e)
+    assert np.allclose(u, np.ravel(resp.outputs), rtol=1e-9, atol=1e-9 * np.max(np.abs(u)))
+
+
+def test_lq_design_accepts_a_transfer_function():
+    G = control.tf([-1.2], [450.0, 1.0])         # denominator not monic: made monic
+    c = lq_design(G, mu=1.0, phi=200.0, observer=-0.01)
+    for f in ("p", "q", "m1", "m2"):
+        assert np.allclose(getattr(c, f), getattr(CTRL, f), rtol=1e-12), f
+
+
+def test_lq_design_transfer_function_errors_name_the_problem():
+    G = control.tf([-1.2], [450.0, 1.0])
+    with pytest.raises(DesignError, match="not both"):
+        lq_design(G, [1.0], 1.0, 200.0, -0.01)
+    with pytest.raises(DesignError, match="continuous-time.*dt = 1"):
+        lq_design(control.sample_system(G, 1.0), mu=1.0, phi=200.0, observer=-0.01)
+    with pytest.raises(DesignError, match="SISO"):
+        lq_design(control.tf([[[1.0], [1.0]]], [[[1.0, 1.0], [1.0, 2.0]]]), mu=1, phi=1, observer=-1)
+    with pytest.raises(DesignError, match="phi is required"):
+        lq_design(G, mu=1.0, observer=-0.01)
+    with pytest.raises(DesignError, match="numerator b is missing"):
+        lq_design([1.0, 0.01], mu=1.0, phi=1.0, observer=-0.01)
+
+
+def test_discretise_accepts_a_transfer_function_with_anti_windup_roots():
+    ref = discretise(CTRL, 1.0, -1.0, 0.5)
+    dc = discretise(CTRL.to_tf(), 1.0, -1.0, 0.5, aw_roots=np.roots(CTRL.m2))
+    for f in ("Phi", "Ge", "Gv", "C"):
+        assert np.allclose(getattr(dc, f), getattr(ref, f), rtol=1e-12), f
+    with pytest.raises(DesignError, match="aw_roots"):
+        discretise(CTRL.to_tf(), 1.0)
+    with pytest.raises(DesignError, match="Ts must be positive"):
+        discretise(CTRL, 0.0)
+    with pytest.raises(DesignError, match="u_min < u_max"):
+        discretise(CTRL, 1.0, 1.0, -1.0)
+    with pytest.raises(DesignError, match="ctrl must be a Controller"):
+        discretise((CTRL.q, CTRL.p), 1.0)
+
+
+def test_identify_accepts_a_transfer_function_nominal_model():
+    r = np.where(np.arange(1500) >= 50, 1.0, 0.0)
+    rec = simulate_loop(TRUE.a, TRUE.b, discretise(CTRL, 1.0), r, 1.0)
+    a = identify(rec.u, rec.y, 1.0, CTRL, NOMINAL, iterations=6)
+    b = identify(rec.u, rec.y, 1.0, CTRL, control.tf([-1.2], [450.0, 1.0]), iterations=6)
+    assert np.allclose(a.model.a, b.model.a, rtol=1e-12) and np.allclose(a.model.b, b.model.b, rtol=1e-12)
+    assert np.allclose(b.model.a, TRUE.a, rtol=1e-3) and np.allclose(b.model.b, TRUE.b, rtol=1e-3)
+    with pytest.raises(IdentificationError, match="model0 must be a Model"):
+        identify(rec.u, rec.y, 1.0, CTRL, (NOMINAL.a, NOMINAL.b))
+
+
+def test_public_classes_are_the_module_classes_and_errors_derive_from_pyiderror():
+    assert pyid.Controller is Controller and pyid.DiscreteController is DiscreteController
+    assert issubclass(DesignError, PyidError) and issubclass(IdentificationError, PyidError)
