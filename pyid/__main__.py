@@ -62,7 +62,7 @@ def cmd_bench(args) -> int:
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m pyid", description="closed-loop YK identification on FMUs")
+    ap = argparse.ArgumentParser(prog="pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("run", help="run a scenario end to end")
     p.add_argument("scenario")
