@@ -1,0 +1,32 @@
+"""The examples run (on the short scenario) and produce what they promise, so they cannot rot."""
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _run(script, *args, cwd):
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / script), *map(str, args)],
+                         cwd=cwd, capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr[-3000:]
+    return out.stdout
+
+
+def test_identify_and_design_example_plots_with_python_control(tmp_path):
+    out = _run("identify_and_design.py", "--out", tmp_path / "ex", cwd=tmp_path)
+    assert "identified model G(s)" in out and "loop margins" in out
+    for f in ("bode.png", "step.png", "run/summary.csv"):
+        assert (tmp_path / "ex" / f).stat().st_size > 0, f
+
+
+def test_pi_block_example_compares_pi_with_the_iterated_lq_design(tmp_path):
+    out = _run("pi_in_the_loop.py", "--out", tmp_path / "ex", cwd=tmp_path)
+    table = (tmp_path / "ex" / "comparison.md").read_text()
+    rows = [line for line in table.splitlines() if line.startswith("| PI") or line.startswith("| LQ")]
+    assert [r.split(" ")[1] for r in rows] == ["PI", "LQ,", "LQ,"], table
+    assert "LQ, estimation 2" in table and table.strip() in out
+    # the PI loop reaches its set point: a finite settling time within the record
+    pi_settling = float(rows[0].split("|")[3])
+    assert 0 < pi_settling < 1450
+    assert (tmp_path / "ex" / "comparison.png").stat().st_size > 0
