@@ -34,7 +34,7 @@ __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "Referen
 
 
 class Block(Protocol):
-    """The interface of a block in the loop run by :func:`run` (docs/method.md section 7).
+    """The interface of a block in the loop run by :func:`run` (the loop of docs/method.md eq. (4)).
 
     Any class with these four members is a block; no base class is needed.
 

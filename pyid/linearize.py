@@ -10,7 +10,7 @@ operating point, computed by the toolchain itself (nothing typed in by hand):
 1. steady state: solve f(x, u) = 0 and y(x) = y_op for the states x and the input u
    (scipy.optimize.fsolve on the FMU's derivatives, parameter overrides applied as start values);
 2. Jacobians A, B, C, D by central finite differences of the FMU's derivatives and outputs;
-3. reduction to the design order (first order, METHOD.md section 5) by matching the DC gain
+3. reduction to the design order (first order, docs/method.md section 9, eq. (26)) by matching the DC gain
    K = G(0) and the first time moment tau = -G'(0)/G(0) (the mean delay of the step response):
    G_N = K / (tau s + 1), i.e. a = s + 1/tau, b = K/tau.
 

@@ -92,7 +92,7 @@ def _conv_matrix(p: np.ndarray, ncols: int, nrows: int) -> np.ndarray:
 def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False):
     """Solve a x + b y = c for x (degree deg_x) and y (degree deg_y) via the Sylvester matrix.
 
-    This is the Bezout identity (7) a_N p + b_N q = m1 m2 of METHOD.md when c is the
+    This is the Bezout identity (7) a_N p + b_N q = m1 m2 of docs/method.md when c is the
     closed-loop polynomial, and the model update (14) a_N b - b_N a = n_R with a sign.
     With ``monic_x`` the leading coefficient of x is fixed to 1 and the system stays square
     when deg c = deg a + deg_x. Raises PolynomialError when the system is not square or singular
@@ -128,7 +128,7 @@ def spectral_factor(c) -> np.ndarray:
     """Stable spectral factor d of an even polynomial: d(-s) d(s) = c(s), d Hurwitz, lead > 0.
 
     c must be even (c(s) = c(-s)) and positive on the imaginary axis (no roots there),
-    as the LQ polynomial  phi (-s a(-s))(s a(s)) + mu b(-s) b(s)  of METHOD.md section 5 is.
+    as the LQ polynomial  phi (-s a(-s))(s a(s)) + mu b(-s) b(s)  of docs/method.md eq. (18) is.
     """
     c = as_poly(c)
     n2 = c.size - 1

@@ -1,6 +1,6 @@
 """The redesign rule: which LQ design the toolchain applies for each estimation.
 
-Goal (METHOD.md section 6): no overshoot, and shorter settling as the model improves.
+Goal (docs/method.md section 7, eq. (22)): no overshoot, and shorter settling as the model improves.
 
 Rule ``zero_overshoot`` (the default):
   * weights: mu fixed; phi_j = phi / factor^(j-1) for the j-th redesign (C_2 is the first, with

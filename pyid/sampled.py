@@ -1,6 +1,6 @@
 """Exact sampled-data filtering of whole records by continuous-time filters N(s)/D(s).
 
-METHOD.md section 7: the filters of the identification have roots near 1e-3 rad/s, so their
+docs/method.md section 4.5: the filters of the identification have roots near 1e-3 rad/s, so their
 companion-form coefficients span many decades. They are therefore realised **time-scaled**
 (s = s~ / T0 with T0 chosen so that the roots of D~ are of order one) and discretised
 **exactly** for the hold of each signal:

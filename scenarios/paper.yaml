@@ -1,4 +1,4 @@
-# The experiment of METHOD.md section 6 on the committed CSTR FMU.
+# The experiment of docs/method.md section 7 on the committed CSTR FMU.
 name: paper
 description: |
   Temperature step 303.15 K -> 306.15 K of the laboratory CSTR, three estimations of 10

@@ -1,6 +1,6 @@
-"""Independent reference of the reactor, eqs. (1)-(3) of METHOD.md, integrated with scipy.
+"""Independent reference of the reactor, eqs. (1)-(3) of docs/method.md, integrated with scipy.
 
-Written from METHOD.md, not from the Modelica source, so that FMU tests compare two
+Written from docs/method.md, not from the Modelica source, so that FMU tests compare two
 independent implementations of the same equations.
 """
 import math

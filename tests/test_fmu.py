@@ -38,7 +38,7 @@ def fmi2_run():
 def test_steady_state_matches_method(fmi2_run):
     c_A, T, T_CH, q = fmi2_run[0]
     assert T == pytest.approx(303.15, abs=1e-12)
-    assert c_A == pytest.approx(575, abs=1.0)          # METHOD.md: c_A ~ 575 mol/m3
+    assert c_A == pytest.approx(575, abs=1.0)          # docs/method.md section 1: c_A ~ 575 mol/m3
     assert T_CH == pytest.approx(301.3, abs=0.05)      # ~ 301.3 K
     assert q * 1e6 == pytest.approx(1.50, abs=0.005)   # ~ 1.50 cm3/s
     # the start values are derived, not typed: an independent root search gives the same
