@@ -65,6 +65,10 @@ def test_wheel_installs_into_a_fresh_venv_and_runs_from_another_folder(tmp_path)
 
     code = "import pyid; print(pyid.__version__); print(pyid.__file__)"
     version, where = _sh([py, "-c", code], work).split()
+    # the standard-scheme comparison reduces models with control.balred, which needs slycot
+    balred = ("import control; r = control.balred(control.ss(control.tf([1.0], [1.0, 3.0, 2.0])), 1, "
+              "method='truncate'); print(r.nstates)")
+    assert _sh([py, "-c", balred], work).strip() == "1"
     import pyid
     assert version == pyid.__version__
     assert Path(where).is_relative_to(venv), f"imported {where}, not the installed wheel"
