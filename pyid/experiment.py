@@ -70,7 +70,7 @@ class Estimation:
         C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
         ``.frame()`` gives a DataFrame.
     overshoot_pct, settling_time_s : float
-        Of the noise-free plant output, eqs. (23)-(24) [%, s].
+        Of the noise-free plant output, eqs. (24)-(25) [%, s].
     J : PerformanceError
         J^Delta of eq. (15), with its y-term, u̇-term and weights.
     identification : Identification

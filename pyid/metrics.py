@@ -46,7 +46,7 @@ def settling_time(t, y, r0: float, r1: float, t_step: float = 0.0, band: float =
 
 def tail_error(y, r, fraction: float = 0.2) -> float:
     """max |y - r| over the last ``fraction`` of the record: the plant-loop check that the loop
-    converged to its set point (docs/method.md section 8: a new controller is checked again on the
+    converged to its set point (docs/method.md section 9: a new controller is checked again on the
     plant loop)."""
     y, r = np.asarray(y, float), np.asarray(r, float)
     n = max(1, int(round(fraction * y.size)))

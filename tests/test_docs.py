@@ -46,10 +46,14 @@ def test_method_has_the_numbered_sections_and_equations():
 
 
 def _citations(text):
-    """(sections, equations) cited right after each 'docs/method.md'."""
+    """(sections, equations) cited right after each 'docs/method.md'; a quoted section name,
+    docs/method.md, "Operating point", is mapped to its number."""
     secs, eqs = set(), set()
+    headings = re.findall(r"^#{2,3} (\d+(?:\.\d+)?)\.? (.*)$", METHOD.read_text(), flags=re.M)
     for m in re.finditer(r"docs/method\.md(?=([^\n]{0,40}))", text):
         tail = m.group(1)
+        for name in re.findall(r'^, "([^"]+)"', tail):
+            secs.update([n for n, title in headings if title.startswith(name)] or [name])
         secs.update(re.findall(r"^\)?\s*(?:section|§)\s*(\d+(?:\.\d+)?)", tail))
         secs.update(re.findall(r"^ (\d+(?:\.\d+)?)\b", tail))
         if re.match(r"^ eqs?\.", tail):
@@ -77,6 +81,8 @@ def test_the_citation_parser_sees_sections_and_ranges():
     assert _citations("see docs/method.md section 4.3 and docs/method.md eqs. (20)-(21)") == \
         ({"4.3"}, {20, 21})
     assert _citations("(docs/method.md §5) and docs/method.md eqs. 12–14") == ({"5"}, {12, 13, 14})
+    assert _citations('see docs/method.md, "Operating point"') == ({"8"}, set())
+    assert _citations('see docs/method.md, "No such heading"') == ({"No such heading"}, set())
 
 
 def test_equation_numbers_in_the_package_are_those_of_the_method():
