@@ -162,7 +162,7 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
     (array([-0.003]), 2, 1)
     """
     if is_tf(a):
-        if b is not None and not is_tf(b):
+        if b is not None:
             raise DesignError("lq_design: give the model either as a TransferFunction or as "
                               "(a, b), not both")
         a, b = tf_pair(a, "lq_design model", error=DesignError)

@@ -125,6 +125,8 @@ def test_lq_design_transfer_function_errors_name_the_problem():
     G = control.tf([-1.2], [450.0, 1.0])
     with pytest.raises(DesignError, match="not both"):
         lq_design(G, [1.0], 1.0, 200.0, -0.01)
+    with pytest.raises(DesignError, match="not both"):
+        lq_design(G, G, 1.0, 200.0, -0.01)
     with pytest.raises(DesignError, match="continuous-time.*dt = 1"):
         lq_design(control.sample_system(G, 1.0), mu=1.0, phi=200.0, observer=-0.01)
     with pytest.raises(DesignError, match="SISO"):
