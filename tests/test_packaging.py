@@ -1,5 +1,6 @@
 """The package as a user gets it: a wheel installed into a fresh virtual environment, the
 ``pyid`` console script run from another working directory, and ``--help`` on every verb."""
+import re
 import shutil
 import subprocess
 import sys
@@ -21,15 +22,22 @@ def _sh(cmd, cwd, timeout=300):
     return out.stdout
 
 
-@pytest.mark.parametrize("verb", [None] + VERBS)
-def test_every_verb_has_help(verb, capsys):
+def _help(argv, capsys) -> str:
     with pytest.raises(SystemExit) as exc:
-        main(([verb] if verb else []) + ["--help"])
+        main(argv + ["--help"])
     assert exc.value.code == 0
-    text = capsys.readouterr().out
-    assert text.startswith(f"usage: pyid{' ' + verb if verb else ''}")
-    if verb is None:
-        assert all(v in text for v in VERBS)
+    return capsys.readouterr().out
+
+
+def test_every_verb_has_help(capsys):
+    top = _help([], capsys)
+    assert top.startswith("usage: pyid ")
+    verbs = re.search(r"\{([a-z,-]+)\}", top).group(1).split(",")
+    assert set(VERBS) <= set(verbs), verbs          # the verbs the README names, at least
+    for verb in verbs:                              # and every verb the parser has
+        text = _help([verb], capsys)
+        assert text.startswith(f"usage: pyid {verb}"), text[:80]
+        assert "-h, --help" in text
 
 
 def test_wheel_installs_into_a_fresh_venv_and_runs_from_another_folder(tmp_path):
