@@ -64,7 +64,8 @@ def test_bad_sweep_file(tmp_path):
 def test_killed_worker_loses_only_its_variant(tmp_path, client):
     d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
     d.update({"name": "crash", "horizon": 1000.0, "estimations": 1,
-              "operating_point": {"y": 313.15, "u": 0.836, "allow_unreachable_setpoint": True}})
+              "operating_point": {"y": 313.15, "u": 0.836, "allow_unreachable_setpoint": True,
+                                  "tolerance": 0.5}})   # F +-5 % moves y(0) at the fixed u by ~0.1 K
     d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu")
     (tmp_path / "crash.yaml").write_text(yaml.safe_dump(d))
     p = tmp_path / "sweep.yaml"
