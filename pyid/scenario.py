@@ -2,24 +2,40 @@
 
 Every key is documented in README.md ("Scenario keys"); an unknown key is an error with a
 suggestion. Paths (the FMU, the output folder) are relative to the scenario file's folder.
+
+Bounds checked here, before any work: every float is finite (no NaN or inf anywhere), a key
+appears once per mapping (a duplicate names both lines), set-point times are strictly
+increasing and inside the horizon, the scenario name is an identifier (never ``.``, ``..`` or
+empty), and the number of steps and the estimated memory of the records stay within
+``limits`` (README, "Limits and exit codes").
 """
 from __future__ import annotations
 
 import difflib
+import math
 from pathlib import Path
 from typing import Literal, Optional, Union
 
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
-__all__ = ["Scenario", "ScenarioError", "load_scenario"]
+__all__ = ["Scenario", "ScenarioError", "load_scenario", "read_yaml", "RESERVED_SIGNALS", "NAME_PATTERN"]
 
 
 from .errors import ScenarioError  # noqa: E402  (re-exported)
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    # allow_inf_nan=False: NaN or inf in any float (also inside lists and dicts) is an error
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+
+#: a scenario name: a letter or underscore, then letters, digits, ``_`` or ``-`` (so never
+#: empty, ``.`` or ``..``, and never a path)
+NAME_PATTERN = r"^[A-Za-z_][A-Za-z0-9_-]{0,99}$"
+
+#: signal names the co-simulation itself publishes and records; a monitor may not reuse one
+RESERVED_SIGNALS = ("k", "t", "r", "y", "y_dev", "y_meas", "u", "u_dev")
 
 
 class SignalSpec(_Strict):
@@ -53,6 +69,19 @@ class PlantSpec(_Strict):
     monitor: list[SignalSpec] = Field(default_factory=list)
     tolerance: float = Field(1e-8, gt=0, lt=1)
     start_values: dict[str, float] = Field(default_factory=dict)
+
+    @field_validator("monitor")
+    @classmethod
+    def _no_clash(cls, v):
+        names = [m.name for m in v]
+        for n in names:
+            if n in RESERVED_SIGNALS:
+                raise ValueError(f"monitor '{n}' clashes with a signal the toolchain records "
+                                 f"({', '.join(RESERVED_SIGNALS)}); these names are reserved")
+        dup = sorted({n for n in names if names.count(n) > 1})
+        if dup:
+            raise ValueError(f"monitor {', '.join(repr(d) for d in dup)} is listed more than once")
+        return v
 
 
 class OperatingPoint(_Strict):
@@ -112,13 +141,25 @@ class IdentificationSpec(_Strict):
 
 
 class OutputSpec(_Strict):
-    dir: Optional[str] = None
+    dir: Optional[str] = Field(None, min_length=1)
     figures: bool = True
     flush_every: int = Field(200, ge=1)
 
 
+class LimitsSpec(_Strict):
+    """Bounds on the work of one run, checked before it starts (raise them here on purpose)."""
+    max_steps: int = Field(1_000_000, ge=10, description="steps per record")
+    max_total_steps: int = Field(10_000_000, ge=10, description="steps of all records together")
+    max_memory_mb: float = Field(2000.0, gt=0, description="estimated memory of the records [MB]")
+
+
+#: estimated bytes of one recorded value: the row tuple's float objects while recording plus the
+#: DataFrame column kept with the estimation (measured: ~40 B, rounded up)
+BYTES_PER_VALUE = 48
+
+
 class Scenario(_Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field(pattern=NAME_PATTERN)
     description: str = ""
     plant: PlantSpec
     operating_point: OperatingPoint
@@ -131,23 +172,51 @@ class Scenario(_Strict):
     estimations: int = Field(3, ge=1, le=100)
     identification: IdentificationSpec = Field(default_factory=IdentificationSpec)
     output: OutputSpec = Field(default_factory=OutputSpec)
+    limits: LimitsSpec = Field(default_factory=LimitsSpec)
     source: Optional[str] = Field(None, exclude=True)
 
     @field_validator("setpoint")
     @classmethod
     def _sorted(cls, v):
         times = [s.time for s in v]
-        if times != sorted(times) or times[0] != 0:
-            raise ValueError("setpoint steps must start at time 0 and be in increasing time order")
+        if times[0] != 0:
+            raise ValueError(f"the first setpoint step must be at time 0 (got {times[0]:g})")
+        for j in range(1, len(times)):
+            if not times[j] > times[j - 1]:
+                what = "duplicate time" if times[j] == times[j - 1] else "time before the previous one"
+                raise ValueError(f"setpoint step {j} ({times[j]:g} s): {what}; times must be strictly "
+                                 "increasing")
         return v
 
     @model_validator(mode="after")
     def _steps(self):
         n = self.horizon / self.sampling_time
-        if abs(n - round(n)) > 1e-9 * n or round(n) < 10:
+        if not math.isfinite(n) or abs(n - round(n)) > 1e-9 * n or round(n) < 10:
             raise ValueError(f"horizon {self.horizon} must be a whole number (>= 10) of sampling_time "
                              f"{self.sampling_time}")
+        last = self.setpoint[-1].time
+        if last >= self.horizon:
+            raise ValueError(f"setpoint time {last:g} s is not inside the horizon {self.horizon:g} s")
+        lim, steps = self.limits, int(round(n))
+        if steps > lim.max_steps:
+            raise ValueError(f"horizon/sampling_time = {steps} steps per record exceeds "
+                             f"limits.max_steps = {lim.max_steps} (raise it on purpose)")
+        if steps * self.estimations > lim.max_total_steps:
+            raise ValueError(f"{self.estimations} estimations x {steps} steps = {steps * self.estimations} "
+                             f"steps exceeds limits.max_total_steps = {lim.max_total_steps} "
+                             "(raise it on purpose)")
+        mb = self.estimated_memory_mb
+        if mb > lim.max_memory_mb:
+            raise ValueError(f"the records need about {mb:.0f} MB, more than limits.max_memory_mb = "
+                             f"{lim.max_memory_mb:g} (raise it on purpose)")
         return self
+
+    @property
+    def estimated_memory_mb(self) -> float:
+        """Rough memory of the records: every estimation keeps its record (k, t, 6 signals and
+        the monitors per step) and the model loop (6 signals)."""
+        values_per_step = (2 + 6 + len(self.plant.monitor) + 6) * self.estimations
+        return self.steps * values_per_step * BYTES_PER_VALUE / 1e6
 
     # -- derived paths ---------------------------------------------------------------------------
     def path(self, p: str) -> Path:
@@ -161,7 +230,9 @@ class Scenario(_Strict):
 
     @property
     def output_dir(self) -> Path:
-        return Path(self.output.dir) if self.output.dir else Path("results") / self.name
+        """``output.dir`` relative to the scenario file; default ``results/<name>`` (relative to
+        the working directory, as ``make scenario`` expects)."""
+        return self.path(self.output.dir) if self.output.dir else Path("results") / self.name
 
     @property
     def steps(self) -> int:
@@ -211,20 +282,67 @@ def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
     return "\n".join(lines)
 
 
-def load_scenario(path) -> Scenario:
-    """Read and validate a scenario YAML file; raises ScenarioError with file, line or key."""
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """SafeLoader that refuses a key given twice in one mapping (YAML would keep the last)."""
+
+
+class _DuplicateKey(yaml.YAMLError):
+    def __init__(self, message: str):
+        super().__init__(message)
+        self.problem = message
+
+
+def _construct_unique_mapping(loader, node, deep=False):
+    loader.flatten_mapping(node)
+    seen = {}
+    for key_node, _ in node.value:
+        key = loader.construct_object(key_node, deep=deep)
+        try:
+            first = seen.get(key)
+        except TypeError:            # an unhashable key: let PyYAML report it as usual
+            break
+        if first is not None:
+            raise _DuplicateKey(f"duplicate key '{key}' at line {key_node.start_mark.line + 1} "
+                                f"(first given at line {first})")
+        seen[key] = key_node.start_mark.line + 1
+    return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
+
+
+_UniqueKeyLoader.add_constructor(yaml.resolver.BaseResolver.DEFAULT_MAPPING_TAG,
+                                 _construct_unique_mapping)
+
+
+def read_yaml(path) -> object:
+    """Read a YAML file (UTF-8 text, each key once per mapping); ScenarioError naming the file."""
     path = Path(path)
     try:
-        text = path.read_text()
+        raw = path.read_bytes()
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read scenario file: {exc.strerror or exc}") from exc
     try:
-        data = yaml.safe_load(text)
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text (UTF-8 YAML) file: undecodable byte at offset "
+                            f"{exc.start}") from None
+    if "\x00" in text:
+        raise ScenarioError(f"{path}: not a text (YAML) file: it contains NUL bytes")
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)
+    except _DuplicateKey as exc:
+        raise ScenarioError(f"{path}: {exc.problem}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         problem = getattr(exc, "problem", None) or str(exc)
         raise ScenarioError(f"{path}: malformed YAML{where}: {problem}") from exc
+    except (RecursionError, ValueError, TypeError, OverflowError) as exc:
+        raise ScenarioError(f"{path}: malformed YAML: {type(exc).__name__}: {exc}") from None
+
+
+def load_scenario(path) -> Scenario:
+    """Read and validate a scenario YAML file; raises ScenarioError with file, line or key."""
+    path = Path(path)
+    data = read_yaml(path)
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a scenario is a YAML mapping of keys, got {type(data).__name__}")
     if "source" in data:
