@@ -1,4 +1,11 @@
-"""Command line: ``python -m pyid run SCENARIO.yaml`` (more verbs: see --help)."""
+"""Command line: ``python -m pyid run SCENARIO.yaml`` (more verbs: see --help).
+
+Exit codes (README, "Limits and exit codes"): 0 the command did what was asked; 1 ``check``:
+outside the golden bands; 2 an error (one line on stderr: bad input, FMU failure, a results
+folder in use ...); 3 the run finished but a set point was never reached (the summary line and
+status.txt say where); 130 / 143 stopped by SIGINT / SIGTERM (status.txt: "interrupted at
+estimation i, <phase>").
+"""
 from __future__ import annotations
 
 import argparse
@@ -6,16 +13,30 @@ import sys
 import time
 from pathlib import Path
 
-from .errors import PyidError
+from . import interrupt
+from .errors import GoalNotReachedError, Interrupted, PyidError
 from .experiment import run_experiment
+from .results import ResultWriter, goal_problem
 from .scenario import load_scenario
+
+
+def _run(sc, out: Path, progress) -> list:
+    """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt."""
+    with ResultWriter(out, sc) as writer:
+        return run_experiment(sc, out, progress=progress, writer=writer)
+
+
+def _goal(sc, results) -> None:
+    missed = [e for e in results if not e.converged]
+    if missed:
+        raise GoalNotReachedError(f"{sc.source}: {goal_problem(missed, sc)}")
 
 
 def cmd_run(args) -> int:
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
     t0 = time.perf_counter()
-    results = run_experiment(sc, out, progress=None if not args.quiet else False)
+    results = _run(sc, out, progress=None if not args.quiet else False)
     dt = time.perf_counter() - t0
     for e in results:
         print(f"estimation {e.index}: overshoot {e.overshoot_pct:.2f} %, settling "
@@ -23,16 +44,17 @@ def cmd_run(args) -> int:
               f"n_R rel {e.identification.iterations[0].n_R_rel:.2e} -> "
               f"{e.identification.iterations[-1].n_R_rel:.2e}")
     print(f"results in {out}/ (report.md, summary.csv, iterations.csv) after {dt:.1f} s")
+    _goal(sc, results)
     return 0
 
 
 def cmd_bless(args) -> int:
-    from .golden import bless
+    from .golden import bless, golden_dir
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
-    run_experiment(sc, out, progress=False)
+    _goal(sc, _run(sc, out, progress=False))
     g = bless(out, sc.name, args.reason)
-    print(f"blessed {sc.name}: {g} (reason recorded in tests/golden/MANIFEST.json)")
+    print(f"blessed {sc.name}: {g} (reason recorded in {golden_dir() / 'MANIFEST.json'})")
     return 0
 
 
@@ -41,7 +63,7 @@ def cmd_check(args) -> int:
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
     if not args.no_run:
-        run_experiment(sc, out, progress=False)
+        _run(sc, out, progress=False)
     problems = compare(out, sc.name)
     for p in problems:
         print(p, file=sys.stderr)
@@ -88,9 +110,13 @@ def main(argv=None) -> int:
     p.set_defaults(fn=cmd_bench)
     args = ap.parse_args(argv)
     try:
-        return args.fn(args)
+        with interrupt.handle_signals():
+            return args.fn(args)
     except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)
+        return exc.exit_code
+    except Interrupted as exc:
+        print(f"stopped: {exc}", file=sys.stderr)
         return exc.exit_code
 
 

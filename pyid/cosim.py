@@ -175,6 +175,13 @@ def _check_wiring(blocks):
     read only in ``update`` (``feedthrough = False``, e.g. the plant) from any block."""
     everything = {"k", "t"}.union(*(b.outputs for b in blocks))
     published = {"k", "t"}
+    owner = {"k": "the master", "t": "the master"}
+    for b in blocks:                 # a signal has one publisher: never two values merged
+        for o in b.outputs:
+            if o in owner:
+                raise WiringError(f"block {type(b).__name__} publishes signal '{o}', which "
+                                  f"{owner[o]} already publishes; rename one of them")
+            owner[o] = f"block {type(b).__name__}"
     for b in blocks:
         avail = published if getattr(b, "feedthrough", True) else everything
         missing = [i for i in b.inputs if i not in avail]

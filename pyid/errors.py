@@ -19,7 +19,7 @@ from __future__ import annotations
 __all__ = ["PyidError", "ScenarioError", "PlantError", "StepError", "RunError", "DesignError",
            "PolynomialError", "IdentificationError", "ExcitationError", "UnstableModelError",
            "ExperimentError", "OperatingPointError", "SweepError", "ExportError", "WiringError",
-           "GoldenError"]
+           "GoldenError", "ResultsError", "ResultsLockedError", "GoalNotReachedError", "Interrupted"]
 
 
 class PyidError(Exception):
@@ -95,3 +95,33 @@ class WiringError(PyidError, ValueError):
 
 class GoldenError(PyidError, ValueError):
     """Golden results cannot be blessed or compared (reason, folder, run status)."""
+
+
+class ResultsError(PyidError, RuntimeError):
+    """A results folder cannot be used: not a folder, not writable, or not a pyid result folder."""
+
+
+class ResultsLockedError(ResultsError):
+    """Another run holds the results folder (its lock file names the PID)."""
+
+
+class GoalNotReachedError(PyidError, RuntimeError):
+    """The run finished but did not do what was asked (a set point never reached): exit code 3."""
+    exit_code = 3
+
+
+class Interrupted(BaseException):
+    """The run was stopped by SIGINT or SIGTERM; exit code 128 + signal number (130 / 143).
+
+    Derives from BaseException, like KeyboardInterrupt, on purpose: an interruption is not an
+    error, and no ``except Exception`` on the way (a comparison that must never stop the run, a
+    wrapper that turns FMU failures into PlantError) may swallow or relabel it.
+    """
+
+    def __init__(self, signum: int, where: str):
+        import signal as _signal
+        self.signum = signum
+        self.signame = _signal.Signals(signum).name
+        self.where = where
+        self.exit_code = 128 + signum
+        super().__init__(f"interrupted at {where} ({self.signame})")

@@ -141,6 +141,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     i = 0
     try:
         for i in range(1, sc.estimations + 1):
+            writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
             try:
                 choice = choose_design(
                     model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
@@ -159,7 +160,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
                       NoiseBlock(sc.noise.sigma, sc.noise.seed + 1000 * (i - 1), N, sc.operating_point.y),
                       ControllerBlock(dc, u_op), online, rec]
+            writer.phase(i, "co-simulation")
             run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
+            writer.phase(i, "model loop")
             df = rec.frame()
             r = df["r"].to_numpy()
             ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
@@ -167,6 +170,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
             J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, ctrl.mu, ctrl.phi)
             t = df["t"].to_numpy()
+            writer.phase(i, "identification")
             ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
                              iterations=sc.identification.iterations, tol=sc.identification.tol,
                              min_excitation=sc.identification.min_excitation,

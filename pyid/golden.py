@@ -22,10 +22,26 @@ import pandas as pd
 
 from .errors import GoldenError
 
-__all__ = ["compare", "bless", "GOLDEN", "golden_files"]
+__all__ = ["compare", "bless", "golden_dir", "golden_files"]
 
 ROOT = Path(__file__).resolve().parents[1]
-GOLDEN = ROOT / "tests" / "golden"
+
+
+def __getattr__(name):
+    # ``GOLDEN`` is resolved when it is asked for, never at import time; a test may still set
+    # ``golden.GOLDEN`` (monkeypatch) to redirect every function of this module
+    if name == "GOLDEN":
+        return ROOT / "tests" / "golden"
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+
+
+def golden_dir(golden=None) -> Path:
+    """The golden folder: ``golden`` if given, else ``GOLDEN`` if set on the module, else the
+    repository's tests/golden (resolved now, not at import)."""
+    if golden is not None:
+        return Path(golden)
+    g = globals().get("GOLDEN")
+    return Path(g) if g is not None else ROOT / "tests" / "golden"
 SERIES_COLUMNS = {"plant_loop.csv": ["r", "y", "y_meas", "u"], "model_loop.csv": ["y", "u"]}
 SUMMARY_COLUMNS = ["overshoot_pct", "settling_time_s", "J_delta", "J_delta_y", "J_delta_du",
                    "y_loop_gap_rms", "nR_rel_first"]
@@ -45,8 +61,8 @@ def _sha(path: Path) -> str:
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def _bands() -> dict:
-    return json.loads((GOLDEN / "bands.json").read_text())
+def _bands(golden: Path) -> dict:
+    return json.loads((golden / "bands.json").read_text())
 
 
 def _check(file: str, key_name: str, keys, signal: str, actual, golden, band) -> str | None:
@@ -65,14 +81,18 @@ def _check(file: str, key_name: str, keys, signal: str, actual, golden, band) ->
     return None
 
 
-def compare(run_dir: Path, scenario: str) -> list[str]:
-    """Divergences of run_dir from tests/golden/<scenario> (empty list: within the bands)."""
-    run_dir, gdir = Path(run_dir), GOLDEN / scenario
+def compare(run_dir: Path, scenario: str, golden=None) -> list[str]:
+    """Divergences of run_dir from <golden>/<scenario> (empty list: within the bands).
+
+    ``golden`` is the golden folder (default: :func:`golden_dir`, the repository's tests/golden).
+    """
+    root = golden_dir(golden)
+    run_dir, gdir = Path(run_dir), _target(root, scenario)
     if not gdir.is_dir():
         return [f"no golden result for scenario '{scenario}' in {gdir} (run `make bless`)"]
-    bands = _bands()
+    bands = _bands(root)
     problems = []
-    man = json.loads((GOLDEN / "MANIFEST.json").read_text()).get(scenario, {})
+    man = json.loads((root / "MANIFEST.json").read_text()).get(scenario, {})
     for rel, sha in man.get("files", {}).items():
         if not (gdir / rel).exists() or _sha(gdir / rel) != sha:
             problems.append(f"golden file {gdir / rel} does not match its manifest sha256: golden "
@@ -97,19 +117,60 @@ def compare(run_dir: Path, scenario: str) -> list[str]:
     return problems
 
 
-def bless(run_dir: Path, scenario: str, reason: str) -> Path:
-    """Copy run_dir's result files to tests/golden/<scenario> and record why in the manifest."""
+def _target(root: Path, scenario: str) -> Path:
+    """<root>/<scenario>, refused unless it is a folder strictly inside ``root`` (a name such as
+    ``..``, ``.``, ``a/b`` or a symlink pointing elsewhere never reaches outside)."""
+    from .scenario import NAME_PATTERN
+    import re
+    if not isinstance(scenario, str) or not re.match(NAME_PATTERN, scenario):
+        raise GoldenError(f"golden: scenario name {scenario!r} is not a plain name "
+                          "(letters, digits, '_' or '-', not starting with a digit or '-')")
+    root_r = root.resolve()
+    gdir = root / scenario
+    g_r = gdir.resolve()
+    if g_r.parent != root_r or g_r == root_r:
+        raise GoldenError(f"golden: {gdir} resolves to {g_r}, which is not a folder strictly "
+                          f"inside the golden folder {root_r}")
+    return gdir
+
+
+def _run_status(run_dir: Path) -> str:
+    try:
+        return (run_dir / "status.txt").read_text().strip()
+    except OSError:
+        return ""
+
+
+def bless(run_dir: Path, scenario: str, reason: str, golden=None) -> Path:
+    """Copy run_dir's result files to <golden>/<scenario> and record why in the manifest.
+
+    Refused (:class:`GoldenError`, nothing changed) without a reason, for a run whose
+    status.txt does not say "finished", or for a target that is not strictly inside the golden
+    folder (``golden``, default :func:`golden_dir`).
+    """
     if not reason or not reason.strip():
         raise GoldenError("bless needs a reason (REASON=\"...\"): it is recorded in the golden manifest")
     from .report import _versions
-    run_dir, gdir = Path(run_dir), GOLDEN / scenario
-    if gdir.exists():
-        shutil.rmtree(gdir)
+    root = golden_dir(golden)
+    run_dir = Path(run_dir)
+    gdir = _target(root, scenario)
+    status = _run_status(run_dir)
+    if not status.startswith("finished"):
+        raise GoldenError(f"{run_dir / 'status.txt'}: the run is not finished "
+                          f"({status.splitlines()[0] if status else 'no status'}); only a finished "
+                          "run can be blessed")
     files = golden_files(run_dir)
+    missing = [rel for rel in files if not (run_dir / rel).is_file()]
+    if missing:
+        raise GoldenError(f"{run_dir}: result files missing: {', '.join(missing)}")
+    if gdir.is_symlink():
+        gdir.unlink()
+    elif gdir.exists():
+        shutil.rmtree(gdir)
     for rel in files:
         (gdir / rel).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(run_dir / rel, gdir / rel)
-    mpath = GOLDEN / "MANIFEST.json"
+    mpath = root / "MANIFEST.json"
     man = json.loads(mpath.read_text()) if mpath.exists() else {}
     fmu_man = json.loads((ROOT / "fmus" / "MANIFEST.json").read_text())
     man[scenario] = {"reason": reason.strip(), "blessed": datetime.date.today().isoformat(),

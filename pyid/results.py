@@ -7,17 +7,38 @@ results/<scenario>/
   summary.csv                        one row per estimation, appended when it ends
   iterations.csv                     one row per (estimation, iteration), appended likewise
   figures, report.md                 at the end (pyid.report)
+  .lock                              PID of the run that owns the folder (removed at its end)
+  .pyid-results                      marks a folder this toolchain may clean
 Polynomials are space-separated coefficients, highest power first.
+
+One run at a time owns a results folder: :meth:`ResultWriter.open` takes the lock file
+(``O_EXCL``); a second run stops at once with :class:`ResultsLockedError` naming the holder's
+PID, and a lock left by a dead process is taken over with a note. The folder is then emptied of
+everything of the previous run (only inside the folder; a symlink in it is removed, never
+followed), so no stale file survives a rerun. A folder that is not empty and is not a pyid
+results folder is refused rather than cleaned.
 """
 from __future__ import annotations
 
 import csv
+import os
+import shutil
+import socket
+import sys
 from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-__all__ = ["ResultWriter", "fmt_poly", "parse_poly", "SUMMARY_COLUMNS", "ITERATION_COLUMNS"]
+from . import interrupt
+from .errors import ResultsError, ResultsLockedError
+
+__all__ = ["ResultWriter", "fmt_poly", "parse_poly", "SUMMARY_COLUMNS", "ITERATION_COLUMNS",
+           "ResultsError", "ResultsLockedError", "LOCK_NAME", "MARKER_NAME"]
+
+LOCK_NAME = ".lock"
+MARKER_NAME = ".pyid-results"
+_STATUS_WORDS = ("running", "finished", "failed", "interrupted")
 
 SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", "J_delta_y",
                    "J_delta_du", "mu", "phi", "model_num", "model_den", "design_model_num",
@@ -43,16 +64,165 @@ def parse_poly(text: str) -> np.ndarray:
     return np.array([float(c) for c in str(text).split()])
 
 
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:        # exists, another user's
+        return True
+    except OSError:
+        return False
+    return True
+
+
+def _is_results_folder(d: Path) -> bool:
+    """Empty, or written by this toolchain (marker file, or a status.txt of ours)."""
+    entries = [e.name for e in d.iterdir()]
+    if not entries or MARKER_NAME in entries or entries == [LOCK_NAME]:
+        return True
+    st = d / "status.txt"
+    if "status.txt" in entries and st.is_file() and not st.is_symlink():
+        try:
+            return st.read_text(errors="replace").startswith(_STATUS_WORDS)
+        except OSError:
+            return False
+    return False
+
+
 class ResultWriter:
+    """Writes one run's results folder; owns it (lock file) from :meth:`open` to :meth:`close`.
+
+    Parameters
+    ----------
+    out_dir : Path
+        The results folder (a symlink is resolved: the folder it points to is the one owned).
+    scenario : Scenario
+        The scenario of the run (name, output options).
+    """
+
     def __init__(self, out_dir: Path, scenario):
+        self.requested = Path(out_dir)
         self.dir = Path(out_dir)
         self.scenario = scenario
+        self._locked = False
+        self._opened_by_start = False
+        self.final = None              # the last terminal status written (finished/failed/...)
+        self.notes: list[str] = []
 
+    # -- ownership -------------------------------------------------------------------------------
+    def open(self) -> "ResultWriter":
+        """Take the folder: check it, lock it (PID), empty it of the previous run. Idempotent."""
+        if self._locked:
+            return self
+        req = self.requested
+        if req.exists() and not req.is_dir():
+            raise ResultsError(f"output folder {req} exists and is not a folder")
+        d = req.resolve()
+        try:
+            if d.is_dir() and not _is_results_folder(d):
+                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
+                                   "folder; choose a new or empty folder (nothing was changed)")
+            d.mkdir(parents=True, exist_ok=True)
+            self.dir = d
+            self._lock()
+            (d / MARKER_NAME).write_text("results folder written by pyid; the whole folder is "
+                                         "replaced by the next run\n")
+            self._clean()
+        except OSError as exc:
+            self._unlock()
+            raise ResultsError(f"output folder {req}: cannot write: {exc.strerror or exc}") from None
+        self._status(f"running: scenario {self.scenario.name}, {interrupt.where()}")
+        return self
+
+    def _lock(self) -> None:
+        lock = self.dir / LOCK_NAME
+        me = f"{os.getpid()} {socket.gethostname()}\n"
+        for attempt in range(2):
+            try:
+                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
+            except FileExistsError:
+                try:
+                    holder = lock.read_text().split()
+                except OSError:
+                    holder = []
+                pid = int(holder[0]) if holder and holder[0].isdigit() else None
+                host = holder[1] if len(holder) > 1 else socket.gethostname()
+                if attempt == 0 and pid is not None and host == socket.gethostname() \
+                        and not _pid_alive(pid):
+                    note = f"note: {self.requested}: took over the stale lock of PID {pid} (not running)"
+                    print(note, file=sys.stderr)
+                    self.notes.append(note)
+                    lock.unlink(missing_ok=True)
+                    continue
+                who = f"PID {pid}" + (f" on {host}" if host != socket.gethostname() else "") \
+                    if pid is not None else "an unknown process"
+                raise ResultsLockedError(f"output folder {self.requested} is in use by {who} "
+                                         f"(lock file {lock}); wait for that run or choose another "
+                                         "output folder") from None
+            with os.fdopen(fd, "w") as f:
+                f.write(me)
+            self._locked = True
+            return
+
+    def _unlock(self) -> None:
+        if self._locked:
+            lock = self.dir / LOCK_NAME
+            try:
+                if lock.read_text().split()[:1] == [str(os.getpid())]:
+                    lock.unlink()
+            except OSError:
+                pass
+            self._locked = False
+
+    def _clean(self) -> None:
+        """Remove everything in the owned folder except the lock and the marker."""
+        for e in os.scandir(self.dir):
+            if e.name in (LOCK_NAME, MARKER_NAME):
+                continue
+            p = Path(e.path)
+            if e.is_symlink() or not e.is_dir(follow_symlinks=False):
+                p.unlink()
+            else:
+                shutil.rmtree(p)
+
+    def close(self) -> None:
+        """Give the folder up (remove the lock file). Idempotent."""
+        self._unlock()
+
+    def __enter__(self):
+        return self.open()
+
+    def __exit__(self, et, exc, tb):
+        if exc is not None and self.final is None and self._locked:
+            if isinstance(exc, interrupt.Interrupted):
+                self.interrupted(exc)
+            else:
+                self.failed(f"{interrupt.where()}: {exc}")
+        self.close()
+        return False
+
+    # -- status ----------------------------------------------------------------------------------
     def _status(self, text: str) -> None:
-        (self.dir / "status.txt").write_text(text + "\n")
+        tmp = self.dir / ".status.txt.tmp"
+        tmp.write_text(text + "\n")
+        os.replace(tmp, self.dir / "status.txt")     # never a half-written status
+
+    def phase(self, estimation: int, name: str) -> None:
+        """Mark the phase (for an interruption's status) and show it in status.txt."""
+        interrupt.phase(estimation, name)
+        if self._locked:
+            self._status(f"running: scenario {self.scenario.name}, {interrupt.where()}")
+
+    def interrupted(self, exc) -> None:
+        """Status 'interrupted at estimation i, <phase> (SIGTERM)'."""
+        self.final = f"interrupted at {exc.where} ({exc.signame})"
+        self._status(self.final)
 
     def start(self, nominal, u_op: float) -> None:
-        self.dir.mkdir(parents=True, exist_ok=True)
+        if not self._locked:
+            self.open()
+            self._opened_by_start = True
         for name, cols in (("summary.csv", SUMMARY_COLUMNS), ("iterations.csv", ITERATION_COLUMNS),
                            ("comparison.csv", COMPARISON_COLUMNS)):
             with open(self.dir / name, "w", newline="") as f:
@@ -98,10 +268,30 @@ class ResultWriter:
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
-        self._status(f"failed: {message}")
+        self.final = f"failed: {message}"
+        self._status(self.final)
+        if self._opened_by_start:
+            self.close()
 
     def finish(self, results) -> None:
         from .report import write_report
         if self.scenario.output.figures:
+            self.phase(len(results), "report")
             write_report(self.dir, self.scenario, results, self.nominal, self.u_op)
-        self._status(f"finished: scenario {self.scenario.name}, {len(results)} estimations")
+        missed = [e for e in results if not e.converged]
+        text = f"finished: scenario {self.scenario.name}, {len(results)} estimations"
+        if missed:
+            text += "; " + goal_problem(missed, self.scenario)
+        self.final = text
+        self._status(text)
+        if self._opened_by_start:
+            self.close()
+
+
+def goal_problem(missed, scenario) -> str:
+    """One line saying which estimations did not reach their set point and by how much."""
+    sp = scenario.setpoint[-1].value
+    parts = [f"{e.index} (tail error {e.tail_error:.3g})" for e in missed]
+    return (f"set point {sp:g} not reached in estimation {', '.join(parts)}: the plant loop's "
+            f"error over the last fifth of the record stays above "
+            f"{int(100 * missed[0].CONVERGED_SHARE)} % of the step")

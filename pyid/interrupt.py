@@ -1,0 +1,63 @@
+"""Where a run is (estimation, phase), and SIGINT / SIGTERM turned into a recorded stop.
+
+The experiment marks its phases with :func:`phase` (``design``/``redesign``, ``co-simulation``,
+``identification``, ``report``). Inside :func:`handle_signals` (installed by the command line),
+SIGINT and SIGTERM raise :class:`pyid.errors.Interrupted` at the point the program has reached,
+carrying "estimation i, <phase>"; the command line then writes status.txt and exits with
+128 + the signal number (130 for SIGINT, 143 for SIGTERM). A second signal while the first is
+being handled is noted, not raised, so the record written so far is always flushed and closed.
+
+Examples
+--------
+>>> from pyid import interrupt
+>>> interrupt.phase(2, "identification")
+>>> interrupt.where()
+'estimation 2, identification'
+"""
+from __future__ import annotations
+
+import contextlib
+import signal
+import threading
+
+from .errors import Interrupted
+
+__all__ = ["phase", "where", "handle_signals", "Interrupted"]
+
+_state = {"estimation": 1, "phase": "setup"}
+
+
+def phase(estimation: int, name: str) -> None:
+    """Record that the run is now at ``estimation`` in phase ``name``."""
+    _state["estimation"] = int(estimation)
+    _state["phase"] = str(name)
+
+
+def where() -> str:
+    """'estimation i, <phase>' of the last :func:`phase` call."""
+    return f"estimation {_state['estimation']}, {_state['phase']}"
+
+
+@contextlib.contextmanager
+def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
+    """Within the block, the given signals raise :class:`Interrupted` (once); the previous
+    handlers are restored on exit. Outside the main thread (where Python cannot install signal
+    handlers) this does nothing."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    phase(1, "setup")
+    fired = []
+
+    def handler(signum, frame):
+        if fired:                      # already stopping: let the cleanup finish
+            return
+        fired.append(signum)
+        raise Interrupted(signum, where())
+
+    old = {s: signal.signal(s, handler) for s in signals}
+    try:
+        yield
+    finally:
+        for s, h in old.items():
+            signal.signal(s, h)
