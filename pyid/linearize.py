@@ -29,7 +29,7 @@ import scipy.optimize
 import fmpy
 from fmpy.fmi1 import FMICallException
 
-from .plant import PlantError, Signal, _variable, read_fmu
+from .plant import PlantError, Signal, _variable, extract_fmu, read_fmu
 
 __all__ = ["OperatingPoint", "Linearisation", "linearise", "first_order", "steady_state_cs",
            "operating_point"]
@@ -69,24 +69,28 @@ class _ME:
             _variable(md, path, name, "linearisation")
         self.nx = md.numberOfContinuousStates
         self.state_names = [d.variable.derivative.name for d in md.derivatives]
-        self._dir = tempfile.mkdtemp(prefix="pyid-me-")
-        fmpy.extract(str(path), self._dir)
-        self.fmu = fmpy.fmi2.FMU2Model(guid=md.guid, unzipDirectory=self._dir,
-                                       modelIdentifier=md.modelExchange.modelIdentifier,
-                                       instanceName="linearise")
-        self.fmu.instantiate()
-        for name, value in start_values.items():
-            self.fmu.setReal([vr[name]], [float(value)])
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
-        self.fmu.exitInitializationMode()
-        self.fmu.enterContinuousTimeMode()
-        self.vr_u, self.vr_y = [vr[inp.name]], [vr[out.name]]
-        self._x = (ctypes.c_double * self.nx)()
-        self._dx = (ctypes.c_double * self.nx)()
-        self.fmu.getContinuousStates(self._x, self.nx)
-        self.x0 = np.array(self._x[:])
-        self.u0 = self.fmu.getReal(self.vr_u)[0]
+        self._dir = str(extract_fmu(path))        # checked, bounded; removed on error
+        self.fmu = None
+        try:
+            self.fmu = fmpy.fmi2.FMU2Model(guid=md.guid, unzipDirectory=self._dir,
+                                           modelIdentifier=md.modelExchange.modelIdentifier,
+                                           instanceName="linearise")
+            self.fmu.instantiate()
+            for name, value in start_values.items():
+                self.fmu.setReal([vr[name]], [float(value)])
+            self.fmu.setupExperiment(startTime=0.0)
+            self.fmu.enterInitializationMode()
+            self.fmu.exitInitializationMode()
+            self.fmu.enterContinuousTimeMode()
+            self.vr_u, self.vr_y = [vr[inp.name]], [vr[out.name]]
+            self._x = (ctypes.c_double * self.nx)()
+            self._dx = (ctypes.c_double * self.nx)()
+            self.fmu.getContinuousStates(self._x, self.nx)
+            self.x0 = np.array(self._x[:])
+            self.u0 = self.fmu.getReal(self.vr_u)[0]
+        except BaseException:           # the temporary folder never outlives a failure
+            self.close()
+            raise
 
     def eval(self, x, u_fmu):
         self._x[:] = list(map(float, x))

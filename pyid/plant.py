@@ -30,7 +30,13 @@ import fmpy
 from fmpy import read_model_description
 from fmpy.fmi1 import FMICallException
 
-__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu", "read_fmu"]
+__all__ = ["PlantError", "StepError", "Signal", "FMUPlant", "DEFAULT_TOLERANCE", "inspect_fmu", "read_fmu",
+           "check_archive", "extract_fmu", "ARCHIVE_LIMITS"]
+
+#: bounds on an FMU archive, checked before anything is read or extracted: number of members,
+#: uncompressed size of one member and of all members together [bytes]
+ARCHIVE_LIMITS = {"max_members": 10_000, "max_member_bytes": 512 * 2**20,
+                  "max_total_bytes": 1024 * 2**20}
 
 DEFAULT_TOLERANCE = 1e-8
 _STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
@@ -59,14 +65,125 @@ def _platform_dir(fmi_version: str) -> str:
     return fmpy.platform if fmi_version.startswith("2") else fmpy.platform_tuple
 
 
-def read_fmu(path) -> "fmpy.model_description.ModelDescription":
-    """Read an FMU file's model description; PlantError for a missing file, not a zip, a broken
-    description or an FMI version other than 2.0 and 3.0."""
+def _unsafe_name(name: str) -> str | None:
+    """Why a member name may not be extracted (None: it may)."""
+    if "\\" in name:
+        return "contains a backslash"
+    if name.startswith("/") or (len(name) > 1 and name[1] == ":"):
+        return "is an absolute path"
+    if ".." in name.split("/"):
+        return "contains '..'"
+    if "\x00" in name:
+        return "contains a NUL character"
+    return None
+
+
+def check_archive(path, limits: dict | None = None) -> list:
+    """Check an FMU archive before anything is read from it; returns its zip members.
+
+    Parameters
+    ----------
+    path : path-like
+        The FMU file.
+    limits : dict, optional
+        ``max_members``, ``max_member_bytes``, ``max_total_bytes`` (default
+        :data:`ARCHIVE_LIMITS`).
+
+    Raises
+    ------
+    PlantError
+        One line naming the file and the member: missing file, not a zip, too many members, a
+        member or the whole archive too large uncompressed, or a member name that is absolute,
+        contains ``..`` or a backslash.
+    """
     path = Path(path)
+    lim = {**ARCHIVE_LIMITS, **(limits or {})}
     if not path.is_file():
         raise PlantError(f"{path}: FMU file not found")
     if not zipfile.is_zipfile(path):
         raise PlantError(f"{path}: not an FMU (not a zip archive)")
+    try:
+        with zipfile.ZipFile(path) as z:
+            infos = z.infolist()
+    except (zipfile.BadZipFile, OSError, ValueError) as exc:
+        raise PlantError(f"{path}: not a readable zip archive: {exc}") from None
+    if len(infos) > lim["max_members"]:
+        raise PlantError(f"{path}: the FMU archive has {len(infos)} members, more than the limit "
+                         f"{lim['max_members']}")
+    total = 0
+    for info in infos:
+        why = _unsafe_name(info.filename)
+        if why:
+            raise PlantError(f"{path}: archive member {info.filename!r} {why}; refused")
+        if info.file_size > lim["max_member_bytes"]:
+            raise PlantError(f"{path}: archive member {info.filename!r} is {info.file_size} bytes "
+                             f"uncompressed, more than the limit {lim['max_member_bytes']}")
+        total += info.file_size
+    if total > lim["max_total_bytes"]:
+        raise PlantError(f"{path}: the FMU archive is {total} bytes uncompressed, more than the "
+                         f"limit {lim['max_total_bytes']}")
+    return infos
+
+
+def extract_fmu(path, dest=None, limits: dict | None = None) -> Path:
+    """Extract a checked FMU archive (see :func:`check_archive`) into ``dest`` (default: a new
+    temporary folder) and return the folder.
+
+    Every member is streamed with its size bounded (a member that inflates beyond its declared
+    size is refused) and written as a plain file strictly inside the folder. On any error the
+    folder (if this function created it) or what was extracted is removed, then
+    :class:`PlantError` is raised.
+    """
+    path = Path(path)
+    infos = check_archive(path, limits)
+    created = dest is None
+    root = Path(tempfile.mkdtemp(prefix="pyid-fmu-")) if created else Path(dest)
+    written: list[Path] = []
+    try:
+        root.mkdir(parents=True, exist_ok=True)
+        root_r = root.resolve()
+        with zipfile.ZipFile(path) as z:
+            for info in infos:
+                target = (root_r / info.filename).resolve()
+                if root_r != target and root_r not in target.parents:
+                    raise PlantError(f"{path}: archive member {info.filename!r} leaves the "
+                                     "extraction folder; refused")
+                if info.is_dir():
+                    target.mkdir(parents=True, exist_ok=True)
+                    continue
+                target.parent.mkdir(parents=True, exist_ok=True)
+                n = 0
+                with z.open(info) as src, open(target, "wb") as dst:
+                    written.append(target)
+                    while True:
+                        chunk = src.read(1 << 20)
+                        if not chunk:
+                            break
+                        n += len(chunk)
+                        if n > info.file_size:
+                            raise PlantError(f"{path}: archive member {info.filename!r} inflates "
+                                             f"beyond its declared size {info.file_size}; refused")
+                        dst.write(chunk)
+                if info.external_attr >> 16 & 0o111:
+                    target.chmod(0o755)
+    except BaseException as exc:
+        if created:
+            shutil.rmtree(root, ignore_errors=True)
+        else:
+            for w in written:
+                w.unlink(missing_ok=True)
+        if isinstance(exc, PlantError) or not isinstance(exc, Exception):
+            raise
+        raise PlantError(f"{path}: cannot extract the FMU: {exc}") from None
+    return root
+
+
+def read_fmu(path) -> "fmpy.model_description.ModelDescription":
+    """Read an FMU file's model description; PlantError for a missing file, not a zip, an archive
+    that fails :func:`check_archive`, a broken description or an FMI version other than 2.0 and
+    3.0."""
+    path = Path(path)
+    check_archive(path)
     try:
         md = read_model_description(str(path), validate=False)
     except Exception as exc:  # fmpy raises plain Exceptions for malformed descriptions
@@ -141,9 +258,8 @@ class FMUPlant:
                 raise PlantError(f"{self.path}: cannot set a start value of '{name}' "
                                  f"(causality {v.causality}, variability {v.variability}, type {v.type})")
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
-        self._unzip = tempfile.mkdtemp(prefix="pyid-fmu-")
+        self._unzip = str(extract_fmu(self.path))      # checked, bounded; removed on error
         try:
-            fmpy.extract(str(self.path), self._unzip)
             cls = fmpy.fmi3.FMU3Slave if self.fmi3 else fmpy.fmi2.FMU2Slave
             self.fmu = cls(guid=md.guid if not self.fmi3 else md.instantiationToken,
                            unzipDirectory=self._unzip,
@@ -178,7 +294,11 @@ class FMUPlant:
             self._do = lambda t, h: fdo(comp, t, h, True)
         self._initialised = False
         self._fixed_h = None
-        self.initialise()
+        try:
+            self.initialise()
+        except BaseException:          # free the instance and its temporary folder
+            self.close()
+            raise
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
