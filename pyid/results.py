@@ -78,8 +78,8 @@ def _pid_alive(pid: int) -> bool:
 
 def _is_results_folder(d: Path) -> bool:
     """Empty, or written by this toolchain (marker file, or a status.txt of ours)."""
-    entries = [e.name for e in d.iterdir()]
-    if not entries or MARKER_NAME in entries or entries == [LOCK_NAME]:
+    entries = [e.name for e in d.iterdir() if e.name != LOCK_NAME]
+    if not entries or MARKER_NAME in entries:
         return True
     st = d / "status.txt"
     if "status.txt" in entries and st.is_file() and not st.is_symlink():
@@ -120,12 +120,13 @@ class ResultWriter:
             raise ResultsError(f"output folder {req} exists and is not a folder")
         d = req.resolve()
         try:
-            if d.is_dir() and not _is_results_folder(d):
-                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
-                                   "folder; choose a new or empty folder (nothing was changed)")
             d.mkdir(parents=True, exist_ok=True)
             self.dir = d
-            self._lock()
+            self._lock()              # a run holding the folder stops us here, before any change
+            if not _is_results_folder(d):
+                self._unlock()
+                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
+                                   "folder; choose a new or empty folder (nothing was changed)")
             (d / MARKER_NAME).write_text("results folder written by pyid; the whole folder is "
                                          "replaced by the next run\n")
             self._clean()

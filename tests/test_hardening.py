@@ -1,0 +1,515 @@
+"""Issue 10: no command loses or mixes data, every input is bounded, every stop is recorded.
+
+One test (or one parametrised test) per item of the issue; each fails on the code before it.
+Nothing here writes outside pytest's temporary folders: golden folders are temporary copies.
+"""
+import hashlib
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+import zipfile
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from pyid import golden
+from pyid.cosim import ReferenceBlock, Recorder, WiringError, run
+from pyid.errors import GoldenError, PlantError, ResultsError, ResultsLockedError, ScenarioError
+from pyid.plant import FMUPlant, check_archive, extract_fmu
+from pyid.results import LOCK_NAME, ResultWriter
+from pyid.scenario import load_scenario
+
+ROOT = Path(__file__).resolve().parents[1]
+CSTR = ROOT / "fmus" / "CSTR.fmu"
+SHORT = (ROOT / "scenarios" / "short.yaml").read_text().replace("../fmus/CSTR.fmu", str(CSTR))
+
+
+def scenario_file(tmp_path, text=SHORT, name="s.yaml", **replace) -> Path:
+    for a, b in replace.items():
+        assert a in text, a
+        text = text.replace(a, b)
+    p = tmp_path / name
+    p.write_text(text)
+    return p
+
+
+def doc(**updates) -> str:
+    d = yaml.safe_load(SHORT)
+    for dotted, v in updates.items():
+        node = d
+        *head, last = dotted.split("__")
+        for h in head:
+            node = node.setdefault(h, {})
+        node[last] = v
+    return yaml.safe_dump(d)
+
+
+def cli(*args, cwd=ROOT, **kw):
+    return subprocess.run([sys.executable, "-m", "pyid", *map(str, args)], capture_output=True,
+                          text=True, cwd=cwd, **kw)
+
+
+def popen(*args, cwd=ROOT):
+    return subprocess.Popen([sys.executable, "-m", "pyid", *map(str, args)], cwd=cwd,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
+def tree_hash(root: Path, skip=()) -> dict:
+    """path -> sha256 (files), 'dir' or 'link -> target' for everything under root."""
+    out = {}
+    for dirpath, dirnames, filenames in os.walk(root, followlinks=False):
+        d = Path(dirpath)
+        if any(d == s or s in d.parents for s in skip):
+            continue
+        for n in dirnames + filenames:
+            p = d / n
+            if p in skip:
+                continue
+            if p.is_symlink():
+                out[str(p)] = f"link -> {os.readlink(p)}"
+            elif p.is_dir():
+                out[str(p)] = "dir"
+            else:
+                out[str(p)] = hashlib.sha256(p.read_bytes()).hexdigest()
+    return out
+
+
+def wait_for(pred, timeout=60.0, what="condition"):
+    t0 = time.monotonic()
+    while not pred():
+        if time.monotonic() - t0 > timeout:
+            raise AssertionError(f"timed out waiting for {what}")
+        time.sleep(0.01)
+
+
+def status(d: Path) -> str:
+    try:
+        return (d / "status.txt").read_text()
+    except OSError:
+        return ""
+
+
+# -- inputs accepted that should not be -------------------------------------------------------
+
+@pytest.mark.parametrize("key,value", [
+    ("setpoint", [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": float("nan")}]),
+    ("operating_point__u", float("inf")),
+    ("noise__sigma", float("nan")),
+    ("plant__start_values", {"k": float("nan")}),
+    ("nominal__linearise__start_values", {"E": float("-inf")}),
+    ("horizon", float("inf")),
+    ("design__observer", [float("nan")]),
+    ("plant__input__range", [0.0, float("inf")]),
+])
+def test_nan_and_inf_are_refused_with_the_key(tmp_path, key, value):
+    p = scenario_file(tmp_path, doc(**{key: value}))
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p)
+    msg = str(e.value)
+    assert msg.startswith(str(p)) and key.split("__")[0] in msg and "finite" in msg
+
+
+def test_duplicate_yaml_key_names_both_lines(tmp_path):
+    p = scenario_file(tmp_path, SHORT + "horizon: 3000.0\n")
+    first = SHORT.splitlines().index("horizon: 1500.0") + 1
+    last = len(SHORT.splitlines()) + 1
+    with pytest.raises(ScenarioError, match=rf"duplicate key 'horizon' at line {last} "
+                                            rf"\(first given at line {first}\)"):
+        load_scenario(p)
+    nested = SHORT.replace("  output: {name: T}", "  output: {name: T, name: q_CH}")
+    with pytest.raises(ScenarioError, match="duplicate key 'name'"):
+        load_scenario(scenario_file(tmp_path, nested, name="n.yaml"))
+
+
+@pytest.mark.parametrize("steps,expect", [
+    ([(0, 303.15), (50, 306.15), (50, 307.15)], "duplicate time"),
+    ([(0, 303.15), (60, 306.15), (50, 307.15)], "before the previous"),
+    ([(0, 303.15), (1500, 306.15)], "not inside the horizon"),
+    ([(0, 303.15), (9000, 306.15)], "not inside the horizon"),
+])
+def test_setpoint_times_distinct_and_inside_horizon(tmp_path, steps, expect):
+    p = scenario_file(tmp_path, doc(setpoint=[{"time": float(t), "value": v} for t, v in steps]))
+    with pytest.raises(ScenarioError, match=expect) as e:
+        load_scenario(p)
+    assert "setpoint" in str(e.value)
+
+
+@pytest.mark.parametrize("name", ["..", ".", "", "a/b", "../x", "1abc", "-x", "a b", "a.b"])
+def test_names_are_identifiers(tmp_path, name):
+    p = scenario_file(tmp_path, doc(name=name))
+    with pytest.raises(ScenarioError, match=r"key 'name'"):
+        load_scenario(p)
+
+
+def test_binary_scenario_file_names_the_file(tmp_path):
+    p = tmp_path / "scenario.yaml"
+    p.write_bytes(CSTR.read_bytes()[:4000])
+    with pytest.raises(ScenarioError) as e:
+        load_scenario(p)
+    assert str(e.value).startswith(f"{p}: not a text") and "\n" not in str(e.value)
+
+
+def test_output_dir_is_relative_to_the_scenario_file(tmp_path, monkeypatch):
+    (tmp_path / "sub").mkdir()
+    p = scenario_file(tmp_path / "sub", doc(output__dir="out/x"))
+    monkeypatch.chdir(tmp_path)
+    assert load_scenario(p).output_dir == tmp_path / "sub" / "out" / "x"
+    assert load_scenario(scenario_file(tmp_path, doc(output__dir=str(tmp_path / "abs")))).output_dir \
+        == tmp_path / "abs"
+
+
+@pytest.mark.parametrize("updates,key", [
+    ({"sampling_time": 1e-9}, "limits.max_steps"),
+    ({"horizon": 1e9}, "limits.max_steps"),
+    ({"horizon": 600000.0, "estimations": 30}, "limits.max_total_steps"),
+    ({"horizon": 900000.0, "estimations": 10, "limits": {"max_total_steps": 10**8}},
+     "limits.max_memory_mb"),
+])
+def test_work_is_bounded_before_it_starts(tmp_path, updates, key):
+    p = scenario_file(tmp_path, doc(**updates))
+    t0 = time.perf_counter()
+    with pytest.raises(ScenarioError, match=key.replace(".", r"\.")):
+        load_scenario(p)
+    assert time.perf_counter() - t0 < 2.0
+
+
+def test_limits_can_be_raised_on_purpose(tmp_path):
+    p = scenario_file(tmp_path, doc(horizon=2_000_000.0, limits={"max_steps": 3_000_000,
+                                                                 "max_total_steps": 3_000_000}))
+    assert load_scenario(p).steps == 2_000_000
+
+
+@pytest.mark.parametrize("name", ["r", "u", "y", "y_meas", "u_dev", "y_dev", "k", "t"])
+def test_monitor_with_a_reserved_name_is_refused(tmp_path, name):
+    p = scenario_file(tmp_path, doc(plant__monitor=[{"name": name}]))
+    with pytest.raises(ScenarioError, match=rf"plant\.monitor.*monitor '{name}' clashes"):
+        load_scenario(p)
+
+
+def test_a_signal_published_twice_is_a_wiring_error():
+    class Fake:
+        inputs, outputs = (), ("r",)
+
+        def output(self, k, t, s):
+            s["r"] = 99.0
+
+        def update(self, k, t, s):
+            pass
+
+    with pytest.raises(WiringError, match="publishes signal 'r', which block ReferenceBlock"):
+        run([ReferenceBlock([(0.0, 1.0)], 0.0), Fake(), Recorder(["r"])], 5, 1.0, progress=False)
+
+
+# -- results folders --------------------------------------------------------------------------
+
+@pytest.fixture
+def short_sc():
+    return load_scenario(ROOT / "scenarios" / "short.yaml")
+
+
+def test_second_writer_on_a_held_folder_stops_naming_the_holder(tmp_path, short_sc):
+    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        d = tmp_path / "res"
+        d.mkdir()
+        (d / LOCK_NAME).write_text(f"{holder.pid} {os.uname().nodename}\n")
+        (d / "summary.csv").write_text("the other run's rows\n")
+        with pytest.raises(ResultsLockedError, match=rf"in use by PID {holder.pid}"):
+            ResultWriter(d, short_sc).open()
+        assert (d / "summary.csv").read_text() == "the other run's rows\n"
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def test_stale_lock_of_a_dead_pid_is_taken_over_with_a_note(tmp_path, short_sc, capsys):
+    dead = subprocess.Popen([sys.executable, "-c", "pass"])
+    dead.wait()
+    d = tmp_path / "res"
+    d.mkdir()
+    (d / LOCK_NAME).write_text(f"{dead.pid} {os.uname().nodename}\n")
+    w = ResultWriter(d, short_sc).open()
+    assert f"took over the stale lock of PID {dead.pid}" in capsys.readouterr().err
+    assert (d / LOCK_NAME).read_text().split()[0] == str(os.getpid())
+    w.close()
+    assert not (d / LOCK_NAME).exists()
+
+
+def test_rerun_leaves_no_stale_file(tmp_path, short_run):
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    for extra in ("estimation_2/plant_loop.csv", "estimation_7_loops.png", "report.md"):
+        (d / extra).parent.mkdir(exist_ok=True)
+        (d / extra).write_text("from a previous run\n")
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "keep.txt").write_text("keep")
+    (d / "link").symlink_to(outside)
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml")
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False})})
+    from pyid.experiment import run_experiment
+    run_experiment(sc, d, progress=False)
+    names = {str(p.relative_to(d)) for p in d.rglob("*")}
+    assert not {"estimation_2", "estimation_2/plant_loop.csv", "estimation_7_loops.png",
+                "report.md", "link"} & names
+    assert (outside / "keep.txt").read_text() == "keep"
+    assert golden.compare(d, "short") == []
+
+
+def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    bad = scenario_file(tmp_path, doc(output__dir=str(d), design__observer=0.5))
+    out = cli("run", bad, "--quiet")
+    assert out.returncode == 2, out.stderr
+    assert status(d).startswith("failed:")
+    assert not (d / "summary.csv").exists() or len(pd.read_csv(d / "summary.csv")) == 0
+    assert not (d / "estimation_1" / "model_loop.csv").exists()
+
+
+def test_output_dir_that_is_a_file_or_unwritable_is_one_line(tmp_path):
+    f = tmp_path / "afile"
+    f.write_text("x")
+    for out_dir in (f, f / "sub"):
+        p = scenario_file(tmp_path, doc(output__dir=str(out_dir)))
+        r = cli("run", p, "--quiet")
+        assert r.returncode == 2 and "Traceback" not in r.stderr, r.stderr
+        assert r.stderr.count("\n") == 1 and str(f) in r.stderr
+    assert f.read_text() == "x"
+
+
+def test_foreign_folder_is_refused_and_untouched(tmp_path):
+    foreign = tmp_path / "mine"
+    (foreign / "sub").mkdir(parents=True)
+    (foreign / "thesis.tex").write_text("precious")
+    before = tree_hash(tmp_path)
+    r = cli("run", ROOT / "scenarios" / "short.yaml", "--out", foreign, "--quiet")
+    assert r.returncode == 2 and "is not a pyid results folder" in r.stderr
+    assert tree_hash(tmp_path) == before
+
+
+# -- names and paths: nothing outside the owned folder changes -------------------------------
+
+def test_bless_refuses_targets_outside_its_golden_folder(tmp_path, short_run):
+    g = tmp_path / "golden"
+    shutil.copytree(ROOT / "tests" / "golden", g)
+    elsewhere = tmp_path / "elsewhere"
+    elsewhere.mkdir()
+    (elsewhere / "x.txt").write_text("x")
+    (g / "evil").symlink_to(elsewhere)
+    before = tree_hash(tmp_path)
+    for name in ("..", ".", "", "../golden", "short/..", "evil", "/tmp"):
+        with pytest.raises(GoldenError):
+            golden.bless(short_run, name, "test", golden=g)
+    assert tree_hash(tmp_path) == before
+    golden.bless(short_run, "short", "test: unchanged", golden=g)
+    assert golden.compare(short_run, "short", golden=g) == []
+
+
+def test_bless_refuses_a_run_that_did_not_finish(tmp_path, short_run):
+    g = tmp_path / "golden"
+    shutil.copytree(ROOT / "tests" / "golden", g)
+    run = tmp_path / "run"
+    shutil.copytree(short_run, run)
+    before = tree_hash(g)
+    for text in ("running: scenario short, estimation 1, identification",
+                 "failed: estimation 1: boom", "interrupted at estimation 1, report (SIGTERM)"):
+        (run / "status.txt").write_text(text + "\n")
+        with pytest.raises(GoldenError, match="not finished"):
+            golden.bless(run, "short", "test", golden=g)
+    (run / "status.txt").unlink()
+    with pytest.raises(GoldenError, match="not finished"):
+        golden.bless(run, "short", "test", golden=g)
+    assert tree_hash(g) == before
+
+
+def test_golden_folder_is_not_resolved_at_import():
+    code = ("import sys, pyid.golden as g; assert 'GOLDEN' not in vars(g); "
+            "print(g.golden_dir())")
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    assert Path(r.stdout.strip()) == ROOT / "tests" / "golden"
+
+
+def test_cli_with_pathlike_names_and_symlinked_output_changes_nothing_outside(tmp_path):
+    """`run` and `bless` with name '..' / '.', and `run` with a symlinked output.dir: the tree
+    (a copy of the scenario folder with a fake tests/golden) is unchanged outside the owned
+    folder."""
+    work = tmp_path / "work"
+    (work / "scenarios").mkdir(parents=True)
+    (work / "tests").mkdir()
+    shutil.copytree(ROOT / "tests" / "golden", work / "tests" / "golden")
+    (work / "results").mkdir()
+    foreign = work / "notes"
+    foreign.mkdir()
+    (foreign / "a.txt").write_text("a")
+    before = tree_hash(work)
+    for name in ("..", "."):
+        p = scenario_file(work / "scenarios", doc(name=name), name=f"n{len(name)}.yaml")
+        before = tree_hash(work)
+        for verb in (["run", p, "--quiet"], ["bless", p, "--reason", "test"]):
+            r = cli(*verb, cwd=work)
+            assert r.returncode == 2 and "key 'name'" in r.stderr, r.stderr
+            assert tree_hash(work) == before
+    # output.dir a symlink to a foreign folder: refused, nothing changed
+    (work / "results" / "to_notes").symlink_to(foreign)
+    p = scenario_file(work / "scenarios", doc(output__dir="../results/to_notes"), name="l1.yaml")
+    before = tree_hash(work)
+    r = cli("run", p, "--quiet", cwd=work)
+    assert r.returncode == 2 and "not a pyid results folder" in r.stderr
+    assert tree_hash(work) == before
+    # output.dir a symlink to an empty folder: that folder is the one owned, nothing else changes
+    owned = work / "owned"
+    owned.mkdir()
+    (work / "results" / "to_owned").symlink_to(owned)
+    p = scenario_file(work / "scenarios", doc(output__dir="../results/to_owned",
+                                              output__figures=False), name="l2.yaml")
+    before = tree_hash(work, skip=(owned,))
+    r = cli("run", p, "--quiet", cwd=work)
+    assert r.returncode == 0, r.stderr
+    assert tree_hash(work, skip=(owned,)) == before
+    assert status(owned).startswith("finished") and not (owned / LOCK_NAME).exists()
+
+
+# -- concurrency and stops --------------------------------------------------------------------
+
+def test_two_runs_on_one_folder(tmp_path):
+    """Started together: one owns the folder and finishes; the other stops at once (before the
+    owner ends) naming the owner's PID; the folder holds one consistent run."""
+    d = tmp_path / "res"
+    sc = scenario_file(tmp_path, doc(estimations=2, output__figures=False,
+                                     identification={"iterations": 60}))
+    procs = [popen("run", sc, "--out", d, "--quiet") for _ in range(2)]
+    first = None
+    while first is None:
+        for p in procs:
+            if p.poll() is not None:
+                first = p
+                break
+        time.sleep(0.01)
+    other = procs[1 - procs.index(first)]
+    assert other.poll() is None, "the second run must stop before the first one ends"
+    _, err_first = first.communicate()
+    _, err_other = other.communicate(timeout=300)
+    assert first.returncode == 2 and f"is in use by PID {other.pid}" in err_first, err_first
+    assert err_first.count("\n") == 1
+    assert other.returncode == 0, err_other
+    s = pd.read_csv(d / "summary.csv")
+    assert list(s["estimation"]) == [1, 2]
+    assert list(pd.read_csv(d / "iterations.csv")["estimation"]) == [1] * 60 + [2] * 60
+    for i in (1, 2):
+        k = pd.read_csv(d / f"estimation_{i}" / "plant_loop.csv")["k"].to_numpy()
+        assert (k == range(len(k))).all() and len(k) == 1500
+    assert status(d).startswith("finished") and not (d / LOCK_NAME).exists()
+
+
+def _stop_during(tmp_path, sig, phase, delay=0.0, **updates):
+    d = tmp_path / "res"
+    sc = scenario_file(tmp_path, doc(**updates))
+    p = popen("run", sc, "--out", d, "--quiet")
+    wait_for(lambda: f"estimation 1, {phase}" in status(d) or p.poll() is not None,
+             what=f"phase {phase}")
+    time.sleep(delay)
+    p.send_signal(sig)
+    out, err = p.communicate(timeout=60)
+    return p, d, err
+
+
+def test_sigterm_during_identification(tmp_path):
+    p, d, err = _stop_during(tmp_path, signal.SIGTERM, "identification",
+                             identification={"iterations": 200})
+    assert p.returncode == 143, err
+    assert status(d).strip() == "interrupted at estimation 1, identification (SIGTERM)"
+    assert "Traceback" not in err
+    rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
+    assert len(rec) == 1500 and (rec["k"].to_numpy() == range(1500)).all()
+    assert not (d / LOCK_NAME).exists()
+
+
+def test_sigint_during_cosimulation(tmp_path):
+    p, d, err = _stop_during(tmp_path, signal.SIGINT, "co-simulation", delay=1.0,
+                             horizon=100000.0)
+    assert p.returncode == 130, err
+    assert status(d).strip() == "interrupted at estimation 1, co-simulation (SIGINT)"
+    rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
+    assert 0 < len(rec) < 100000 and (rec["k"].to_numpy() == range(len(rec))).all()
+
+
+def test_set_point_never_reached_is_not_success(tmp_path):
+    sc = scenario_file(tmp_path, doc(setpoint=[{"time": 0.0, "value": 303.15},
+                                               {"time": 50.0, "value": 400.0}],
+                                     output__figures=False))
+    r = cli("run", sc, "--out", tmp_path / "res", "--quiet")
+    assert r.returncode == 3, (r.stdout, r.stderr)
+    assert "set point 400 not reached in estimation 1" in r.stderr
+    assert "set point 400 not reached" in status(tmp_path / "res")
+
+
+# -- FMU archives -----------------------------------------------------------------------------
+
+def _fmu_with(tmp_path, name, data=b"x", source=CSTR) -> Path:
+    p = tmp_path / "evil.fmu"
+    shutil.copy(source, p)
+    with zipfile.ZipFile(p, "a") as z:
+        z.writestr(zipfile.ZipInfo(name), data)
+    return p
+
+
+@pytest.mark.parametrize("name,why", [("/etc/evil", "absolute"), ("C:/evil", "absolute"),
+                                      ("resources/../../evil", "'..'"),
+                                      ("resources\\evil", "backslash")])
+def test_unsafe_member_names_are_refused_without_leaking(tmp_path, monkeypatch, name, why):
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    p = _fmu_with(tmp_path, name)
+    with pytest.raises(PlantError, match=why):
+        check_archive(p)
+    with pytest.raises(PlantError, match=why):
+        FMUPlant(p, ["q_CH_cmd"], ["T"])
+    assert list(tmp.iterdir()) == []
+
+
+def test_member_size_count_and_total_are_bounded(tmp_path, monkeypatch):
+    p = _fmu_with(tmp_path, "resources/big.bin", b"\0" * 100_000)
+    with pytest.raises(PlantError, match="'resources/big.bin' is 100000 bytes uncompressed"):
+        check_archive(p, {"max_member_bytes": 50_000})
+    with pytest.raises(PlantError, match="members, more than the limit 3"):
+        check_archive(p, {"max_members": 3})
+    with pytest.raises(PlantError, match="the FMU archive is 180298 bytes uncompressed, more than the limit 150000"):
+        check_archive(p, {"max_total_bytes": 150_000})
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    import pyid.plant as plant
+    monkeypatch.setitem(plant.ARCHIVE_LIMITS, "max_member_bytes", 50_000)
+    with pytest.raises(PlantError, match="big.bin"):
+        FMUPlant(p, ["q_CH_cmd"], ["T"])
+    assert list(tmp.iterdir()) == []
+
+
+def test_extract_fmu_writes_only_inside_and_cleans_up_on_error(tmp_path, monkeypatch):
+    d = extract_fmu(CSTR, tmp_path / "x")
+    assert (d / "modelDescription.xml").is_file()
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+    real_open = zipfile.ZipFile.open
+    calls = []
+
+    def failing(self, *a, **k):
+        calls.append(1)
+        if len(calls) > 2:
+            raise OSError("disk full")
+        return real_open(self, *a, **k)
+
+    monkeypatch.setattr(zipfile.ZipFile, "open", failing)
+    with pytest.raises(PlantError, match="cannot extract the FMU: disk full"):
+        extract_fmu(CSTR)
+    assert list(tmp.iterdir()) == []
