@@ -153,9 +153,10 @@ class LimitsSpec(_Strict):
     max_memory_mb: float = Field(2000.0, gt=0, description="estimated memory of the records [MB]")
 
 
-#: estimated bytes of one recorded value: the row tuple's float objects while recording plus the
-#: DataFrame column kept with the estimation (measured: ~40 B, rounded up)
-BYTES_PER_VALUE = 48
+#: estimated bytes per recorded value (row tuples while recording, the DataFrame and model loop
+#: kept with each estimation, the identification's arrays). Measured with tracemalloc on the
+#: short scenario at 15000 and 30000 steps: the peak grows by ~35 B per value; 64 leaves room
+BYTES_PER_VALUE = 64
 
 
 class Scenario(_Strict):
