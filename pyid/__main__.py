@@ -9,6 +9,7 @@ estimation i, <phase>").
 from __future__ import annotations
 
 import argparse
+from contextlib import nullcontext
 import sys
 import time
 from pathlib import Path
@@ -109,8 +110,10 @@ def main(argv=None) -> int:
     p = sub.add_parser("bench", help="benchmarks -> results/bench/")
     p.set_defaults(fn=cmd_bench)
     args = ap.parse_args(argv)
+    # run, bless, check: a signal becomes a recorded stop (sweep and bench keep their own)
+    guard = interrupt.handle_signals() if args.cmd in ("run", "bless", "check") else nullcontext()
     try:
-        with interrupt.handle_signals():
+        with guard:
             return args.fn(args)
     except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)
