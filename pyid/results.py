@@ -133,6 +133,9 @@ class ResultWriter:
         except OSError as exc:
             self._unlock()
             raise ResultsError(f"output folder {req}: cannot write: {exc.strerror or exc}") from None
+        except BaseException:          # an interruption while taking the folder: give it back
+            self._unlock()
+            raise
         self._status(f"running: scenario {self.scenario.name}, {interrupt.where()}")
         return self
 
@@ -157,20 +160,20 @@ class ResultWriter:
                     lock.unlink(missing_ok=True)
                     continue
                 who = f"PID {pid}" + (f" on {host}" if host != socket.gethostname() else "") \
-                    if pid is not None else "an unknown process"
+                    if pid is not None else "an unknown process (remove the lock file if no run uses the folder)"
                 raise ResultsLockedError(f"output folder {self.requested} is in use by {who} "
                                          f"(lock file {lock}); wait for that run or choose another "
                                          "output folder") from None
+            self._locked = True          # from here on _unlock removes it, even half written
             with os.fdopen(fd, "w") as f:
                 f.write(me)
-            self._locked = True
             return
 
     def _unlock(self) -> None:
         if self._locked:
             lock = self.dir / LOCK_NAME
             try:
-                if lock.read_text().split()[:1] == [str(os.getpid())]:
+                if lock.read_text().split()[:1] in ([str(os.getpid())], []):
                     lock.unlink()
             except OSError:
                 pass
