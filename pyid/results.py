@@ -11,9 +11,10 @@ results/<scenario>/
   .pyid-results                      marks a folder this toolchain may clean
 Polynomials are space-separated coefficients, highest power first.
 
-One run at a time owns a results folder: :meth:`ResultWriter.open` takes the lock file
-(``O_EXCL``); a second run stops at once with :class:`ResultsLockedError` naming the holder's
-PID, and a lock left by a dead process is taken over with a note. The folder is then emptied of
+One run at a time owns a results folder: :meth:`ResultWriter.open` holds an exclusive flock on
+the lock file for the whole run (the file names the holder's PID); a second run stops at once
+with :class:`ResultsLockedError` naming that PID, and a lock left by a dead process (the kernel
+released its flock) is taken over with a note. The folder is then emptied of
 everything of the previous run (only inside the folder; a symlink in it is removed, never
 followed), so no stale file survives a rerun. A folder that is not empty and is not a pyid
 results folder is refused rather than cleaned.
@@ -21,6 +22,7 @@ results folder is refused rather than cleaned.
 from __future__ import annotations
 
 import csv
+import fcntl
 import os
 import shutil
 import socket
@@ -62,18 +64,6 @@ def fmt_poly(p) -> str:
 
 def parse_poly(text: str) -> np.ndarray:
     return np.array([float(c) for c in str(text).split()])
-
-
-def _pid_alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:        # exists, another user's
-        return True
-    except OSError:
-        return False
-    return True
 
 
 def _is_results_folder(d: Path) -> bool:
@@ -120,13 +110,12 @@ class ResultWriter:
             raise ResultsError(f"output folder {req} exists and is not a folder")
         d = req.resolve()
         try:
+            if d.is_dir() and not _is_results_folder(d):
+                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
+                                   "folder; choose a new or empty folder (nothing was changed)")
             d.mkdir(parents=True, exist_ok=True)
             self.dir = d
             self._lock()              # a run holding the folder stops us here, before any change
-            if not _is_results_folder(d):
-                self._unlock()
-                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
-                                   "folder; choose a new or empty folder (nothing was changed)")
             (d / MARKER_NAME).write_text("results folder written by pyid; the whole folder is "
                                          "replaced by the next run\n")
             self._clean()
@@ -140,43 +129,57 @@ class ResultWriter:
         return self
 
     def _lock(self) -> None:
+        """Hold an exclusive ``flock`` on ``.lock`` for the whole run and write our PID into it.
+
+        The kernel drops the flock when the process dies, so a lock left by a dead run (or a
+        killed one) is free to take: that is the stale case, reported with a note. The PID in
+        the file only names the holder in the message of a run that is refused."""
         lock = self.dir / LOCK_NAME
-        me = f"{os.getpid()} {socket.gethostname()}\n"
-        for attempt in range(2):
+        me = f"{os.getpid()} {socket.gethostname()}\n".encode()
+        for _ in range(20):
+            fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
             try:
-                fd = os.open(lock, os.O_CREAT | os.O_EXCL | os.O_WRONLY, 0o644)
-            except FileExistsError:
-                try:
-                    holder = lock.read_text().split()
-                except OSError:
-                    holder = []
-                pid = int(holder[0]) if holder and holder[0].isdigit() else None
-                host = holder[1] if len(holder) > 1 else socket.gethostname()
-                if attempt == 0 and pid is not None and host == socket.gethostname() \
-                        and not _pid_alive(pid):
-                    note = f"note: {self.requested}: took over the stale lock of PID {pid} (not running)"
-                    print(note, file=sys.stderr)
-                    self.notes.append(note)
-                    lock.unlink(missing_ok=True)
-                    continue
-                who = f"PID {pid}" + (f" on {host}" if host != socket.gethostname() else "") \
-                    if pid is not None else "an unknown process (remove the lock file if no run uses the folder)"
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+                os.close(fd)
+                who = (f"PID {holder[0]}" + (f" on {holder[1]}" if len(holder) > 1
+                                             and holder[1] != socket.gethostname() else "")
+                       if holder else "another process")
                 raise ResultsLockedError(f"output folder {self.requested} is in use by {who} "
                                          f"(lock file {lock}); wait for that run or choose another "
                                          "output folder") from None
-            self._locked = True          # from here on _unlock removes it, even half written
-            with os.fdopen(fd, "w") as f:
-                f.write(me)
+            except BaseException:
+                os.close(fd)
+                raise
+            try:                      # the file may have been removed by its last holder
+                same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+            except FileNotFoundError:
+                same = False
+            if not same:
+                os.close(fd)
+                continue
+            self._lock_fd = fd
+            self._locked = True
+            prev = os.pread(fd, 200, 0).decode(errors="replace").split()
+            if prev and prev[0] != str(os.getpid()):
+                note = (f"note: {self.requested}: took over the stale lock of PID {prev[0]} "
+                        "(that run has ended)")
+                print(note, file=sys.stderr)
+                self.notes.append(note)
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, me, 0)
             return
+        raise ResultsLockedError(f"output folder {self.requested}: could not take the lock file "
+                                 f"{lock} (it keeps being replaced)")
 
     def _unlock(self) -> None:
         if self._locked:
-            lock = self.dir / LOCK_NAME
             try:
-                if lock.read_text().split()[:1] in ([str(os.getpid())], []):
-                    lock.unlink()
+                (self.dir / LOCK_NAME).unlink()      # while still holding it: no gap
             except OSError:
                 pass
+            os.close(self._lock_fd)
             self._locked = False
 
     def _clean(self) -> None:

@@ -213,19 +213,38 @@ def short_sc():
     return load_scenario(ROOT / "scenarios" / "short.yaml")
 
 
+HOLD = """
+import sys, time
+from pyid.results import ResultWriter
+from pyid.scenario import load_scenario
+w = ResultWriter(sys.argv[1], load_scenario(sys.argv[2])).open()
+print("holding", flush=True)
+time.sleep(60)
+"""
+
+
 def test_second_writer_on_a_held_folder_stops_naming_the_holder(tmp_path, short_sc):
-    holder = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    d = tmp_path / "res"
+    holder = subprocess.Popen([sys.executable, "-c", HOLD, str(d), short_sc.source],
+                              stdout=subprocess.PIPE, text=True)
     try:
-        d = tmp_path / "res"
-        d.mkdir()
-        (d / LOCK_NAME).write_text(f"{holder.pid} {os.uname().nodename}\n")
+        assert holder.stdout.readline().strip() == "holding"
         (d / "summary.csv").write_text("the other run's rows\n")
-        with pytest.raises(ResultsLockedError, match=rf"in use by PID {holder.pid}"):
+        before = tree_hash(d)
+        t0 = time.perf_counter()
+        with pytest.raises(ResultsLockedError, match=rf"in use by PID {holder.pid} "):
             ResultWriter(d, short_sc).open()
-        assert (d / "summary.csv").read_text() == "the other run's rows\n"
+        assert time.perf_counter() - t0 < 1.0
+        assert tree_hash(d) == before
     finally:
         holder.kill()
         holder.wait()
+    # the holder died without cleaning up (SIGKILL): its lock is stale and is taken over
+    assert (d / LOCK_NAME).read_text().split()[0] == str(holder.pid)
+    w = ResultWriter(d, short_sc).open()
+    assert f"took over the stale lock of PID {holder.pid}" in w.notes[0]
+    assert not (d / "summary.csv").exists()          # the previous run's files are gone
+    w.close()
 
 
 def test_stale_lock_of_a_dead_pid_is_taken_over_with_a_note(tmp_path, short_sc, capsys):
@@ -237,6 +256,8 @@ def test_stale_lock_of_a_dead_pid_is_taken_over_with_a_note(tmp_path, short_sc, 
     w = ResultWriter(d, short_sc).open()
     assert f"took over the stale lock of PID {dead.pid}" in capsys.readouterr().err
     assert (d / LOCK_NAME).read_text().split()[0] == str(os.getpid())
+    with pytest.raises(ResultsLockedError, match=rf"in use by PID {os.getpid()} "):
+        ResultWriter(d, short_sc).open()              # a second writer, even in one process
     w.close()
     assert not (d / LOCK_NAME).exists()
 
