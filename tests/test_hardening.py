@@ -430,11 +430,11 @@ def test_two_runs_on_one_folder(tmp_path):
     assert status(d).startswith("finished") and not (d / LOCK_NAME).exists()
 
 
-def _stop_during(tmp_path, sig, phase, delay=0.0, **updates):
+def _stop_during(tmp_path, sig, phase, delay=0.0, estimation=1, **updates):
     d = tmp_path / "res"
     sc = scenario_file(tmp_path, doc(**updates))
     p = popen("run", sc, "--out", d, "--quiet")
-    wait_for(lambda: f"estimation 1, {phase}" in status(d) or p.poll() is not None,
+    wait_for(lambda: f"estimation {estimation}, {phase}" in status(d) or p.poll() is not None,
              what=f"phase {phase}")
     time.sleep(delay)
     p.send_signal(sig)
@@ -460,6 +460,20 @@ def test_sigint_during_cosimulation(tmp_path):
     assert status(d).strip() == "interrupted at estimation 1, co-simulation (SIGINT)"
     rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
     assert 0 < len(rec) < 100000 and (rec["k"].to_numpy() == range(len(rec))).all()
+
+
+@pytest.mark.parametrize("sig,code,estimation,phase,updates", [
+    (signal.SIGTERM, 143, 2, "redesign", {"estimations": 2}),
+    (signal.SIGINT, 130, 1, "report", {}),
+])
+def test_signal_during_redesign_and_report(tmp_path, sig, code, estimation, phase, updates):
+    p, d, err = _stop_during(tmp_path, sig, phase, estimation=estimation, **updates)
+    assert p.returncode == code, err
+    name = signal.Signals(sig).name
+    assert status(d).strip() == f"interrupted at estimation {estimation}, {phase} ({name})"
+    s = pd.read_csv(d / "summary.csv")
+    assert list(s["estimation"]) == list(range(1, len(s) + 1)) and len(s) == 1
+    assert not (d / LOCK_NAME).exists() and "Traceback" not in err
 
 
 def test_set_point_never_reached_is_not_success(tmp_path):
