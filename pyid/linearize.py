@@ -58,6 +58,14 @@ class _ME:
     """Minimal Model Exchange evaluator: f(x, u) and y(x, u) at t = 0."""
 
     def __init__(self, path, inp: Signal, out: Signal, start_values: dict):
+        self._dir, self.fmu = "", None
+        try:
+            self._init(path, inp, out, start_values)
+        except BaseException:            # the temporary folder never outlives a failure
+            self.close()
+            raise
+
+    def _init(self, path, inp: Signal, out: Signal, start_values: dict):
         md = read_fmu(path)
         if md.modelExchange is None or not md.fmiVersion.startswith("2"):
             raise PlantError(f"{path}: linearisation needs an FMI 2.0 Model Exchange interface; "
@@ -69,28 +77,23 @@ class _ME:
             _variable(md, path, name, "linearisation")
         self.nx = md.numberOfContinuousStates
         self.state_names = [d.variable.derivative.name for d in md.derivatives]
-        self._dir = str(extract_fmu(path))        # checked, bounded; removed on error
-        self.fmu = None
-        try:
-            self.fmu = fmpy.fmi2.FMU2Model(guid=md.guid, unzipDirectory=self._dir,
-                                           modelIdentifier=md.modelExchange.modelIdentifier,
-                                           instanceName="linearise")
-            self.fmu.instantiate()
-            for name, value in start_values.items():
-                self.fmu.setReal([vr[name]], [float(value)])
-            self.fmu.setupExperiment(startTime=0.0)
-            self.fmu.enterInitializationMode()
-            self.fmu.exitInitializationMode()
-            self.fmu.enterContinuousTimeMode()
-            self.vr_u, self.vr_y = [vr[inp.name]], [vr[out.name]]
-            self._x = (ctypes.c_double * self.nx)()
-            self._dx = (ctypes.c_double * self.nx)()
-            self.fmu.getContinuousStates(self._x, self.nx)
-            self.x0 = np.array(self._x[:])
-            self.u0 = self.fmu.getReal(self.vr_u)[0]
-        except BaseException:           # the temporary folder never outlives a failure
-            self.close()
-            raise
+        self._dir = str(extract_fmu(path))        # checked and bounded (pyid.plant.check_archive)
+        self.fmu = fmpy.fmi2.FMU2Model(guid=md.guid, unzipDirectory=self._dir,
+                                       modelIdentifier=md.modelExchange.modelIdentifier,
+                                       instanceName="linearise")
+        self.fmu.instantiate()
+        for name, value in start_values.items():
+            self.fmu.setReal([vr[name]], [float(value)])
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+        self.fmu.enterContinuousTimeMode()
+        self.vr_u, self.vr_y = [vr[inp.name]], [vr[out.name]]
+        self._x = (ctypes.c_double * self.nx)()
+        self._dx = (ctypes.c_double * self.nx)()
+        self.fmu.getContinuousStates(self._x, self.nx)
+        self.x0 = np.array(self._x[:])
+        self.u0 = self.fmu.getReal(self.vr_u)[0]
 
     def eval(self, x, u_fmu):
         self._x[:] = list(map(float, x))
@@ -104,7 +107,8 @@ class _ME:
             self.fmu.terminate(); self.fmu.freeInstance()
         except Exception:
             pass
-        shutil.rmtree(self._dir, ignore_errors=True)
+        if self._dir:
+            shutil.rmtree(self._dir, ignore_errors=True)
 
 
 def linearise(path, inp, out, y_op: float, start_values: dict | None = None,

@@ -548,3 +548,28 @@ def test_extract_fmu_writes_only_inside_and_cleans_up_on_error(tmp_path, monkeyp
     with pytest.raises(PlantError, match="cannot extract the FMU: disk full"):
         extract_fmu(CSTR)
     assert list(tmp.iterdir()) == []
+
+
+def test_temporary_folders_removed_when_the_fmu_fails_after_extraction(tmp_path, monkeypatch):
+    import fmpy.fmi2
+
+    from pyid import linearize
+    tmp = tmp_path / "tmp"
+    tmp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp))
+
+    def boom(self, *a, **k):
+        raise PlantError("initialisation failed (test)")
+
+    monkeypatch.setattr(FMUPlant, "initialise", boom)
+    with pytest.raises(PlantError, match="initialisation failed"):
+        FMUPlant(CSTR, ["q_CH_cmd"], ["T"])
+    assert list(tmp.iterdir()) == []
+
+    def fail(self, *a, **k):
+        raise RuntimeError("instantiate failed (test)")
+
+    monkeypatch.setattr(fmpy.fmi2.FMU2Model, "instantiate", fail)
+    with pytest.raises(RuntimeError, match="instantiate failed"):
+        linearize.linearise(CSTR, linearize.Signal("q_CH_cmd", 1e-6), linearize.Signal("T"), 303.15)
+    assert list(tmp.iterdir()) == []
