@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from .controller import DiscreteController
+from .interrupt import deferred
 from .plant import FMUPlant
 
 __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "ReferenceBlock",
@@ -156,9 +157,11 @@ class Recorder:
 
     def flush(self):
         if self._file is not None and len(self.rows) > self._written:
-            self._csv.writerows(self.rows[self._written:])   # floats as repr: exact round trip
-            self._file.flush()
-            self._written = len(self.rows)
+            with deferred():          # a signal here would write these rows twice on close
+                n = len(self.rows)
+                self._csv.writerows(self.rows[self._written:n])   # floats as repr: exact round trip
+                self._file.flush()
+                self._written = n
 
     def close(self):
         self.flush()

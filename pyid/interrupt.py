@@ -22,7 +22,7 @@ import threading
 
 from .errors import Interrupted
 
-__all__ = ["phase", "where", "handle_signals", "Interrupted"]
+__all__ = ["phase", "where", "handle_signals", "deferred", "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
 
@@ -38,6 +38,9 @@ def where() -> str:
     return f"estimation {_state['estimation']}, {_state['phase']}"
 
 
+_sig = {"fired": None, "defer": 0, "pending": None}
+
+
 @contextlib.contextmanager
 def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     """Within the block, the given signals raise :class:`Interrupted` (once); the previous
@@ -47,12 +50,15 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         yield
         return
     phase(1, "setup")
-    fired = []
+    _sig.update(fired=None, defer=0, pending=None)
 
     def handler(signum, frame):
-        if fired:                      # already stopping: let the cleanup finish
+        if _sig["fired"] is not None:        # already stopping: let the cleanup finish
             return
-        fired.append(signum)
+        if _sig["defer"] > 0:                # inside a write: raise when it is complete
+            _sig["pending"] = signum
+            return
+        _sig["fired"] = signum
         raise Interrupted(signum, where())
 
     old = {s: signal.signal(s, handler) for s in signals}
@@ -61,3 +67,20 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+
+
+@contextlib.contextmanager
+def deferred():
+    """Hold an interruption back while the block runs (a write and its bookkeeping) and raise it
+    right after: a signal never lands between writing rows and counting them, so no row is
+    written twice or lost. The Python-level handler runs in the main thread whatever thread
+    the OS delivered the signal to, so this works with worker threads too."""
+    _sig["defer"] += 1
+    try:
+        yield
+    finally:
+        _sig["defer"] -= 1
+        if _sig["defer"] == 0 and _sig["pending"] is not None and _sig["fired"] is None:
+            signum, _sig["pending"] = _sig["pending"], None
+            _sig["fired"] = signum
+            raise Interrupted(signum, where())

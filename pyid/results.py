@@ -248,6 +248,10 @@ class ResultWriter:
             self.dir / f"estimation_{i}" / "model_loop.csv", index=False, float_format="%.12g")
 
     def estimation(self, est) -> None:
+        with interrupt.deferred():    # an estimation's rows land in all three files or in none
+            self._estimation(est)
+
+    def _estimation(self, est) -> None:
         it = est.identification.iterations
         row = [est.index, fmt_float(est.overshoot_pct), fmt_float(est.settling_time_s),
                fmt_float(est.J.J), fmt_float(est.J.J_y), fmt_float(est.J.J_du),

@@ -573,3 +573,28 @@ def test_temporary_folders_removed_when_the_fmu_fails_after_extraction(tmp_path,
     with pytest.raises(RuntimeError, match="instantiate failed"):
         linearize.linearise(CSTR, linearize.Signal("q_CH_cmd", 1e-6), linearize.Signal("T"), 303.15)
     assert list(tmp.iterdir()) == []
+
+
+def test_a_signal_never_duplicates_or_drops_recorded_rows(tmp_path):
+    """A signal that lands between writing rows and counting them used to make close() write
+    them again (a duplicated last row); flush_every=1 makes that window as wide as it gets."""
+    import threading
+
+    from pyid import interrupt
+    bad = []
+    for i in range(20):
+        path = tmp_path / f"r{i}.csv"
+        rec = Recorder(["a"], path, flush_every=1)
+        threading.Timer(0.05 + 0.01 * i, os.kill, (os.getpid(), signal.SIGINT)).start()
+        try:
+            with interrupt.handle_signals():
+                for k in range(10**7):
+                    rec.output(k, float(k), {"a": 1.0})
+        except interrupt.Interrupted:
+            pass
+        finally:
+            rec.close()
+        k = pd.read_csv(path)["k"].to_numpy()
+        if not (len(k) == len(rec.rows) and (k == range(len(k))).all()):
+            bad.append((i, len(k), len(rec.rows)))
+    assert bad == []
