@@ -9,9 +9,9 @@ estimation i, <phase>").
 from __future__ import annotations
 
 import argparse
-from contextlib import nullcontext
 import sys
 import time
+from contextlib import nullcontext
 from pathlib import Path
 
 from . import interrupt
