@@ -27,6 +27,7 @@ import numpy as np
 import pandas as pd
 
 from .controller import DiscreteController
+from .interrupt import deferred
 from .plant import FMUPlant
 
 __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "ReferenceBlock",
@@ -294,9 +295,11 @@ class Recorder:
 
     def flush(self):
         if self._file is not None and len(self.rows) > self._written:
-            self._csv.writerows(self.rows[self._written:])   # floats as repr: exact round trip
-            self._file.flush()
-            self._written = len(self.rows)
+            with deferred():          # a signal here would write these rows twice on close
+                n = len(self.rows)
+                self._csv.writerows(self.rows[self._written:n])   # floats as repr: exact round trip
+                self._file.flush()
+                self._written = n
 
     def close(self):
         self.flush()
@@ -313,6 +316,13 @@ def _check_wiring(blocks):
     read only in ``update`` (``feedthrough = False``, e.g. the plant) from any block."""
     everything = {"k", "t"}.union(*(b.outputs for b in blocks))
     published = {"k", "t"}
+    owner = {"k": "the master", "t": "the master"}
+    for b in blocks:                 # a signal has one publisher: never two values merged
+        for o in b.outputs:
+            if o in owner:
+                raise WiringError(f"block {type(b).__name__} publishes signal '{o}', which "
+                                  f"{owner[o]} already publishes; rename one of them")
+            owner[o] = f"block {type(b).__name__}"
     for b in blocks:
         avail = published if getattr(b, "feedthrough", True) else everything
         missing = [i for i in b.inputs if i not in avail]

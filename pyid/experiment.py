@@ -300,11 +300,16 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     """
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
-    archive = FMUArchive(sc.fmu_path)           # extracted once, shared by every FMU use of the run
+    if not writer._locked:                      # own the folder before anything is written
+        writer.open()
+        writer._opened_by_start = True
     plant = None
+    archive = None
     results = []
     i = 0
     try:
+        archive = FMUArchive(sc.fmu_path)       # extracted once, shared by every FMU use of the run
+        writer.phase(0, "operating point")
         prep = prepare(sc, archive)
         model, u_op, steps = prep.nominal, prep.op.u, prep.steps
         lo, hi = sc.plant.input.range
@@ -327,6 +332,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         limits = (lo - u_op, hi - u_op)
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
         for i in range(1, sc.estimations + 1):
+            writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
             try:
                 choice = choose_design(
                     model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
@@ -344,7 +350,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             blocks = [ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
                       NoiseBlock(sc.noise.sigma, sc.noise.seed + 1000 * (i - 1), N, sc.operating_point.y),
                       ControllerBlock(dc, u_op), online, rec]
+            writer.phase(i, "co-simulation")
             run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
+            writer.phase(i, "model loop")
             df = rec.frame()
             r = df["r"].to_numpy()
             ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
@@ -352,6 +360,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
             J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, ctrl.mu, ctrl.phi)
             t = df["t"].to_numpy()
+            writer.phase(i, "identification")
             ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
                              iterations=sc.identification.iterations, tol=sc.identification.tol,
                              min_excitation=sc.identification.min_excitation,
@@ -376,6 +385,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     finally:
         if plant is not None:
             plant.close()
-        archive.close()
+        if archive is not None:
+            archive.close()
     writer.finish(results)
     return results
