@@ -51,8 +51,9 @@ def cmd_check(args) -> int:
 
 def cmd_sweep(args) -> int:
     from .sweep import main as sweep_main
-    return sweep_main([args.sweep] + (["--workers", str(args.workers)] if args.workers else [])
-                      + (["--out", args.out] if args.out else []))
+    return sweep_main([args.sweep] + (["--workers", str(args.workers)] if args.workers is not None else [])
+                      + (["--out", args.out] if args.out else []) + (["--resume"] if args.resume else [])
+                      + ({True: ["--progress"], False: ["--no-progress"]}.get(args.progress, [])))
 
 
 def cmd_bench(args) -> int:
@@ -81,8 +82,11 @@ def main(argv=None) -> int:
     p.set_defaults(fn=cmd_check)
     p = sub.add_parser("sweep", help="run a robustness sweep file on Dask")
     p.add_argument("sweep")
-    p.add_argument("--workers", type=int)
+    p.add_argument("--workers", type=int, help="local worker processes (default: the sweep file's)")
     p.add_argument("--out")
+    p.add_argument("--resume", action="store_true", help="skip variants whose JSON is complete")
+    p.add_argument("--progress", dest="progress", action="store_true", default=None)
+    p.add_argument("--no-progress", dest="progress", action="store_false")
     p.set_defaults(fn=cmd_sweep)
     p = sub.add_parser("bench", help="benchmarks -> results/bench/")
     p.set_defaults(fn=cmd_bench)

@@ -9,19 +9,38 @@ noise seed, then runs the whole iterative identification and design of the base 
   file gives the same variants and numbers in any order, on any number of workers.
 * By default the sweep starts a ``LocalCluster`` of worker **processes** (one FMU instance per
   process); with ``scheduler`` in the sweep file or PYID_DASK_SCHEDULER it uses that cluster.
-* Each variant's result is written the moment it finishes (variants/<i>.json, and a row of
-  sweep.csv); a variant that raises, or whose worker dies, is reported as failed with its error
-  while the others go on.
+* Nothing is shared with the workers but the scheduler address: the client ships the validated
+  scenario (data) and the FMU bytes (scattered once to every worker, cached there by sha256 in
+  the worker's temporary folder); a variant runs in a temporary folder of its worker that is
+  removed afterwards and returns everything the client writes (its row, and the last
+  estimation's plant-loop record as compressed arrays, bounded in size).
+* Before any variant is submitted, the versions of pyid, fmpy, numpy, scipy, dask, distributed
+  and cloudpickle (and Python's major.minor) on the scheduler and every worker are compared
+  with the client's; a difference is one error line naming the process and what to install.
+  Workers that join later are checked when they join and retired when they differ.
+* The client alone writes the results, each the moment its variant finishes (variants/<i>.json,
+  variants/<i>.npz, a row of sweep.csv), then sweep_summary.csv, the figures and report.md
+  (:mod:`pyid.sweep_report`). A variant that raises is reported with its error and traceback; a
+  variant whose worker dies is resubmitted once, then reported failed; the others go on.
+  Ctrl-C cancels what is still running and writes the report of what finished.
+
+Exit codes of ``pyid sweep``: 0 every variant ran (status ok), 1 at least one variant (or the
+nominal run) failed, 2 bad input or environment (sweep file, scenario, FMU, workers, scheduler,
+versions), 130 interrupted (Ctrl-C / SIGINT; what finished is written).
 """
 from __future__ import annotations
 
+import hashlib
+import io
 import json
 import os
 import sys
 import tempfile
+import threading
 import time
 import traceback
 import uuid
+import warnings
 from pathlib import Path
 from typing import Optional
 
@@ -30,23 +49,44 @@ import pandas as pd
 import yaml
 from pydantic import Field, ValidationError
 
+from .errors import PyidError, SweepError
 from .plant import PlantError, read_fmu
-from .scenario import ScenarioError, _format_errors, _Strict, load_scenario
+from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_scenario
 
 __all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
-           "local_cluster"]
+           "local_cluster", "check_environment", "SweepInterrupted", "EXIT_OK", "EXIT_FAILED",
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "max_local_workers"]
+
+EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+CONNECT_TIMEOUT_S = 5.0          # an unreachable scheduler is an error after this
+WORKER_WAIT_S = 60.0             # an external scheduler without workers: error after this
+MAX_RECORD_BYTES = 8 * 2 ** 20   # compressed record of one variant (after decimation)
+PACKAGES = ("pyid", "fmpy", "numpy", "scipy", "dask", "distributed", "cloudpickle")
+
+
+class SweepInterrupted(SweepError):
+    """Ctrl-C / SIGINT during a sweep: what finished is written; exit code 130."""
+    exit_code = EXIT_INTERRUPTED
+
+
+def max_local_workers() -> int:
+    """Most worker processes a local sweep may start: 4 per core (documented in README)."""
+    return 4 * (os.cpu_count() or 1)
 
 
 class SweepSpec(_Strict):
     name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
     scenario: str
     variants: int = Field(ge=1, le=100000)
-    seed: int = 0
+    seed: int = Field(0, ge=0)
     perturb: dict[str, float] = Field(default_factory=dict)      # FMU parameter -> relative +-X
     overrides: dict[int, dict[str, float]] = Field(default_factory=dict)   # variant -> start values
     workers: int = Field(2, ge=1, le=256)
     scheduler: Optional[str] = None
     output_dir: Optional[str] = None
+    records: bool = True                  # ship the last plant-loop record (envelope figure)
+    record_points: int = Field(4000, ge=10, le=200000)   # at most this many samples per signal
     source: Optional[str] = Field(None, exclude=True)
 
     def path(self, p: str) -> Path:
@@ -60,12 +100,16 @@ def load_sweep(path) -> SweepSpec:
         data = yaml.safe_load(path.read_text())
     except OSError as exc:
         raise ScenarioError(f"{path}: cannot read sweep file: {exc.strerror or exc}") from exc
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(f"{path}: not a text (UTF-8) sweep file: {exc.reason}") from None
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark else ""
         raise ScenarioError(f"{path}: malformed YAML{where}: {getattr(exc, 'problem', exc)}") from exc
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a sweep file is a YAML mapping")
+    if "source" in data:
+        raise ScenarioError(f"{path}: unknown key 'source' (reserved)")
     try:
         spec = SweepSpec.model_validate({**data, "source": str(path)})
     except ValidationError as exc:
@@ -85,8 +129,7 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
     return vals
 
 
-def _base_values(scenario_path: Path, names) -> dict:
-    sc = load_scenario(scenario_path)
+def _base_values(sc: Scenario, names) -> dict:
     md = read_fmu(sc.fmu_path)
     starts = {v.name: v.start for v in md.modelVariables}
     missing = [n for n in names if n not in starts or starts[n] is None]
@@ -97,43 +140,194 @@ def _base_values(scenario_path: Path, names) -> dict:
     return vals
 
 
-def run_variant(scenario_path: str, i: int, start_values: dict, noise_seed: int, out_dir: str) -> dict:
-    """One variant, in a worker process: the whole experiment; never raises (errors are data)."""
+# -- errors as data ---------------------------------------------------------------------------
+def error_line(exc: BaseException) -> str:
+    """``Type: message`` with the exception's whole first paragraph on one line (a message
+    wrapped over several lines is joined, never cut in the middle of a sentence)."""
+    text = str(exc).strip()
+    para = text.split("\n\n", 1)[0]
+    msg = " ".join(para.split())
+    return f"{type(exc).__name__}: {msg}" if msg else type(exc).__name__
+
+
+# -- worker side -------------------------------------------------------------------------------
+_CACHE_LOCK = threading.Lock()
+_VERIFIED: set = set()
+
+
+def fmu_cache_dir() -> Path:
+    """The FMU cache of this process: <temporary folder>/pyid-fmu-cache/<sha256>/<name>."""
+    return Path(tempfile.gettempdir()) / "pyid-fmu-cache"
+
+
+def _cached_fmu(blob: bytes, sha: str, name: str) -> Path:
+    """The FMU bytes as a file in this worker's cache (written once, checked by sha256)."""
+    name = Path(name).name or "plant.fmu"
+    path = fmu_cache_dir() / sha / name
+    with _CACHE_LOCK:
+        if path in _VERIFIED and path.is_file():
+            return path
+        if path.is_file() and hashlib.sha256(path.read_bytes()).hexdigest() == sha:
+            _VERIFIED.add(path)
+            return path
+        if hashlib.sha256(blob).hexdigest() != sha:
+            raise SweepError(f"FMU {name}: the bytes received on the worker do not match sha256 {sha}")
+        path.parent.mkdir(parents=True, exist_ok=True)
+        tmp = path.with_name(f".{name}.{os.getpid()}.{threading.get_ident()}.tmp")
+        tmp.write_bytes(blob)
+        os.replace(tmp, path)
+        _VERIFIED.add(path)
+        return path
+
+
+def _pack_record(df, max_points: int) -> bytes:
+    """The plant loop of the last estimation (t, r, y, u) as compressed .npz bytes, at most
+    ``max_points`` samples per signal (uniform decimation, last sample kept)."""
+    n = len(df)
+    stride = max(1, -(-n // max_points))
+    idx = np.arange(0, n, stride)
+    if idx[-1] != n - 1:
+        idx = np.append(idx, n - 1)
+    cols = {c: df[c].to_numpy(dtype=float) for c in ("t", "r", "y", "y_dev", "u")}
+    cols["r"] = cols["r"] + (cols["y"] - cols.pop("y_dev"))     # the set point in user units
+    buf = io.BytesIO()
+    np.savez_compressed(buf, **{c: v[idx] for c, v in cols.items()})
+    data = buf.getvalue()
+    if len(data) > MAX_RECORD_BYTES:
+        raise SweepError(f"record of {len(data)} bytes exceeds {MAX_RECORD_BYTES}; lower 'record_points'")
+    return data
+
+
+def _worker_address() -> str:
+    try:
+        from distributed import get_worker
+        return get_worker().address
+    except Exception:          # run outside a Dask worker (tests, a plain call)
+        return ""
+
+
+def run_variant(scenario: dict, fmu: bytes, fmu_sha256: str, fmu_name: str, i, start_values: dict,
+                noise_seed: int, records: bool = True, record_points: int = 4000) -> dict:
+    """One variant, on a worker: the whole experiment in a temporary folder that is removed
+    afterwards. Never raises (errors are data). Returns ``{"row": ..., "record": npz bytes or
+    None}``; ``scenario`` is validated Scenario data, ``fmu`` the FMU's bytes."""
     t0 = time.perf_counter()
     row = {"variant": i, **{f"param_{k}": v for k, v in start_values.items()}, "noise_seed": noise_seed}
+    record = None
     try:
         from .experiment import run_experiment
-        sc = load_scenario(scenario_path)
-        sc = sc.model_copy(update={
-            "plant": sc.plant.model_copy(update={"start_values": {**sc.plant.start_values, **start_values}}),
-            "noise": sc.noise.model_copy(update={"seed": noise_seed}),
-            "output": sc.output.model_copy(update={"figures": False})})
-        res = run_experiment(sc, Path(out_dir), progress=False)
+        path = _cached_fmu(fmu, fmu_sha256, fmu_name)
+        data = dict(scenario)
+        plant = dict(data["plant"])
+        plant.update(fmu=str(path), start_values={**plant.get("start_values", {}), **start_values})
+        data.update(plant=plant, noise={**data.get("noise", {}), "seed": noise_seed},
+                    output={**data.get("output", {}), "dir": None, "figures": False})
+        sc = Scenario.model_validate(data)
+        with tempfile.TemporaryDirectory(prefix="pyid-variant-") as tmp:
+            res = run_experiment(sc, Path(tmp), progress=False)
         last = res[-1]
         # stable: the plant loop converged to the set point (see Estimation.converged);
         # settled: inside the 2 % band before the record ends
-        tail_err = last.tail_error
         row.update({"status": "ok", "error": "", "stable": bool(last.converged),
-                    "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": tail_err,
+                    "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": last.tail_error,
                     "overshoot_pct": last.overshoot_pct, "settling_time_s": last.settling_time_s,
                     "J_delta": last.J.J, "J_delta_first": res[0].J.J,
                     "model_num": " ".join(f"{c:.10g}" for c in last.model.b),
                     "model_den": " ".join(f"{c:.10g}" for c in last.model.a),
                     "controller_num": " ".join(f"{c:.10g}" for c in last.controller.q),
                     "controller_den": " ".join(f"{c:.10g}" for c in last.controller.p)})
+        if records:
+            record = _pack_record(last.plant, record_points)
     except Exception as exc:           # reported per variant; the sweep goes on
-        row.update({"status": "failed", "stable": False, "settled": False,
-                    "error": f"{type(exc).__name__}: {exc}".splitlines()[0][:500],
-                    "traceback": traceback.format_exc()[-2000:]})
+        row.update({"status": "failed", "stable": False, "settled": False, "error": error_line(exc),
+                    "traceback": traceback.format_exc()})
     row["wall_s"] = time.perf_counter() - t0
-    return row
+    row["worker"] = _worker_address()
+    return {"row": row, "record": record}
 
 
 COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "overshoot_pct", "settling_time_s", "J_delta",
                  "J_delta_first", "model_num", "model_den", "controller_num", "controller_den",
                  "noise_seed", "error"]
+# in the JSON, not compared between runs: where and how long, and how many attempts
+VOLATILE = ("wall_s", "worker", "attempts")
 
 
+# -- environment ---------------------------------------------------------------------------
+# The probe is defined from source in a module that is not importable, so cloudpickle ships it
+# by value: it runs on a scheduler or worker that lacks pyid (which is what it must report).
+_PROBE_SRC = '''
+def probe(names):
+    import importlib, sys
+    out = {"python": "%d.%d" % sys.version_info[:2]}
+    for n in names:
+        try:
+            out[n] = str(getattr(importlib.import_module(n), "__version__", "unknown"))
+        except Exception:
+            out[n] = None
+    return out
+'''
+
+
+def _probe():
+    ns = {"__name__": "pyid_environment_probe"}
+    exec(_PROBE_SRC, ns)
+    return ns["probe"]
+
+
+def local_versions() -> dict:
+    return _probe()(PACKAGES)
+
+
+def compare_versions(client_v: dict, others: dict) -> list[str]:
+    """Differences of each process's versions from the client's, one phrase per process."""
+    problems = []
+    for who, v in others.items():
+        if isinstance(v, BaseException) or not isinstance(v, dict):
+            problems.append(f"{who} cannot run the environment check ({error_line(v) if isinstance(v, BaseException) else v}); "
+                            f"install Python {client_v['python']} with "
+                            + ", ".join(f"{p}=={client_v[p]}" for p in PACKAGES if client_v.get(p)))
+            continue
+        bad = []
+        if v.get("python") != client_v["python"]:
+            bad.append(f"Python {v.get('python')} (client: {client_v['python']}; use Python {client_v['python']})")
+        for p in PACKAGES:
+            want, got = client_v.get(p), v.get(p)
+            if got == want:
+                continue
+            if got is None:
+                bad.append(f"no {p} (install {p}=={want})")
+            elif want is None:
+                bad.append(f"{p} {got} which the client lacks")
+            else:
+                bad.append(f"{p} {got} (client: {want}; install {p}=={want})")
+        if bad:
+            problems.append(f"{who} has " + ", ".join(bad))
+    return problems
+
+
+def check_environment(client, workers=None) -> list[str]:
+    """Compare the scheduler's and the workers' versions with the client's; raise SweepError
+    (one line, every offending process named) when any differ. ``workers``: only these
+    addresses (and not the scheduler). Returns the addresses checked."""
+    probe = _probe()
+    mine = probe(PACKAGES)
+    others = {}
+    if workers is None:
+        try:
+            others["scheduler " + client.scheduler.address] = client.run_on_scheduler(probe, PACKAGES)
+        except Exception as exc:
+            others["scheduler " + str(client.scheduler.address)] = exc
+    res = client.run(probe, PACKAGES, workers=workers, on_error="return")
+    for addr, v in sorted(res.items()):
+        others[f"worker {addr}"] = v
+    problems = compare_versions(mine, others)
+    if problems:
+        raise SweepError("sweep: environment differs from the client's: " + "; ".join(problems))
+    return sorted(res)
+
+
+# -- cluster ---------------------------------------------------------------------------------
 # one BLAS thread per worker process: the parallelism is across variants, not inside numpy;
 # and no statistical profiler in the workers: it takes the GIL every 10 ms from the hot loop
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
@@ -142,80 +336,273 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
               "DASK_DISTRIBUTED__WORKER__PROFILE__CYCLE": "100s"}
 
 
+def check_workers(n) -> int:
+    """Number of local worker processes: 1 ... max_local_workers(); more than cores warns."""
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= max_local_workers():
+        raise SweepError(f"sweep: workers must be a whole number from 1 to {max_local_workers()} "
+                         f"(4 per core on this machine), got {n!r}")
+    if n > (os.cpu_count() or 1):
+        warnings.warn(f"sweep: {n} workers on {os.cpu_count()} cores; variants will share cores",
+                      stacklevel=2)
+    return int(n)
+
+
 def local_cluster(n_workers: int):
     """LocalCluster of single-threaded worker processes. A variant whose worker dies (a crashing
-    FMU binary) is retried once on a fresh worker, then reported as failed (KilledWorker)."""
+    FMU binary) comes back at once as KilledWorker (allowed-failures 0); run_sweep resubmits it
+    once, on a fresh worker, then reports it as failed."""
     import dask
     from dask.distributed import LocalCluster
-    with dask.config.set({"distributed.scheduler.allowed-failures": 1}):
+    n_workers = check_workers(n_workers)
+    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=40, env=WORKER_ENV)
 
 
+def scheduler_address(spec: SweepSpec) -> tuple[Optional[str], str]:
+    env = os.environ.get("PYID_DASK_SCHEDULER")
+    if env:
+        return env, "PYID_DASK_SCHEDULER"
+    if spec.scheduler:
+        return spec.scheduler, f"{spec.source}: key 'scheduler'"
+    return None, ""
+
+
 def _client(spec: SweepSpec, workers: int | None = None):
     from dask.distributed import Client
-    address = os.environ.get("PYID_DASK_SCHEDULER") or spec.scheduler
+    address, origin = scheduler_address(spec)
     if address:
-        return Client(address), None
-    cluster = local_cluster(workers or spec.workers)
-    return Client(cluster), cluster
+        try:
+            client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"sweep: cannot reach the Dask scheduler {address} (from {origin}) "
+                             f"within {CONNECT_TIMEOUT_S:g} s: {error_line(exc)}") from None
+        try:
+            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+        except (TimeoutError, OSError) as exc:
+            client.close()
+            raise SweepError(f"sweep: no worker joined the scheduler {address} within "
+                             f"{WORKER_WAIT_S:g} s") from None
+        return client, None
+    cluster = local_cluster(spec.workers if workers is None else workers)
+    return Client(cluster, set_as_default=False), cluster
+
+
+# -- the client --------------------------------------------------------------------------------
+def fingerprint(spec: SweepSpec, scenario: dict, fmu_sha: str) -> str:
+    """What determines the numbers of a sweep (not where or how fast it runs): a variant's JSON
+    is reused by --resume only when this matches."""
+    from . import __version__
+    keep = spec.model_dump(mode="json", exclude={"workers", "scheduler", "output_dir", "source"})
+    blob = json.dumps({"spec": keep, "scenario": scenario, "fmu": fmu_sha, "pyid": __version__},
+                      sort_keys=True, default=str)
+    return hashlib.sha256(blob.encode()).hexdigest()[:16]
+
+
+def _write_atomic(path: Path, data: bytes) -> None:
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_bytes(data)
+    os.replace(tmp, path)
+
+
+def _complete(out: Path, name, fp: str, records: bool) -> Optional[dict]:
+    """The row of variants/<name>.json when it is complete for this sweep (else None)."""
+    try:
+        row = json.loads((out / "variants" / f"{name}.json").read_text())
+    except (OSError, ValueError):
+        return None
+    if not isinstance(row, dict) or row.get("sweep_fingerprint") != fp or row.get("status") not in ("ok", "failed"):
+        return None
+    if records and row.get("status") == "ok" and not (out / "variants" / f"{name}.npz").is_file():
+        return None
+    return row
+
+
+def _clean(out: Path) -> None:
+    """Remove the files a previous sweep wrote into ``out`` (only those: ``out`` may hold others)."""
+    var = out / "variants"
+    if var.is_dir():
+        for p in var.iterdir():
+            if p.is_file() and (p.suffix in (".json", ".npz", ".tmp")):
+                p.unlink()
+    from .sweep_report import REPORT_FILES
+    for f in ("sweep.csv", "sweep_summary.csv", *REPORT_FILES):
+        (out / f).unlink(missing_ok=True)
 
 
 def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None = None,
-              progress: bool | None = None, client=None) -> pd.DataFrame:
-    """Run every variant on Dask; write each result when it finishes; return the table."""
-    from dask.distributed import as_completed
+              progress: bool | None = None, client=None, resume: bool = False) -> pd.DataFrame:
+    """Run every variant on Dask; write each result when it finishes; return the table (one row
+    per variant, sorted). Raises SweepError before submitting anything when the cluster cannot
+    be reached or its environment differs, SweepInterrupted on Ctrl-C (after writing)."""
+    from .sweep_report import write_report
     out = Path(out_dir or spec.output_dir or Path("results") / spec.name)
-    (out / "variants").mkdir(parents=True, exist_ok=True)
-    scenario_path = str(spec.path(spec.scenario).resolve())
+    if workers is not None and client is None and not scheduler_address(spec)[0]:
+        check_workers(workers)
+    scenario_path = spec.path(spec.scenario).resolve()
     base_sc = load_scenario(scenario_path)
-    base = _base_values(Path(scenario_path), sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}))
+    scenario = base_sc.model_dump(mode="json")
+    fmu_path = base_sc.fmu_path
+    try:
+        fmu_bytes = fmu_path.read_bytes()
+    except OSError as exc:
+        raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
+    fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
+    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}))
     jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
+    if spec.records:
+        jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
+    fp = fingerprint(spec, scenario, fmu_sha)
+
+    try:
+        (out / "variants").mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
+    rows: dict = {}
+    if resume:
+        for name in jobs:
+            row = _complete(out, name, fp, spec.records)
+            if row is not None:
+                rows[name] = row
+        for f in ("sweep.csv", "sweep_summary.csv"):
+            (out / f).unlink(missing_ok=True)
+    else:
+        _clean(out)
+    csv_path = out / "sweep.csv"
+    for name in sorted((n for n in rows if n != "nominal"), key=int):
+        _append_csv(csv_path, rows[name])
+    todo = [n for n in jobs if n not in rows]
+
     own = client is None
     cluster = None
-    if own:
-        client, cluster = _client(spec, workers)
-    rows = []
-    csv_path = out / "sweep.csv"
-    csv_path.unlink(missing_ok=True)
+    interrupted = False
+    if todo:
+        if own:
+            client, cluster = _client(spec, workers)
+        try:
+            checked = set(check_environment(client))          # before any variant is submitted
+            interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
+                                   todo, rows, out, fp, checked, progress)
+        finally:
+            if own:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+    table = _table(rows)
+    if len(table):
+        table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
+    write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted)
+    if interrupted:
+        raise SweepInterrupted(f"sweep {spec.name}: interrupted; {len(table)} of {spec.variants} "
+                               f"variants finished and written to {out}/")
+    return table
+
+
+def _append_csv(csv_path: Path, row: dict) -> None:
+    pd.DataFrame([row]).reindex(columns=_columns(row)).to_csv(
+        csv_path, mode="a", header=not csv_path.exists(), index=False)
+
+
+def _table(rows: dict) -> pd.DataFrame:
+    vs = [rows[n] for n in sorted((n for n in rows if n != "nominal"), key=int)]
+    table = pd.DataFrame(vs)
+    if not len(table):
+        return table
+    return table.reindex(columns=_columns(vs[0])).reset_index(drop=True)
+
+
+def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, rows, out, fp,
+             checked: set, progress) -> bool:
+    """Submit ``todo``, write each result as it arrives, resubmit once a variant whose worker
+    died; check workers that join late. Returns True when interrupted by Ctrl-C."""
+    from dask.distributed import wait
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
+    fmu_future = [client.scatter(fmu_bytes, broadcast=True, hash=False)]
+    attempts = {n: 0 for n in todo}
+
+    def submit(name):
+        if fmu_future[0].status != "finished":        # its holders died: scatter it again
+            fmu_future[0] = client.scatter(fmu_bytes, broadcast=True, hash=False)
+        attempts[name] += 1
+        sv, seed = jobs[name]
+        return client.submit(run_variant, scenario, fmu_future[0], fmu_sha, fmu_name, name, sv, seed,
+                             spec.records, spec.record_points,
+                             key=f"{spec.name}-variant-{name}-{run_id}-{attempts[name]}", pure=False)
+
+    pending = {submit(n): n for n in todo}
+    n_total = len([n for n in jobs if n != "nominal"])
+    bar = None
+    if progress is None:
+        progress = sys.stderr.isatty()
+    if progress:
+        from tqdm import tqdm
+        bar = tqdm(total=n_total, initial=len([n for n in rows if n != "nominal"]),
+                   desc=f"sweep {spec.name}", unit="variant")
+    failed = sum(1 for n, r in rows.items() if n != "nominal" and r.get("status") != "ok")
+    last_check = 0.0
     try:
-        futures = {client.submit(run_variant, scenario_path, i, sv, seed, str(out / "variants" / str(i)),
-                                 key=f"{spec.name}-variant-{i}-{run_id}", pure=False): i
-                   for i, (sv, seed) in jobs.items()}
-        bar = None
-        if progress is None:
-            progress = sys.stderr.isatty()
-        if progress:
-            from tqdm import tqdm
-            bar = tqdm(total=len(futures), desc=f"sweep {spec.name}", unit="variant")
-        for fut in as_completed(futures):
-            i = futures[fut]
+        while pending:
             try:
-                row = fut.result()
-            except Exception as exc:      # the worker died (KilledWorker) or the task was lost
-                row = {"variant": i, "status": "failed", "stable": False, "settled": False,
-                       "noise_seed": jobs[i][1],
-                       "error": f"{type(exc).__name__}: {exc}".splitlines()[0][:500],
-                       **{f"param_{k}": v for k, v in jobs[i][0].items()}}
-            (out / "variants" / f"{i}.json").write_text(json.dumps(row, indent=1, default=float) + "\n")
-            rows.append(row)
-            pd.DataFrame([row]).reindex(columns=_columns(row)).to_csv(
-                csv_path, mode="a", header=not csv_path.exists(), index=False)
-            if bar is not None:
-                bar.update(1)
+                done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
+            except TimeoutError:                          # nothing finished within the second
+                done = ()
+            for fut in done:
+                name = pending.pop(fut)
+                row, record = None, None
+                if fut.status == "finished":
+                    res = fut.result()
+                    row, record = res["row"], res["record"]
+                else:
+                    exc = fut.exception()
+                    if attempts[name] < 2:           # the worker died or was lost: once more
+                        pending[submit(name)] = name
+                        continue
+                    sv, seed = jobs[name]
+                    row = {"variant": name, "status": "failed", "stable": False, "settled": False,
+                           "noise_seed": seed, "error": error_line(exc),
+                           "traceback": "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)),
+                           **{f"param_{k}": v for k, v in sv.items()}}
+                row["attempts"] = attempts[name]
+                row["sweep_fingerprint"] = fp
+                if record is not None:
+                    _write_atomic(out / "variants" / f"{name}.npz", record)
+                _write_atomic(out / "variants" / f"{name}.json",
+                              (json.dumps(row, indent=1, default=float) + "\n").encode())
+                rows[name] = row
+                if name != "nominal":
+                    _append_csv(out / "sweep.csv", row)
+                    failed += row["status"] != "ok"
+                    if bar is not None:
+                        bar.set_postfix(failed=failed, refresh=False)
+                        bar.update(1)
+            if time.monotonic() - last_check > 2.0:       # workers that joined since
+                last_check = time.monotonic()
+                new = set(client.scheduler_info(n_workers=-1)["workers"]) - checked
+                if new:
+                    _check_late(client, sorted(new), checked)
+    except KeyboardInterrupt:
+        client.cancel(list(pending))
+        return True
+    finally:
         if bar is not None:
             bar.close()
-    finally:
-        if own:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    table = pd.DataFrame(rows).sort_values("variant").reset_index(drop=True)
-    table = table.reindex(columns=_columns(table.iloc[0].to_dict() if len(table) else {}))
-    table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
-    _report(out, spec, table)
-    return table
+    return False
+
+
+def _check_late(client, new: list, checked: set) -> None:
+    """A worker that joined during the sweep gets work only when its environment matches."""
+    try:
+        check_environment(client, workers=new)
+        checked.update(new)
+    except SweepError as exc:
+        print(f"warning: {exc}; retiring those workers", file=sys.stderr)
+        try:
+            client.retire_workers(workers=new, close_workers=True)
+        except Exception:
+            pass
+        checked.update(new)
+    except Exception:          # the worker left again before it answered: check it next time
+        pass
 
 
 def _columns(row: dict) -> list:
@@ -223,46 +610,13 @@ def _columns(row: dict) -> list:
     return COLUMNS_FIRST[:1] + params + COLUMNS_FIRST[1:] + ["wall_s"]
 
 
-def _report(out: Path, spec: SweepSpec, table: pd.DataFrame) -> None:
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    ok = table[table["status"] == "ok"]
-    stable = table["stable"].astype(bool)
-    fig, axes = plt.subplots(1, 3, figsize=(12, 3.8))
-    for ax, col, lab in zip(axes, ["overshoot_pct", "settling_time_s", "J_delta"],
-                            ["overshoot, last estimation [%]", "settling time [s]", "J^Δ, last estimation"]):
-        vals = pd.to_numeric(ok[col], errors="coerce").replace([np.inf, -np.inf], np.nan).dropna()
-        if len(vals):
-            ax.hist(vals, bins=min(20, max(3, len(vals) // 2)))
-        ax.set_xlabel(lab)
-    axes[0].set_ylabel("variants")
-    fig.suptitle(f"sweep {spec.name}: {int(stable.sum())}/{len(table)} variants stabilised")
-    fig.subplots_adjust(left=0.06, right=0.98, bottom=0.15, top=0.88, wspace=0.25)
-    fig.savefig(out / "sweep.png", dpi=100)
-    plt.close(fig)
-
-    def spread(col):
-        v = pd.to_numeric(ok[col], errors="coerce").replace([np.inf, -np.inf], np.nan).dropna()
-        if not len(v):
-            return "–"
-        return f"median {v.median():.4g}, 5-95 % [{v.quantile(0.05):.4g}, {v.quantile(0.95):.4g}]"
-    lines = [f"# Sweep `{spec.name}`", "",
-             f"Base scenario `{spec.scenario}`, {spec.variants} variants, seed {spec.seed}; parameters "
-             f"perturbed uniformly: " + ", ".join(f"{k} ±{100 * v:g} %" for k, v in spec.perturb.items()), "",
-             f"- stabilised: **{int(stable.sum())} of {len(table)}** ({100 * stable.mean():.1f} %): "
-             "error in the last fifth of the record below 20 % of the step",
-             f"- settled in the 2 % band within the record: {int(table['settled'].astype(bool).sum())} "
-             f"of {len(table)}",
-             f"- failed: {int((table['status'] != 'ok').sum())}",
-             f"- overshoot of the last estimation: {spread('overshoot_pct')} %",
-             f"- settling time of the last estimation: {spread('settling_time_s')} s",
-             f"- J^Δ of the last estimation: {spread('J_delta')}", "",
-             "![sweep](sweep.png)", "", "Per variant: `sweep_summary.csv`, `variants/<i>.json`.", ""]
-    failed = table[table["status"] != "ok"]
-    if len(failed):
-        lines += ["## Failed variants", ""] + [f"- {int(r.variant)}: {r.error}" for r in failed.itertuples()]
-    (out / "report.md").write_text("\n".join(lines) + "\n")
+def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
+    """0 when every variant (and the nominal run) has status ok, else 1 (see module docstring)."""
+    if not len(table) or (table["status"] != "ok").any():
+        return EXIT_FAILED
+    if nominal is not None and nominal.get("status") != "ok":
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
@@ -271,7 +625,8 @@ def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
     from dask.distributed import Client
     root = Path(__file__).resolve().parents[1]
     spec = SweepSpec(name="bench", scenario=str(root / "scenarios" / "paper.yaml"), variants=variants,
-                     seed=3, perturb={"k": 0.1, "alpha": 0.1}, source=str(root / "scenarios" / "x.yaml"))
+                     seed=3, perturb={"k": 0.1, "alpha": 0.1}, records=False,
+                     source=str(root / "scenarios" / "x.yaml"))
 
     def timed(n: int) -> float:
         with local_cluster(n) as cluster, Client(cluster) as client, \
@@ -291,22 +646,45 @@ def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
 
 def main(argv=None) -> int:
     import argparse
-    ap = argparse.ArgumentParser(prog="python -m pyid.sweep")
+    ap = argparse.ArgumentParser(prog="pyid sweep",
+                                 epilog="exit codes: 0 all variants ok, 1 variants failed, "
+                                        "2 bad input or environment, 130 interrupted")
     ap.add_argument("sweep")
-    ap.add_argument("--workers", type=int)
+    ap.add_argument("--workers", type=int, help=f"local worker processes (1..{max_local_workers()})")
     ap.add_argument("--out")
+    ap.add_argument("--resume", action="store_true",
+                    help="keep the variants whose JSON is complete for this sweep; run the others")
+    ap.add_argument("--progress", dest="progress", action="store_true", default=None,
+                    help="progress bar (default: when stderr is a terminal)")
+    ap.add_argument("--no-progress", dest="progress", action="store_false")
     args = ap.parse_args(argv)
     try:
         spec = load_sweep(args.sweep)
-        table = run_sweep(spec, Path(args.out) if args.out else None, args.workers)
-    except (ScenarioError, PlantError) as exc:
+        out = Path(args.out) if args.out else Path(spec.output_dir or Path("results") / spec.name)
+        table = run_sweep(spec, out, args.workers, progress=args.progress, resume=args.resume)
+    except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)
-        return 2
+        return exc.exit_code
+    except KeyboardInterrupt:          # before or after the collection loop
+        print("error: sweep interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    nominal = _read_nominal(out)
     st = table["stable"].astype(bool)
-    print(f"sweep {spec.name}: {int(st.sum())}/{len(table)} stabilised, "
-          f"{int((table['status'] != 'ok').sum())} failed; results in "
-          f"{args.out or spec.output_dir or Path('results') / spec.name}/")
-    return 0
+    n_failed = int((table["status"] != "ok").sum())
+    print(f"sweep {spec.name}: {int(st.sum())}/{len(table)} stabilised, {n_failed} failed; "
+          f"results in {out}/")
+    code = exit_code(table, nominal if spec.records else None)
+    if code:
+        what = f"{n_failed} of {len(table)} variants failed" if n_failed else "the nominal run failed"
+        print(f"error: {what} (see {out}/report.md)", file=sys.stderr)
+    return code
+
+
+def _read_nominal(out: Path) -> Optional[dict]:
+    try:
+        return json.loads((out / "variants" / "nominal.json").read_text())
+    except (OSError, ValueError):
+        return None
 
 
 if __name__ == "__main__":
