@@ -10,8 +10,8 @@ noise seed, then runs the whole iterative identification and design of the base 
 * By default the sweep starts a ``LocalCluster`` of worker **processes** (one FMU instance per
   process); with ``scheduler`` in the sweep file or PYID_DASK_SCHEDULER it uses that cluster.
 * Nothing is shared with the workers but the scheduler address: the client ships the validated
-  scenario (data) and the FMU bytes (scattered once to every worker, cached there by sha256 in
-  the worker's temporary folder); a variant runs in a temporary folder of its worker that is
+  scenario (data) and the FMU bytes (a worker plugin, so once per worker, also to workers that
+  join or restart later; cached by sha256 in the worker's temporary folder); a variant runs in a temporary folder of its worker that is
   removed afterwards and returns everything the client writes (its row, and the last
   estimation's plant-loop record as compressed arrays, bounded in size).
 * Before any variant is submitted, the versions of pyid, fmpy, numpy, scipy, dask, distributed
@@ -180,6 +180,31 @@ def _cached_fmu(blob: bytes, sha: str, name: str) -> Path:
         return path
 
 
+try:
+    from distributed.diagnostics.plugin import WorkerPlugin as _WorkerPlugin
+except ImportError:                    # without the dask extra: no sweeps, the rest works
+    _WorkerPlugin = object
+
+
+class FmuPlugin(_WorkerPlugin):
+    """Puts the FMU into the cache of every worker, present and future, once (by sha256)."""
+    idempotent = False
+
+    def __init__(self, blob: bytes, sha: str, name: str):
+        self.blob, self.sha, self.name = blob, sha, name
+
+    def setup(self, worker=None):
+        _cached_fmu(self.blob, self.sha, self.name)
+
+
+def _cached_path(sha: str, name: str) -> Path:
+    path = fmu_cache_dir() / sha / (Path(name).name or "plant.fmu")
+    if path not in _VERIFIED or not path.is_file():
+        raise SweepError(f"FMU {name} (sha256 {sha[:12]}...) is not in this worker's cache "
+                         f"{fmu_cache_dir()}: the sweep's worker plugin did not run here")
+    return path
+
+
 def _pack_record(df, max_points: int) -> bytes:
     """The plant loop of the last estimation (t, r, y, u) as compressed .npz bytes, at most
     ``max_points`` samples per signal (uniform decimation, last sample kept)."""
@@ -206,17 +231,18 @@ def _worker_address() -> str:
         return ""
 
 
-def run_variant(scenario: dict, fmu: bytes, fmu_sha256: str, fmu_name: str, i, start_values: dict,
+def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values: dict,
                 noise_seed: int, records: bool = True, record_points: int = 4000) -> dict:
     """One variant, on a worker: the whole experiment in a temporary folder that is removed
     afterwards. Never raises (errors are data). Returns ``{"row": ..., "record": npz bytes or
-    None}``; ``scenario`` is validated Scenario data, ``fmu`` the FMU's bytes."""
+    None}``; ``scenario`` is validated Scenario data; the FMU is the one :class:`FmuPlugin` put
+    into this worker's cache."""
     t0 = time.perf_counter()
     row = {"variant": i, **{f"param_{k}": v for k, v in start_values.items()}, "noise_seed": noise_seed}
     record = None
     try:
         from .experiment import run_experiment
-        path = _cached_fmu(fmu, fmu_sha256, fmu_name)
+        path = _cached_path(fmu_sha256, fmu_name)
         data = dict(scenario)
         plant = dict(data["plant"])
         plant.update(fmu=str(path), start_values={**plant.get("start_values", {}), **start_values})
@@ -347,14 +373,21 @@ def check_workers(n) -> int:
     return int(n)
 
 
+# a worker death fails its tasks at once (run_sweep resubmits once), and a worker holds only the
+# variant it runs (no queued one that would die with it)
+LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0,
+                          "distributed.scheduler.worker-saturation": 1.0}
+
+
 def local_cluster(n_workers: int):
     """LocalCluster of single-threaded worker processes. A variant whose worker dies (a crashing
     FMU binary) comes back at once as KilledWorker (allowed-failures 0); run_sweep resubmits it
-    once, on a fresh worker, then reports it as failed."""
+    once, on a fresh worker, then reports it as failed. Each worker holds one variant at a time
+    (worker-saturation 1.0), so a dying worker takes no queued variant with it."""
     import dask
     from dask.distributed import LocalCluster
     n_workers = check_workers(n_workers)
-    with dask.config.set({"distributed.scheduler.allowed-failures": 0}):
+    with dask.config.set(LOCAL_SCHEDULER_CONFIG):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=40, env=WORKER_ENV)
 
@@ -373,7 +406,7 @@ def _client(spec: SweepSpec, workers: int | None = None):
     address, origin = scheduler_address(spec)
     if address:
         try:
-            client = Client(address, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+            client = Client(address, timeout=CONNECT_TIMEOUT_S)
         except (OSError, TimeoutError, ValueError) as exc:
             raise SweepError(f"sweep: cannot reach the Dask scheduler {address} (from {origin}) "
                              f"within {CONNECT_TIMEOUT_S:g} s: {error_line(exc)}") from None
@@ -385,7 +418,7 @@ def _client(spec: SweepSpec, workers: int | None = None):
                              f"{WORKER_WAIT_S:g} s") from None
         return client, None
     cluster = local_cluster(spec.workers if workers is None else workers)
-    return Client(cluster, set_as_default=False), cluster
+    return Client(cluster), cluster
 
 
 # -- the client --------------------------------------------------------------------------------
@@ -517,15 +550,15 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     died; check workers that join late. Returns True when interrupted by Ctrl-C."""
     from dask.distributed import wait
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
-    fmu_future = [client.scatter(fmu_bytes, broadcast=True, hash=False)]
-    attempts = {n: 0 for n in todo}
+    plugin = f"pyid-fmu-{fmu_sha[:16]}"
+    client.register_plugin(FmuPlugin(fmu_bytes, fmu_sha, fmu_name), name=plugin)
+    attempts = {n: 0 for n in todo}       # submissions
+    deaths = {n: 0 for n in todo}         # failed submissions (worker died, task lost)
 
     def submit(name):
-        if fmu_future[0].status != "finished":        # its holders died: scatter it again
-            fmu_future[0] = client.scatter(fmu_bytes, broadcast=True, hash=False)
         attempts[name] += 1
         sv, seed = jobs[name]
-        return client.submit(run_variant, scenario, fmu_future[0], fmu_sha, fmu_name, name, sv, seed,
+        return client.submit(run_variant, scenario, fmu_sha, fmu_name, name, sv, seed,
                              spec.records, spec.record_points,
                              key=f"{spec.name}-variant-{name}-{run_id}-{attempts[name]}", pure=False)
 
@@ -553,8 +586,15 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     res = fut.result()
                     row, record = res["row"], res["record"]
                 else:
-                    exc = fut.exception()
-                    if attempts[name] < 2:           # the worker died or was lost: once more
+                    # run_variant never raises: an error here is the infrastructure's (the
+                    # worker died: KilledWorker; the task could not be deserialised or was lost)
+                    if fut.status == "cancelled":
+                        from distributed.client import FutureCancelledError
+                        exc = FutureCancelledError(fut.key, "lost by the cluster")
+                    else:
+                        exc = fut.exception()
+                    deaths[name] += 1
+                    if deaths[name] < 2:             # once more, on another (or a fresh) worker
                         pending[submit(name)] = name
                         continue
                     sv, seed = jobs[name]
@@ -586,6 +626,10 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     finally:
         if bar is not None:
             bar.close()
+        try:
+            client.unregister_worker_plugin(plugin)
+        except Exception:       # the cluster is gone or interrupted: nothing left to clean
+            pass
     return False
 
 

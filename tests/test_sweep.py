@@ -32,7 +32,8 @@ def test_four_variants_complete_and_are_deterministic(tmp_path, client):
     b = run_sweep(spec, tmp_path / "b", progress=False, client=client)
     assert list(a["variant"]) == [0, 1, 2, 3] and (a["status"] == "ok").all()
     assert a["stable"].all()
-    for f in ("sweep.png", "report.md", "sweep_summary.csv", "variants/0.json", "variants/3.json"):
+    for f in ("envelope.png", "scatter.png", "report.md", "sweep_summary.csv", "variants/0.json",
+              "variants/3.json", "variants/3.npz", "variants/nominal.json"):
         assert (tmp_path / "a" / f).exists(), f
     drop = ["wall_s"]
     pd.testing.assert_frame_equal(a.drop(columns=drop), b.drop(columns=drop))

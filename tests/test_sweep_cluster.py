@@ -1,0 +1,276 @@
+"""A sweep on a real Dask cluster: `dask scheduler` and `dask worker` processes started from the
+installed package (the venv's bin), on 127.0.0.1, each with a working directory and temporary
+folder of its own and no PYTHONPATH; the sweep is run by `pyid sweep` from a third working
+directory. Nothing is shared but the scheduler address.
+
+Checks: all variants ok and numerically identical to the same sweep on a LocalCluster; nothing
+written under the workers' working directories, and in their temporary folders only the FMU
+cache (and Dask's own scratch space); a worker killed mid-variant: the variant is resubmitted
+(or had finished), a worker that joins late gets work, exit code 0; a worker without pyid: the
+one-line error (exit 2) before any variant is submitted. Every process is stopped by its PID at
+the end, also when a test fails.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+VOLATILE = {"wall_s", "worker", "attempts", "sweep_fingerprint"}
+
+
+def env_for(tmp: Path, **extra) -> dict:
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYID_DASK_SCHEDULER")}
+    tmp.mkdir(parents=True, exist_ok=True)
+    env.update({"TMPDIR": str(tmp), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
+                # the deployment docs' scheduler settings: a worker death fails its variant at
+                # once (the client resubmits it once), a worker holds only the variant it runs
+                "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
+                "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": "1.0"}, **extra)
+    return env
+
+
+class Cluster:
+    def __init__(self, base: Path):
+        self.base = base
+        self.procs: dict[str, subprocess.Popen] = {}
+        self.address = None
+
+    def _start(self, name: str, args: list, **env_extra) -> subprocess.Popen:
+        cwd, tmp = self.base / name / "cwd", self.base / name / "tmp"
+        cwd.mkdir(parents=True)
+        log = open(self.base / name / "log.txt", "w")
+        p = subprocess.Popen(args, cwd=cwd, env=env_for(tmp, **env_extra), stdout=log,
+                             stderr=subprocess.STDOUT, start_new_session=True)
+        self.procs[name] = p
+        return p
+
+    def start_scheduler(self):
+        info = self.base / "scheduler-info" / "scheduler.json"     # read by this test only
+        info.parent.mkdir(parents=True)
+        self._start("scheduler", [str(BIN / "dask"), "scheduler", "--host", "127.0.0.1", "--port", "0",
+                                  "--no-dashboard", "--scheduler-file", str(info)])
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < 60:
+            if info.is_file():
+                try:
+                    self.address = json.loads(info.read_text())["address"]
+                    return self.address
+                except (ValueError, KeyError):
+                    pass
+            if self.procs["scheduler"].poll() is not None:
+                break
+            time.sleep(0.1)
+        raise RuntimeError(f"dask scheduler did not start: {(self.base / 'scheduler' / 'log.txt').read_text()}")
+
+    def start_worker(self, name: str, *extra):
+        return self._start(name, [str(BIN / "dask"), "worker", self.address, "--name", name,
+                                  "--nthreads", "1", "--no-nanny", "--no-dashboard",
+                                  "--host", "127.0.0.1", *extra])
+
+    def stop(self):
+        """Workers first, then the scheduler; each by its PID (SIGTERM, then SIGKILL)."""
+        order = [n for n in self.procs if n != "scheduler"] + ["scheduler"] * ("scheduler" in self.procs)
+        for name in order:
+            p = self.procs[name]
+            if p.poll() is None:
+                os.kill(p.pid, signal.SIGTERM)
+            try:
+                p.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                os.kill(p.pid, signal.SIGKILL)
+                p.wait(timeout=5)
+
+
+def client_of(address):
+    from dask.distributed import Client
+    return Client(address, timeout=10, set_as_default=False)
+
+
+def wait_workers(address, names, timeout=60):
+    with client_of(address) as c:
+        t0 = time.monotonic()
+        while time.monotonic() - t0 < timeout:
+            have = {w["name"]: a for a, w in c.scheduler_info(n_workers=-1)["workers"].items()}
+            if all(n in have for n in names):
+                return {n: have[n] for n in names}
+            time.sleep(0.2)
+    raise RuntimeError(f"workers {names} did not join {address}")
+
+
+@pytest.fixture(scope="module")
+def cluster(tmp_path_factory):
+    c = Cluster(tmp_path_factory.mktemp("cluster"))
+    try:
+        c.start_scheduler()
+        c.start_worker("w0")
+        c.start_worker("w1")
+        wait_workers(c.address, ["w0", "w1"])
+        yield c
+    finally:
+        c.stop()
+
+
+def write_sweep(folder: Path, name: str, variants: int, **extra) -> Path:
+    folder.mkdir(parents=True, exist_ok=True)
+    p = folder / f"{name}.yaml"
+    p.write_text(yaml.safe_dump({"name": name, "scenario": str(ROOT / "scenarios" / "short.yaml"),
+                                 "variants": variants, "seed": 11, "perturb": {"k": 0.2, "alpha": 0.1},
+                                 **extra}))
+    return p
+
+
+def pyid_sweep(cwd: Path, sweep: Path, out: Path, address, timeout=180, **popen):
+    env = env_for(cwd.parent / "client-tmp", PYID_DASK_SCHEDULER=address)
+    args = [str(BIN / "pyid"), "sweep", str(sweep), "--out", str(out), "--no-progress"]
+    if popen:
+        return subprocess.Popen(args, cwd=cwd, env=env, stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True, start_new_session=True)
+    return subprocess.run(args, cwd=cwd, env=env, capture_output=True, text=True, timeout=timeout)
+
+
+def rows(out: Path) -> dict:
+    return {p.stem: json.loads(p.read_text()) for p in (out / "variants").glob("*.json")}
+
+
+def files_under(d: Path) -> list:
+    return sorted(str(p.relative_to(d)) for p in d.rglob("*"))
+
+
+def test_cluster_sweep_matches_local_cluster_and_writes_nothing_on_workers(cluster, tmp_path):
+    from pyid.sweep import load_sweep, run_sweep
+    client_dir = tmp_path / "client" / "cwd"
+    client_dir.mkdir(parents=True)
+    sweep = write_sweep(tmp_path / "sweeps", "remote4", 4)
+    t0 = time.monotonic()
+    r = pyid_sweep(client_dir, sweep, client_dir / "out", cluster.address)
+    wall = time.monotonic() - t0
+    assert r.returncode == 0, r.stderr
+    assert "4/4 stabilised, 0 failed" in r.stdout, r.stdout
+    remote = rows(client_dir / "out")
+    assert sorted(remote) == ["0", "1", "2", "3", "nominal"]
+    assert all(v["status"] == "ok" for v in remote.values())
+    workers_used = {v["worker"] for v in remote.values()}
+    assert len(workers_used) == 2, workers_used          # both workers ran variants
+
+    # the same sweep on a LocalCluster: identical numbers, identical records
+    os.environ.pop("PYID_DASK_SCHEDULER", None)
+    run_sweep(load_sweep(sweep), tmp_path / "local", workers=2, progress=False)
+    local = rows(tmp_path / "local")
+    assert sorted(local) == sorted(remote)
+    for k in remote:
+        a = {x: y for x, y in remote[k].items() if x not in VOLATILE}
+        b = {x: y for x, y in local[k].items() if x not in VOLATILE}
+        assert a == b, k
+        with np.load(client_dir / "out" / "variants" / f"{k}.npz") as za, \
+                np.load(tmp_path / "local" / "variants" / f"{k}.npz") as zb:
+            for sig in ("t", "r", "y", "u"):
+                assert np.array_equal(za[sig], zb[sig]), (k, sig)
+
+    # nothing written under the workers' working directories; in their temporary folders only
+    # the FMU cache (by sha256) and Dask's scratch space; no variant folder left behind
+    sha = hashlib.sha256((ROOT / "fmus" / "CSTR.fmu").read_bytes()).hexdigest()
+    for w in ("w0", "w1"):
+        assert files_under(cluster.base / w / "cwd") == [], w
+        tmp = cluster.base / w / "tmp"
+        top = {p.name for p in tmp.iterdir()}
+        assert top <= {"pyid-fmu-cache", "dask-scratch-space"}, (w, top)
+        assert files_under(tmp / "pyid-fmu-cache") == [sha, f"{sha}/CSTR.fmu"]
+        assert hashlib.sha256((tmp / "pyid-fmu-cache" / sha / "CSTR.fmu").read_bytes()).hexdigest() == sha
+    assert files_under(cluster.base / "scheduler" / "cwd") == []
+    # the client wrote its results where it was asked to, and only there
+    assert {p.split("/")[0] for p in files_under(client_dir)} == {"out"}
+    for f in ("sweep.csv", "sweep_summary.csv", "report.md", "envelope.png", "scatter.png"):
+        assert (client_dir / "out" / f).is_file(), f
+    print(f"remote sweep of 4 variants: {wall:.1f} s")
+
+
+def test_killed_worker_variant_is_resubmitted_and_late_worker_gets_work(cluster, tmp_path):
+    client_dir = tmp_path / "client" / "cwd"
+    client_dir.mkdir(parents=True)
+    # longer variants (3 estimations) so that the kill lands in the middle of one
+    sc = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    sc.update(name="short3", estimations=3)
+    sc["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    (tmp_path / "sweeps").mkdir()
+    (tmp_path / "sweeps" / "short3.yaml").write_text(yaml.safe_dump(sc))
+    sweep = write_sweep(tmp_path / "sweeps", "kill8", 8, scenario="short3.yaml", records=False)
+    victims = wait_workers(cluster.address, ["w0"])
+    proc = pyid_sweep(client_dir, sweep, client_dir / "out", cluster.address, popen=True)
+    killed_key = None
+    try:
+        with client_of(cluster.address) as c:
+            t0 = time.monotonic()
+            while time.monotonic() - t0 < 90 and killed_key is None:
+                keys = c.processing(workers=[victims["w0"]]).get(victims["w0"], [])
+                keys = [k for k in keys if "kill8-variant" in str(k)]
+                if keys:                      # within ~30 ms of its start, of a ~1 s variant
+                    os.kill(cluster.procs["w0"].pid, signal.SIGKILL)
+                    killed_key = str(keys[0])
+                time.sleep(0.02)
+        assert killed_key is not None, "no variant ever ran on w0"
+        cluster.start_worker("w2")            # joins while the sweep runs
+        out, err = proc.communicate(timeout=150)
+    finally:
+        if proc.poll() is None:
+            os.kill(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert proc.returncode == 0, err
+    assert "8/8 stabilised, 0 failed" in out, out + err
+    res = rows(client_dir / "out")
+    assert all(v["status"] == "ok" for v in res.values())
+    name = killed_key.split("-")[2]           # <sweep>-variant-<name>-<run id>-<attempt>
+    v = res[name]
+    # resubmitted after the kill, on another worker (or it had just finished on w0)
+    assert (v["attempts"] == 2 and v["worker"] != victims["w0"]) or \
+        (v["attempts"] == 1 and v["worker"] == victims["w0"]), v
+    assert v["attempts"] == 2, f"variant {name} finished before the kill"
+    late = wait_workers(cluster.address, ["w2"])["w2"]
+    assert any(r["worker"] == late for r in res.values()), {k: r["worker"] for k, r in res.items()}
+
+
+def test_worker_without_pyid_is_one_line_error_before_any_submission(cluster, tmp_path):
+    hide = tmp_path / "hide_pyid.py"          # this worker's environment lacks pyid
+    hide.write_text("import sys\nsys.modules['pyid'] = None\n")
+    cluster.start_worker("nopyid", "--preload", str(hide))
+    bad = wait_workers(cluster.address, ["nopyid"])["nopyid"]
+    client_dir = tmp_path / "client" / "cwd"
+    client_dir.mkdir(parents=True)
+    sweep = write_sweep(tmp_path / "sweeps", "envcheck", 4)
+    t0 = time.monotonic()
+    r = pyid_sweep(client_dir, sweep, client_dir / "out", cluster.address, timeout=60)
+    assert r.returncode == 2, r.stdout + r.stderr
+    lines = r.stderr.strip().splitlines()
+    assert len(lines) == 1 and "Traceback" not in r.stderr, r.stderr
+    from pyid import __version__
+    assert lines[0].startswith("error: sweep: environment differs from the client's: ")
+    assert f"worker {bad} has no pyid (install pyid=={__version__})" in lines[0], lines[0]
+    assert "scheduler" not in lines[0].split(": ", 2)[2]          # only the bad worker is named
+    assert not list((client_dir / "out" / "variants").glob("*.json"))
+    print(f"environment error after {time.monotonic() - t0:.1f} s")
+
+    def prefixes():
+        with client_of(cluster.address) as c:
+            return c.run_on_scheduler(lambda dask_scheduler: sorted(dask_scheduler.task_prefixes))
+    assert "envcheck-variant" not in prefixes()        # the scheduler never saw a variant
+    # without that worker the same sweep runs (and its tasks do show up on the scheduler)
+    os.kill(cluster.procs["nopyid"].pid, signal.SIGTERM)
+    cluster.procs["nopyid"].wait(timeout=20)
+    with client_of(cluster.address) as c:
+        t1 = time.monotonic()
+        while bad in c.scheduler_info(n_workers=-1)["workers"] and time.monotonic() - t1 < 20:
+            time.sleep(0.1)
+    r = pyid_sweep(client_dir, sweep, client_dir / "out", cluster.address)
+    assert r.returncode == 0, r.stderr
+    assert "envcheck-variant" in prefixes()
