@@ -362,13 +362,14 @@ WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THRE
               "DASK_DISTRIBUTED__WORKER__PROFILE__CYCLE": "100s"}
 
 
-def check_workers(n) -> int:
-    """Number of local worker processes: 1 ... max_local_workers(); more than cores warns."""
+def check_workers(n, origin: str = "workers", warn: bool = True) -> int:
+    """Number of local worker processes: 1 ... max_local_workers(); more than cores warns.
+    ``origin`` names where the number came from (the sweep file's key or --workers)."""
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or not 1 <= n <= max_local_workers():
-        raise SweepError(f"sweep: workers must be a whole number from 1 to {max_local_workers()} "
-                         f"(4 per core on this machine), got {n!r}")
-    if n > (os.cpu_count() or 1):
-        warnings.warn(f"sweep: {n} workers on {os.cpu_count()} cores; variants will share cores",
+        raise SweepError(f"{origin}: the number of local workers must be a whole number from 1 to "
+                         f"{max_local_workers()} (4 per core on this machine), got {n!r}")
+    if warn and n > (os.cpu_count() or 1):
+        warnings.warn(f"{origin}: {n} workers on {os.cpu_count()} cores; variants will share cores",
                       stacklevel=2)
     return int(n)
 
@@ -386,7 +387,7 @@ def local_cluster(n_workers: int):
     (worker-saturation 1.0), so a dying worker takes no queued variant with it."""
     import dask
     from dask.distributed import LocalCluster
-    n_workers = check_workers(n_workers)
+    n_workers = check_workers(n_workers, warn=False)
     with dask.config.set(LOCAL_SCHEDULER_CONFIG):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             dashboard_address=None, silence_logs=40, env=WORKER_ENV)
@@ -463,15 +464,28 @@ def _clean(out: Path) -> None:
         (out / f).unlink(missing_ok=True)
 
 
+def default_out(spec: SweepSpec) -> Path:
+    """``output_dir`` (relative to the sweep file), else results/<name> in the working directory."""
+    return spec.path(spec.output_dir) if spec.output_dir else Path("results") / spec.name
+
+
 def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None = None,
               progress: bool | None = None, client=None, resume: bool = False) -> pd.DataFrame:
     """Run every variant on Dask; write each result when it finishes; return the table (one row
     per variant, sorted). Raises SweepError before submitting anything when the cluster cannot
     be reached or its environment differs, SweepInterrupted on Ctrl-C (after writing)."""
     from .sweep_report import write_report
-    out = Path(out_dir or spec.output_dir or Path("results") / spec.name)
-    if workers is not None and client is None and not scheduler_address(spec)[0]:
-        check_workers(workers)
+    out = Path(out_dir) if out_dir else default_out(spec)
+    if client is None:
+        address, origin = scheduler_address(spec)
+        if not address:
+            if workers is None:
+                check_workers(spec.workers, f"{spec.source}: key 'workers'")
+            else:
+                check_workers(workers, "--workers")
+        elif workers is not None:
+            warnings.warn(f"sweep: workers={workers} is ignored; the sweep runs on the workers of "
+                          f"the scheduler {address} (from {origin})", stacklevel=2)
     scenario_path = spec.path(spec.scenario).resolve()
     base_sc = load_scenario(scenario_path)
     scenario = base_sc.model_dump(mode="json")
@@ -702,9 +716,17 @@ def main(argv=None) -> int:
                     help="progress bar (default: when stderr is a terminal)")
     ap.add_argument("--no-progress", dest="progress", action="store_false")
     args = ap.parse_args(argv)
+    fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
+    try:
+        return _main(args)
+    finally:
+        warnings.formatwarning = fmt
+
+
+def _main(args) -> int:
     try:
         spec = load_sweep(args.sweep)
-        out = Path(args.out) if args.out else Path(spec.output_dir or Path("results") / spec.name)
+        out = Path(args.out) if args.out else default_out(spec)
         table = run_sweep(spec, out, args.workers, progress=args.progress, resume=args.resume)
     except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -6,7 +6,8 @@ import pytest
 import yaml
 
 from pyid.scenario import ScenarioError
-from pyid.sweep import load_sweep, local_cluster, run_sweep, variant_values
+from pyid.errors import SweepError
+from pyid.sweep import load_sweep, local_cluster, max_local_workers, run_sweep, variant_values
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -74,3 +75,182 @@ def test_killed_worker_loses_only_its_variant(tmp_path, client):
     t = run_sweep(load_sweep(p), tmp_path / "out", progress=False, client=client)
     assert list(t["status"]) == ["ok", "failed", "ok"]
     assert "KilledWorker" in t["error"][1]
+
+
+# -- exit codes, bounds and one-line errors (issue 10's sweep items) --------------------------
+@pytest.mark.parametrize("workers", ["-3", "0", "100000"])
+def test_bad_worker_count_is_one_line_error(tmp_path, workers, capsys, monkeypatch):
+    import time
+    from pyid.__main__ import main
+    monkeypatch.delenv("PYID_DASK_SCHEDULER", raising=False)
+    spec = sweep_file(tmp_path)
+    t0 = time.monotonic()
+    code = main(["sweep", spec.source, "--workers", workers, "--out", str(tmp_path / "o")])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert err.strip() == (f"error: --workers: the number of local workers must be a whole number "
+                           f"from 1 to {max_local_workers()} (4 per core on this machine), got {workers}")
+    assert time.monotonic() - t0 < 10 and not (tmp_path / "o").exists()
+
+
+def test_too_many_workers_in_the_sweep_file_names_the_key(tmp_path):
+    spec = sweep_file(tmp_path, workers=max_local_workers() + 1)
+    with pytest.raises(SweepError, match=rf"{spec.source}: key 'workers': the number of local workers"):
+        run_sweep(spec, tmp_path / "o", progress=False)
+
+
+def test_more_workers_than_cores_warns(tmp_path, monkeypatch):
+    import os
+    from pyid.sweep import check_workers
+    monkeypatch.setattr(os, "cpu_count", lambda: 2)
+    with pytest.warns(UserWarning, match="3 workers on 2 cores"):
+        assert check_workers(3) == 3
+    with pytest.raises(SweepError):
+        check_workers(9)
+
+
+def test_negative_seed_names_the_key(tmp_path):
+    with pytest.raises(ScenarioError, match=r"sweep.yaml: key 'seed': Input should be greater than or equal to 0"):
+        sweep_file(tmp_path, seed=-1)
+
+
+def test_unreachable_scheduler_is_one_line_error_within_10_s(tmp_path, monkeypatch, capsys):
+    import socket
+    import time
+    from pyid.sweep import main
+    with socket.socket() as s:        # a port that nothing listens on
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    monkeypatch.setenv("PYID_DASK_SCHEDULER", f"tcp://127.0.0.1:{port}")
+    spec = sweep_file(tmp_path)
+    t0 = time.monotonic()
+    code = main([spec.source, "--out", str(tmp_path / "o"), "--no-progress"])
+    dt = time.monotonic() - t0
+    err = capsys.readouterr().err.strip()
+    assert code == 2 and dt < 10, (code, dt)
+    assert len(err.splitlines()) == 1 and err.startswith(
+        f"error: sweep: cannot reach the Dask scheduler tcp://127.0.0.1:{port} (from PYID_DASK_SCHEDULER) "
+        "within 5 s"), err
+
+
+def test_every_variant_failing_exits_1(tmp_path, client, monkeypatch, capsys):
+    from pyid.sweep import main
+    monkeypatch.setenv("PYID_DASK_SCHEDULER", client.scheduler.address)
+    spec = sweep_file(tmp_path, variants=2, overrides={0: {"E": 5.0e6}, 1: {"E": 5.0e6}}, records=False)
+    code = main([spec.source, "--out", str(tmp_path / "o"), "--no-progress"])
+    cap = capsys.readouterr()
+    assert code == 1, cap
+    assert "0/2 stabilised, 2 failed" in cap.out
+    assert cap.err.strip().endswith(f"error: 2 of 2 variants failed (see {tmp_path / 'o'}/report.md)")
+    assert "- failed: 2" in (tmp_path / "o" / "report.md").read_text()
+
+
+def test_error_line_keeps_the_whole_first_paragraph():
+    from pyid.sweep import error_line
+    exc = RuntimeError("Error during deserialization of the task graph. This frequently\n"
+                       "occurs if the Scheduler and Client have different environments.\n\nFor more...")
+    assert error_line(exc) == ("RuntimeError: Error during deserialization of the task graph. This "
+                               "frequently occurs if the Scheduler and Client have different environments.")
+
+
+def test_failed_variant_has_its_traceback_in_json(tmp_path, client):
+    import json
+    spec = sweep_file(tmp_path, variants=1, overrides={0: {"E": 5.0e6}}, records=False)
+    t = run_sweep(spec, tmp_path / "f", progress=False, client=client)
+    row = json.loads((tmp_path / "f" / "variants" / "0.json").read_text())
+    assert row["status"] == "failed" and row["error"] == t["error"][0]
+    assert row["traceback"].startswith("Traceback (most recent call last)")
+    assert row["traceback"].rstrip().splitlines()[-1].startswith("pyid.errors.")
+    assert "\n" not in row["error"]
+
+
+# -- environment check ------------------------------------------------------------------------
+def test_version_mismatch_on_a_worker_is_one_line_error_before_submission(tmp_path, client):
+    import pyid
+    from pyid.sweep import check_environment
+
+    def set_version(v):
+        import pyid as p
+        old, p.__version__ = p.__version__, v
+        return old
+    addr = sorted(client.scheduler_info(n_workers=-1)["workers"])[0]
+    client.run(set_version, "0.0.1-fake", workers=[addr])
+    try:
+        with pytest.raises(SweepError) as ei:
+            run_sweep(sweep_file(tmp_path, name="fake"), tmp_path / "o", progress=False, client=client)
+        msg = str(ei.value)
+        assert "\n" not in msg
+        assert msg == (f"sweep: environment differs from the client's: worker {addr} has pyid "
+                       f"0.0.1-fake (client: {pyid.__version__}; install pyid=={pyid.__version__})")
+        assert not list((tmp_path / "o" / "variants").glob("*.json"))
+        with pytest.raises(SweepError):
+            check_environment(client, workers=[addr])
+    finally:
+        client.run(set_version, pyid.__version__, workers=[addr])
+    assert check_environment(client) == sorted(client.scheduler_info(n_workers=-1)["workers"])
+
+
+def test_compare_versions_names_every_process_and_what_to_install():
+    from pyid.sweep import compare_versions
+    mine = {"python": "3.11", "pyid": "0.2.0", "fmpy": "0.3.32", "numpy": "2.4.6", "scipy": "1.17.1",
+            "dask": "1", "distributed": "1", "cloudpickle": "3"}
+    probs = compare_versions(mine, {"scheduler tcp://a": {**mine, "scipy": None},
+                                    "worker tcp://b": {**mine, "python": "3.12", "numpy": "1.26.4"},
+                                    "worker tcp://c": dict(mine),
+                                    "worker tcp://d": ModuleNotFoundError("No module named 'x'")})
+    assert probs[0] == "scheduler tcp://a has no scipy (install scipy==1.17.1)"
+    assert probs[1] == ("worker tcp://b has Python 3.12 (client: 3.11; use Python 3.11), "
+                        "numpy 1.26.4 (client: 2.4.6; install numpy==2.4.6)")
+    assert probs[2].startswith("worker tcp://d cannot run the environment check "
+                               "(ModuleNotFoundError: No module named 'x'); install Python 3.11 with pyid==0.2.0")
+    assert len(probs) == 3
+
+
+# -- resume, report ----------------------------------------------------------------------------
+def test_resume_skips_complete_variants_only(tmp_path, client):
+    import json
+    spec = sweep_file(tmp_path)
+    out = tmp_path / "r"
+    a = run_sweep(spec, out, progress=False, client=client)
+    var = out / "variants"
+    kept = {i: (var / f"{i}.json").read_text() for i in (0, 1)}
+    (var / "2.json").unlink()                                   # never written
+    (var / "3.json").write_text((var / "3.json").read_text()[:50])   # cut short
+    b = run_sweep(spec, out, progress=False, client=client, resume=True)
+    for i in (0, 1):                                            # the very same files
+        assert (var / f"{i}.json").read_text() == kept[i]
+    assert json.loads((var / "2.json").read_text())["status"] == "ok"
+    pd.testing.assert_frame_equal(a.drop(columns=["wall_s"]), b.drop(columns=["wall_s"]))
+    assert len(pd.read_csv(out / "sweep.csv")) == 4
+    # another sweep (other seed) into the same folder: nothing of the old one is reused
+    spec2 = sweep_file(tmp_path, seed=10)
+    c = run_sweep(spec2, out, progress=False, client=client, resume=True)
+    assert (c["param_k"] != a["param_k"]).all()
+    assert (var / "0.json").read_text() != kept[0]
+
+
+def test_rerun_without_resume_leaves_no_stale_variant(tmp_path, client):
+    out = tmp_path / "s"
+    run_sweep(sweep_file(tmp_path, variants=3, records=False), out, progress=False, client=client)
+    run_sweep(sweep_file(tmp_path, variants=2, records=False), out, progress=False, client=client)
+    assert sorted(p.name for p in (out / "variants").iterdir()) == ["0.json", "1.json"]
+    assert len(pd.read_csv(out / "sweep_summary.csv")) == 2
+
+
+def test_stabilised_fraction_clopper_pearson():
+    from pyid.sweep_report import stabilised_fraction
+    f, lo, hi = stabilised_fraction(4, 4)
+    assert f == 1.0 and hi == 1.0 and lo == pytest.approx(0.025 ** 0.25, rel=1e-9)
+    f, lo, hi = stabilised_fraction(0, 10)
+    assert f == 0.0 and lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)
+    f, lo, hi = stabilised_fraction(16, 32)
+    assert lo < 0.5 < hi and hi - lo == pytest.approx(2 * (0.5 - lo))
+
+
+def test_report_states_interval_and_marks_failed(tmp_path, client):
+    spec = sweep_file(tmp_path, overrides={1: {"E": 5.0e6}})
+    run_sweep(spec, tmp_path / "o", progress=False, client=client)
+    rep = (tmp_path / "o" / "report.md").read_text()
+    assert "stabilised: **3 of 4** (75.0 %, 95 % interval 19.4–99.4 %, Clopper–Pearson" in rep
+    assert "![envelope](envelope.png)" in rep and "![scatter](scatter.png)" in rep
+    assert "- nominal plant: overshoot" in rep
