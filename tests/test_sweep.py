@@ -254,3 +254,37 @@ def test_report_states_interval_and_marks_failed(tmp_path, client):
     assert "stabilised: **3 of 4** (75.0 %, 95 % interval 19.4–99.4 %, Clopper–Pearson" in rep
     assert "![envelope](envelope.png)" in rep and "![scatter](scatter.png)" in rep
     assert "- nominal plant: overshoot" in rep
+
+
+def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client):
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+    spec = sweep_file(tmp_path, name="intr", variants=60, records=False)
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYID_DASK_SCHEDULER"] = client.scheduler.address
+    out = tmp_path / "o"
+    p = subprocess.Popen([sys.executable, "-m", "pyid", "sweep", spec.source, "--out", str(out),
+                          "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True, start_new_session=True)
+    try:
+        t0 = time.monotonic()
+        while len(list((out / "variants").glob("*.json"))) < 2 and time.monotonic() - t0 < 90:
+            time.sleep(0.05)
+        os.kill(p.pid, signal.SIGINT)
+        stdout, stderr = p.communicate(timeout=60)
+    finally:
+        if p.poll() is None:
+            os.kill(p.pid, signal.SIGKILL)
+            p.wait()
+    assert p.returncode == 130, stderr
+    assert stderr.strip().splitlines()[-1].startswith("error: sweep intr: interrupted; ")
+    done = sorted(int(f.stem) for f in (out / "variants").glob("*.json"))
+    assert 2 <= len(done) < 60
+    summary = pd.read_csv(out / "sweep_summary.csv")
+    assert sorted(summary["variant"]) == done and (summary["status"] == "ok").all()
+    assert f"**Interrupted**: {len(done)} of 60 variants finished" in (out / "report.md").read_text()
+    time.sleep(1.0)                   # the cancelled variants do not come back
+    assert sorted(int(f.stem) for f in (out / "variants").glob("*.json")) == done
