@@ -374,17 +374,14 @@ def check_workers(n, origin: str = "workers", warn: bool = True) -> int:
     return int(n)
 
 
-# a worker death fails its tasks at once (run_sweep resubmits once), and a worker holds only the
-# variant it runs (no queued one that would die with it)
-LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0,
-                          "distributed.scheduler.worker-saturation": 1.0}
+# a worker death fails its variant at once (run_sweep resubmits it once)
+LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
 
 
 def local_cluster(n_workers: int):
     """LocalCluster of single-threaded worker processes. A variant whose worker dies (a crashing
     FMU binary) comes back at once as KilledWorker (allowed-failures 0); run_sweep resubmits it
-    once, on a fresh worker, then reports it as failed. Each worker holds one variant at a time
-    (worker-saturation 1.0), so a dying worker takes no queued variant with it."""
+    once, on a fresh worker, then reports it as failed."""
     import dask
     from dask.distributed import LocalCluster
     n_workers = check_workers(n_workers, warn=False)
@@ -576,7 +573,20 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                              spec.records, spec.record_points,
                              key=f"{spec.name}-variant-{name}-{run_id}-{attempts[name]}", pure=False)
 
-    pending = {submit(n): n for n in todo}
+    # At most as many variants in the cluster as it has worker threads (counted again as workers
+    # come and go): a worker that dies takes only the variant it runs with it, never queued ones,
+    # whatever the scheduler's queuing settings; a late worker's threads open more slots.
+    queue = list(todo)
+    pending: dict = {}
+
+    def fill(info):
+        slots = max(1, sum(int(w.get("nthreads", 1)) for w in info["workers"].values()))
+        while queue and len(pending) < slots:
+            n = queue.pop(0)
+            pending[submit(n)] = n
+
+    info = client.scheduler_info(n_workers=-1)
+    fill(info)
     n_total = len([n for n in jobs if n != "nominal"])
     bar = None
     if progress is None:
@@ -588,7 +598,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     failed = sum(1 for n, r in rows.items() if n != "nominal" and r.get("status") != "ok")
     last_check = 0.0
     try:
-        while pending:
+        while pending or queue:
             try:
                 done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
             except TimeoutError:                          # nothing finished within the second
@@ -609,7 +619,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                         exc = fut.exception()
                     deaths[name] += 1
                     if deaths[name] < 2:             # once more, on another (or a fresh) worker
-                        pending[submit(name)] = name
+                        queue.insert(0, name)
                         continue
                     sv, seed = jobs[name]
                     row = {"variant": name, "status": "failed", "stable": False, "settled": False,
@@ -629,11 +639,13 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     if bar is not None:
                         bar.set_postfix(failed=failed, refresh=False)
                         bar.update(1)
+            info = client.scheduler_info(n_workers=-1)
             if time.monotonic() - last_check > 2.0:       # workers that joined since
                 last_check = time.monotonic()
-                new = set(client.scheduler_info(n_workers=-1)["workers"]) - checked
+                new = set(info["workers"]) - checked
                 if new:
                     _check_late(client, sorted(new), checked)
+            fill(info)
     except KeyboardInterrupt:
         client.cancel(list(pending))
         return True

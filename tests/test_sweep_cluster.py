@@ -34,10 +34,9 @@ def env_for(tmp: Path, **extra) -> dict:
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYID_DASK_SCHEDULER")}
     tmp.mkdir(parents=True, exist_ok=True)
     env.update({"TMPDIR": str(tmp), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
-                # the deployment docs' scheduler settings: a worker death fails its variant at
-                # once (the client resubmits it once), a worker holds only the variant it runs
-                "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
-                "DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION": "1.0"}, **extra)
+                # the deployment docs' scheduler setting: a worker death fails its variant at
+                # once (the client resubmits it once)
+                "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}, **extra)
     return env
 
 
