@@ -387,7 +387,8 @@ def local_cluster(n_workers: int):
     n_workers = check_workers(n_workers, warn=False)
     with dask.config.set(LOCAL_SCHEDULER_CONFIG):
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            dashboard_address=None, silence_logs=40, env=WORKER_ENV)
+                            host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40,
+                            env=WORKER_ENV)
 
 
 def scheduler_address(spec: SweepSpec) -> tuple[Optional[str], str]:

@@ -43,9 +43,11 @@ def test_four_variants_complete_and_are_deterministic(tmp_path, client):
     assert variant_values(spec, {"k": 1.19e-3, "alpha": 700.0}, 2)["k"] == pytest.approx(a["param_k"][2])
 
 
-def test_failing_variant_is_reported_while_others_complete(tmp_path, client):
+def test_failing_variant_is_reported_while_others_complete(tmp_path, client, capsys):
     spec = sweep_file(tmp_path, overrides={1: {"E": 5.0e6}})      # exp() overflows in the FMU
-    t = run_sweep(spec, tmp_path / "f", progress=False, client=client)
+    t = run_sweep(spec, tmp_path / "f", progress=True, client=client)
+    bar = capsys.readouterr().err.replace("\r", "\n").strip().splitlines()[-1]
+    assert bar.startswith("sweep t4: 100%") and "4/4" in bar and "failed=1" in bar, bar
     assert list(t["status"]) == ["ok", "failed", "ok", "ok"]
     err = str(t["error"][1])
     assert err.startswith("OperatingPointError") and "CSTR.fmu" in err and "returned Error" in err
@@ -290,3 +292,17 @@ def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client):
     assert f"**Interrupted**: {len(done)} of 60 variants finished" in (out / "report.md").read_text()
     time.sleep(1.0)                   # the cancelled variants do not come back
     assert sorted(int(f.stem) for f in (out / "variants").glob("*.json")) == done
+
+
+def test_record_is_decimated_and_bounded():
+    import io
+    import numpy as np
+    from pyid.sweep import _pack_record
+    n = 10001
+    df = pd.DataFrame({"t": np.arange(n, dtype=float), "r": np.full(n, 3.0), "y_dev": np.linspace(0, 3, n),
+                       "u": np.sin(np.arange(n))})
+    df["y"] = df["y_dev"] + 303.15
+    with np.load(io.BytesIO(_pack_record(df, 100))) as z:
+        t, r, y = z["t"], z["r"], z["y"]
+    assert len(t) <= 101 and t[0] == 0 and t[-1] == n - 1 and np.all(np.diff(t) > 0)
+    assert np.allclose(r, 306.15) and y[-1] == df["y"].iloc[-1]     # set point in user units
