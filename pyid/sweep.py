@@ -499,33 +499,39 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
     fp = fingerprint(spec, scenario, fmu_sha)
 
-    try:
-        (out / "variants").mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
     rows: dict = {}
-    if resume:
+    if resume:                        # read only: nothing is removed before the cluster is checked
         for name in jobs:
             row = _complete(out, name, fp, spec.records)
             if row is not None:
                 rows[name] = row
-        for f in ("sweep.csv", "sweep_summary.csv"):
-            (out / f).unlink(missing_ok=True)
-    else:
-        _clean(out)
-    csv_path = out / "sweep.csv"
-    for name in sorted((n for n in rows if n != "nominal"), key=int):
-        _append_csv(csv_path, rows[name])
     todo = [n for n in jobs if n not in rows]
+
+    def prepare_out():
+        """The previous sweep's files go only once this one can start."""
+        try:
+            (out / "variants").mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
+        if resume:
+            for f in ("sweep.csv", "sweep_summary.csv"):
+                (out / f).unlink(missing_ok=True)
+        else:
+            _clean(out)
+        for name in sorted((n for n in rows if n != "nominal"), key=int):
+            _append_csv(out / "sweep.csv", rows[name])
 
     own = client is None
     cluster = None
     interrupted = False
-    if todo:
+    if not todo:
+        prepare_out()
+    else:
         if own:
             client, cluster = _client(spec, workers)
         try:
             checked = set(check_environment(client))          # before any variant is submitted
+            prepare_out()
             interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
                                    todo, rows, out, fp, checked, progress)
         finally:

@@ -179,6 +179,9 @@ def test_version_mismatch_on_a_worker_is_one_line_error_before_submission(tmp_pa
         return old
     addr = sorted(client.scheduler_info(n_workers=-1)["workers"])[0]
     client.run(set_version, "0.0.1-fake", workers=[addr])
+    old = tmp_path / "o" / "variants" / "0.json"      # a previous sweep's result: it stays
+    old.parent.mkdir(parents=True)
+    old.write_text("{}")
     try:
         with pytest.raises(SweepError) as ei:
             run_sweep(sweep_file(tmp_path, name="fake"), tmp_path / "o", progress=False, client=client)
@@ -186,7 +189,7 @@ def test_version_mismatch_on_a_worker_is_one_line_error_before_submission(tmp_pa
         assert "\n" not in msg
         assert msg == (f"sweep: environment differs from the client's: worker {addr} has pyid "
                        f"0.0.1-fake (client: {pyid.__version__}; install pyid=={pyid.__version__})")
-        assert not list((tmp_path / "o" / "variants").glob("*.json"))
+        assert sorted((tmp_path / "o").rglob("*")) == [old.parent, old] and old.read_text() == "{}"
         with pytest.raises(SweepError):
             check_environment(client, workers=[addr])
     finally:
@@ -272,7 +275,10 @@ def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client):
     out = tmp_path / "o"
     p = subprocess.Popen([sys.executable, "-m", "pyid", "sweep", spec.source, "--out", str(out),
                           "--no-progress"], env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, start_new_session=True)
+                         text=True, start_new_session=True,
+                         # a shell's background job ignores SIGINT, and Python then keeps ignoring
+                         # it: give the child the default, so that it gets KeyboardInterrupt
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     try:
         t0 = time.monotonic()
         while len(list((out / "variants").glob("*.json"))) < 2 and time.monotonic() - t0 < 90:

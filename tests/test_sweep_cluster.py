@@ -256,7 +256,7 @@ def test_worker_without_pyid_is_one_line_error_before_any_submission(cluster, tm
     assert lines[0].startswith("error: sweep: environment differs from the client's: ")
     assert f"worker {bad} has no pyid (install pyid=={__version__})" in lines[0], lines[0]
     assert "scheduler" not in lines[0].split(": ", 2)[2]          # only the bad worker is named
-    assert not list((client_dir / "out" / "variants").glob("*.json"))
+    assert not (client_dir / "out").exists()          # nothing written, nothing removed
     print(f"environment error after {time.monotonic() - t0:.1f} s")
 
     def prefixes():
