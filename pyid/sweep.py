@@ -499,6 +499,8 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
     fp = fingerprint(spec, scenario, fmu_sha)
 
+    if out.exists() and not out.is_dir():
+        raise SweepError(f"sweep: the output folder {out} is a file")
     rows: dict = {}
     if resume:                        # read only: nothing is removed before the cluster is checked
         for name in jobs:

@@ -312,3 +312,11 @@ def test_record_is_decimated_and_bounded():
         t, r, y = z["t"], z["r"], z["y"]
     assert len(t) <= 101 and t[0] == 0 and t[-1] == n - 1 and np.all(np.diff(t) > 0)
     assert np.allclose(r, 306.15) and y[-1] == df["y"].iloc[-1]     # set point in user units
+
+
+def test_output_folder_that_is_a_file_is_one_line_error_before_any_work(tmp_path, monkeypatch):
+    monkeypatch.delenv("PYID_DASK_SCHEDULER", raising=False)
+    (tmp_path / "afile").write_text("keep")
+    with pytest.raises(SweepError, match=r"^sweep: the output folder .*afile is a file$"):
+        run_sweep(sweep_file(tmp_path), tmp_path / "afile", workers=1, progress=False)
+    assert (tmp_path / "afile").read_text() == "keep"
