@@ -48,7 +48,23 @@ from .errors import PlantError, StepError  # noqa: E402  (re-exported)
 
 @dataclass(frozen=True)
 class Signal:
-    """A mapped FMU variable: fmu value = scale * user value + offset."""
+    """A mapped FMU variable: fmu value = scale * user value + offset.
+
+    Parameters
+    ----------
+    name : str
+        The FMU variable's name.
+    scale : float, optional
+        Factor from the toolchain's units to the FMU's (cm³/s -> m³/s: 1e-6). Default 1.
+    offset : float, optional
+        Added after scaling (°C -> K: 273.15). Default 0.
+
+    Examples
+    --------
+    >>> from pyid import Signal
+    >>> Signal("q_CH_cmd", scale=1e-6), Signal.of("T")
+    (Signal(name='q_CH_cmd', scale=1e-06, offset=0.0), Signal(name='T', scale=1.0, offset=0.0))
+    """
     name: str
     scale: float = 1.0
     offset: float = 0.0
@@ -98,6 +114,18 @@ def inspect_fmu(path, md=None) -> "fmpy.model_description.ModelDescription":
         raise PlantError(f"{path}: no binary for this platform ({binary} missing; the FMU has "
                          f"binaries for: {', '.join(have) or 'no platform'})")
     return md
+
+
+def check_communication_step(md, path, h: float) -> None:
+    """PlantError unless h suits the FMU's Co-Simulation interface (a whole multiple of its
+    ``fixedInternalStepSize``, if it declares one)."""
+    fixed = getattr(md.coSimulation, "fixedInternalStepSize", None)
+    if fixed:
+        fixed = float(fixed)         # fmpy keeps the attribute as text
+        n = h / fixed
+        if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
+            raise PlantError(f"{path}: sampling_time {h:g} s is not a whole multiple of the "
+                             f"FMU's fixedInternalStepSize {fixed:g} s")
 
 
 def _close_matches(md, name: str) -> str:
@@ -228,12 +256,50 @@ def _extract(path, dest) -> None:
 
 
 class FMUPlant:
-    """A Co-Simulation FMU as the plant block: named inputs in, named outputs out, one step.
+    """A Co-Simulation FMU as the plant: named inputs in, named outputs out, one step.
 
+    Opening checks the file, FMI version (2.0 or 3.0), Co-Simulation interface, platform
+    binary, and the causality, type and variability of every mapped variable; then the FMU is
+    instantiated and initialised at t = 0. Use it as a context manager or call ``close``.
     Initialisation follows the FMI standard's order (docs/method.md, "Operating point"): structural
     parameters in configuration mode (FMI 3), start values after instantiation, then the mapped
     inputs before and during initialisation mode, so the FMU's initial equations see the input
     the loop will apply (``initialise(inputs=...)``).
+
+    Parameters
+    ----------
+    path : str or pathlib.Path
+        The FMU file.
+    inputs, outputs : sequence of Signal or str
+        The mapped input and output variables (a str is a Signal with scale 1, offset 0).
+    tolerance : float, optional
+        Tolerance of the FMU's solver (default 1e-8).
+    start_values : dict of str to float, optional
+        Parameter overrides (FMU units) set before initialisation.
+    instance_name : str, optional
+        The FMU instance's name.
+    archive : FMUArchive, optional
+        An FMU already read and extracted (shared with the steady-state search and the
+        linearisation); default: read ``path``.
+    initial_inputs : sequence of float, optional
+        The mapped inputs (user units) set before and during initialisation, e.g. u_op;
+        default their start values.
+
+    Raises
+    ------
+    PlantError
+        The file cannot serve as the plant; the message names the file and the variable
+        (unknown names come with close matches).
+
+    Examples
+    --------
+    >>> from pyid import FMUPlant, Signal
+    >>> with FMUPlant("fmus/CSTR.fmu", [Signal("q_CH_cmd", scale=1e-6)], ["T"]) as plant:
+    ...     y0 = plant.get_outputs()[0]
+    ...     plant.set_inputs([1.5]); plant.do_step(1.0)
+    ...     t = plant.time
+    >>> round(y0, 2), t                      # starts at its operating point, 303.15 K
+    (303.15, 1.0)
     """
 
     def __init__(self, path, inputs, outputs, tolerance: float = DEFAULT_TOLERANCE,
@@ -377,15 +443,8 @@ class FMUPlant:
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
-        cs = self.md.coSimulation
-        fixed = getattr(cs, "fixedInternalStepSize", None)
-        if fixed:
-            fixed = float(fixed)         # fmpy keeps the attribute as text
-            n = h / fixed
-            if abs(n - round(n)) > 1e-9 * max(1.0, n) or round(n) < 1:
-                raise PlantError(f"{self.path}: sampling_time {h:g} s is not a whole multiple of the "
-                                 f"FMU's fixedInternalStepSize {fixed:g} s")
-        if not getattr(cs, "canHandleVariableCommunicationStepSize", True):
+        check_communication_step(self.md, self.path, h)
+        if not getattr(self.md.coSimulation, "canHandleVariableCommunicationStepSize", True):
             self._fixed_h = h        # every doStep must then use this one step
 
     @property
