@@ -73,9 +73,8 @@ def test_killed_worker_loses_only_its_variant(tmp_path, client):
     d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu")
     (tmp_path / "crash.yaml").write_text(yaml.safe_dump(d))
     p = tmp_path / "sweep.yaml"
-    # no perturbation: a perturbed flow F moves the steady state away from the fixed u_op, which
-    # the operating-point check then refuses; the variants differ by their noise seeds
     p.write_text(yaml.safe_dump({"name": "crash", "scenario": "crash.yaml", "variants": 3, "seed": 1,
+                                 "perturb": {"F": 0.05},
                                  "overrides": {1: {"fail_time": 200.0, "fail_mode": 4.0}}}))
     t = run_sweep(load_sweep(p), tmp_path / "out", progress=False, client=client)
     assert list(t["status"]) == ["ok", "failed", "ok"]
