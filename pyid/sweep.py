@@ -594,7 +594,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
             n = queue.pop(0)
             pending[submit(n)] = n
 
-    info = client.scheduler_info(n_workers=-1)
+    info = _scheduler_info(client)
     fill(info)
     n_total = len([n for n in jobs if n != "nominal"])
     bar = None
@@ -648,7 +648,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     if bar is not None:
                         bar.set_postfix(failed=failed, refresh=False)
                         bar.update(1)
-            info = client.scheduler_info(n_workers=-1)
+            info = _scheduler_info(client)
             if time.monotonic() - last_check > 2.0:       # workers that joined since
                 last_check = time.monotonic()
                 new = set(info["workers"]) - checked
@@ -666,6 +666,14 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
         except Exception:       # the cluster is gone or interrupted: nothing left to clean
             pass
     return False
+
+
+def _scheduler_info(client) -> dict:
+    """All workers (distributed >= 2025 returns only some unless asked for all)."""
+    try:
+        return client.scheduler_info(n_workers=-1)
+    except TypeError:            # older distributed: no n_workers, always all
+        return client.scheduler_info()
 
 
 def _check_late(client, new: list, checked: set) -> None:
