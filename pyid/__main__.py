@@ -15,7 +15,8 @@ def cmd_run(args) -> int:
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
     t0 = time.perf_counter()
-    results = run_experiment(sc, out, progress=None if not args.quiet else False)
+    results = run_experiment(sc, out, progress=None if not args.quiet else False,
+                             compare_designs=args.compare_designs)
     dt = time.perf_counter() - t0
     for e in results:
         print(f"estimation {e.index}: overshoot {e.overshoot_pct:.2f} %, settling "
@@ -68,6 +69,8 @@ def main(argv=None) -> int:
     p.add_argument("scenario")
     p.add_argument("--out", help="output folder (default results/<scenario name>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--compare-designs", action="store_true",
+                   help="design a controller from every model of the comparison table (slower)")
     p.set_defaults(fn=cmd_run)
     p = sub.add_parser("bless", help="run a scenario and make its results the golden ones")
     p.add_argument("scenario")

@@ -56,7 +56,7 @@ class Estimation:
     J: PerformanceError
     identification: Identification
     y_loop_gap: float                   # rms(y_plant - y_model_loop), K
-    comparison: list                    # [(scheme, full order, model, loop gap rms)]
+    comparison: list                    # [pyid.comparison.ComparisonRow]: schemes, baselines
     tail_error: float                   # max |y - r| over the last fifth of the record
     converged: bool                     # plant-loop check: tail_error < 20 % of the step
     predicted_overshoot_pct: float      # model loop of the design (redesign rule's prediction)
@@ -96,27 +96,46 @@ def _step_info(sc: Scenario):
     return r0, r1, t_step
 
 
-def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev) -> list:
-    """Both schemes on the same record: each model's loop with the in-loop controller against
-    the plant loop (rms of y), and the order before reduction."""
-    def gap(m):
-        ml = simulate_loop(m.a, m.b, discretise(ctrl, Ts, *limits), r, Ts)
-        return float(np.sqrt(np.mean((y_dev - ml.y) ** 2)))
-    rows = [("modified (n_R only)", poly.degree(ident.model.a), ident.model, gap(ident.model))]
+def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=None, r_design=None,
+                     compare_designs=False) -> list:
+    """All schemes and the baselines (:mod:`pyid.baselines`) on the same record, as the rows of
+    :func:`pyid.comparison.evaluate`: gain error against the FMU's secant gain, loop gap with the
+    in-loop controller (rms of y), and with ``compare_designs`` the design of the next redesign
+    (the same :func:`choose_design` call as estimation ``index + 1``) from each model."""
+    from .baselines import identify_baselines
+    from .comparison import Candidate, StepSpec, evaluate, fmu_secant_gain
+    u_dev, y_meas = df["u_dev"].to_numpy(), df["y_meas"].to_numpy()
+    rows = [Candidate("modified (n_R only)", poly.degree(ident.model.a), ident.model)]
     if sc.identification.standard_order:
+        name = f"standard (R order {sc.identification.standard_order}, balanced truncation)"
         try:
-            st = identify_standard(df["u_dev"].to_numpy(), df["y_meas"].to_numpy(), Ts, ctrl, model,
-                                   sc.identification.standard_order)
-            rows.append((f"standard (R order {sc.identification.standard_order}, balanced truncation)",
-                         st.full_order, st.reduced, gap(st.reduced)))
+            st = identify_standard(u_dev, y_meas, Ts, ctrl, model, sc.identification.standard_order)
+            rows.append(Candidate(name, st.full_order, st.reduced))
         except Exception as exc:   # the comparison never stops the experiment; it is reported
-            rows.append((f"standard (R order {sc.identification.standard_order}): failed: {exc}",
-                         -1, None, float("nan")))
-    return rows
+            rows.append(Candidate(name, -1, None, f"failed: {exc}"))
+    for method, b, err in identify_baselines(u_dev, y_meas, Ts):
+        rows.append(Candidate(method, b.order, b.model, b.note) if b is not None
+                    else Candidate(method, -1, None, f"failed: {err}"))
+    r0, r1, t_step = _step_info(sc)
+    spec = StepSpec(Ts, limits, r, r0, r1, t_step)
+    K_sec, sec_note = fmu_secant_gain(sc)
+    design = None
+    if compare_designs:
+        rd = sc.design.redesign
+
+        def design(m):
+            return choose_design(m.a, m.b, mu=sc.design.mu, phi=sc.design.phi,
+                                 observer=sc.design.observer, rule=rd.rule, redesign_index=index,
+                                 factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct, Ts=Ts,
+                                 limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step)
+    return evaluate(rows, ctrl, spec, y_dev, K_sec, design, sec_note)
 
 
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
-                   writer: ResultWriter | None = None) -> list[Estimation]:
+                   writer: ResultWriter | None = None,
+                   compare_designs: bool = False) -> list[Estimation]:
+    """``compare_designs``: also design a controller from every model of the comparison table
+    (about one redesign's time per row and record; off by default, see pyid.comparison)."""
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     model, u_op = nominal_model(sc)
     lo, hi = sc.plant.input.range
@@ -175,7 +194,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             est = Estimation(i, model, ctrl, df, ml, overshoot_pct(t, y_dev, r0, r1, t_step),
                              settling_time(t, y_dev, r0, r1, t_step), J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
-                             _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev),
+                             _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev,
+                                              i, r_design, compare_designs),
                              tail, tail < Estimation.CONVERGED_SHARE * (abs(r1 - r0) or 1.0),
                              choice.predicted_overshoot_pct, choice.predicted_settling_s)
             writer.estimation(est)

@@ -75,6 +75,38 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float) -> str:
     return name
 
 
+def _num(x: float, fmt: str) -> str:
+    return "–" if not np.isfinite(x) else format(x, fmt)
+
+
+def _comparison_lines(results) -> list:
+    """One table per estimation: dual-YK schemes and baselines (pyid.comparison) side by side."""
+    lines = ["", "## Identification methods on the same records", "",
+             "Every model identified from the same closed-loop record (u, y measured): the dual-YK "
+             "schemes and what a user would run instead (`pyid/baselines.py`: direct ARX, direct "
+             "output error, N4SID). Gain error: against the secant gain of the set-point step from "
+             "two steady states of the plant FMU. Loop gap: rms of y, plant loop vs the loop of the "
+             "in-loop controller with the model (K). Design: the controller the next redesign would "
+             "make from the model; predicted on its own model loop, achieved on the loop of the "
+             "reference model (the row with the smallest loop gap); – when not evaluated "
+             "(`pyid run --compare-designs`). The standard scheme's order grows before reduction."]
+    for e in results:
+        k_sec = e.comparison[0].secant_gain if e.comparison else float("nan")
+        lines += ["", f"### Estimation {e.index}", "",
+                  f"Secant gain of the step K_s = {_num(k_sec, '.5g')}.", "",
+                  "| method | order | model b/a | K | τ s | gain error % | loop gap K | "
+                  "overshoot % pred. / achieved | settling s pred. / achieved | note |",
+                  "|---|---|---|---|---|---|---|---|---|---|"]
+        for c in e.comparison:
+            mtxt = tf_str(c.model.b, c.model.a) if c.model else "–"
+            lines.append(f"| {c.scheme} | {c.order} | {mtxt} | {_num(c.gain, '.4g')} | "
+                         f"{_num(c.tau, '.4g')} | {_num(c.gain_error_pct, '+.1f')} | "
+                         f"{_num(c.loop_gap, '.4f')} | {_num(c.predicted_overshoot_pct, '.2f')} / "
+                         f"{_num(c.achieved_overshoot_pct, '.2f')} | {_num(c.predicted_settling_s, '.0f')}"
+                         f" / {_num(c.achieved_settling_s, '.0f')} | {c.note.replace('|', '/')} |")
+    return lines
+
+
 def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
     d = Path(d)
     y_op = sc.operating_point.y
@@ -121,14 +153,7 @@ def write_report(d: Path, sc, results, nominal, u_op: float) -> None:
                      f"{tf_str(e.model.b, e.model.a)} |")
     lines += ["", "Predicted: the model loop of C_i with the model it was designed for. "
               f"J^Δ weights: μ and φ of each design (φ = {', '.join(f'{e.J.phi:g}' for e in results)})."]
-    lines += ["", "## Modified vs standard dual-YK scheme on the same records", "",
-              "Loop gap: rms of y between the plant loop and the loop of the in-loop controller with "
-              "the model (K). The standard scheme's model order grows before reduction.", "",
-              "| estimation | scheme | order before reduction | model b/a | loop gap K |", "|---|---|---|---|---|"]
-    for e in results:
-        for scheme, order, m, g in e.comparison:
-            mtxt = tf_str(m.b, m.a) if m else "–"
-            lines.append(f"| {e.index} | {scheme} | {order} | {mtxt} | {g:.4f} |")
+    lines += _comparison_lines(results)
     lines += ["", "Tables: `summary.csv`, `iterations.csv`, `comparison.csv`; time series: "
               "`estimation_<i>/*.csv`.", "",
               "## Plant loop vs model loop (Figs. 3-8)", ""]

@@ -26,7 +26,9 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", 
                    "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
                    "predicted_settling_time_s"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
-                      "loop_gap_rms"]
+                      "loop_gap_rms", "gain", "tau_s", "gain_error_pct", "predicted_overshoot_pct",
+                      "predicted_settling_time_s", "achieved_overshoot_pct",
+                      "achieved_settling_time_s", "secant_gain", "note"]   # rows: pyid.comparison.ComparisonRow
 ITERATION_COLUMNS = ["estimation", "iteration", "nR", "nR_rel", "model_num", "model_den", "m3m4",
                      "damping", "excitation"]
 
@@ -92,9 +94,15 @@ class ResultWriter:
                             fmt_float(x.damping), fmt_float(x.excitation)])
         with open(self.dir / "comparison.csv", "a", newline="") as f:
             w = csv.writer(f)
-            for scheme, order, m, g in est.comparison:
-                w.writerow([est.index, scheme, order, fmt_poly(m.b) if m else "", fmt_poly(m.a) if m else "",
-                            fmt_float(g)])
+            for c in est.comparison:
+                m = c.model
+                w.writerow([est.index, c.scheme, c.order, fmt_poly(m.b) if m else "",
+                            fmt_poly(m.a) if m else "", fmt_float(c.loop_gap)]
+                           + [fmt_float(x) for x in (c.gain, c.tau, c.gain_error_pct,
+                                                     c.predicted_overshoot_pct, c.predicted_settling_s,
+                                                     c.achieved_overshoot_pct, c.achieved_settling_s,
+                                                     c.secant_gain)]
+                           + [c.note])
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
