@@ -6,7 +6,7 @@ PY      := $(VENV)/bin/python
 S       ?= scenarios/paper.yaml
 STAMP   := $(VENV)/.requirements-installed
 
-.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless sweep clean
+.PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless sweep study clean
 
 # The package itself, editable, with its extras; requirements.txt is the frozen lock (constraints).
 $(STAMP): requirements.txt pyproject.toml
@@ -49,6 +49,10 @@ bless: $(STAMP)
 
 bench: $(STAMP)
 	$(PY) -m pyid.bench
+
+# Bias study of every identification method (issue 15): 50 seeds x sigma 0.02, 0.2 K; minutes
+study: $(STAMP) fmus/CSTR.fmu
+	$(PY) -m pyid study $(S)
 
 clean:
 	rm -rf results build

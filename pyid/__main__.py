@@ -56,6 +56,12 @@ def cmd_sweep(args) -> int:
                       + (["--out", args.out] if args.out else []))
 
 
+def cmd_study(args) -> int:
+    from .study import main as study_main
+    return study_main([args.scenario, "--seeds", str(args.seeds), "--estimations", str(args.estimations),
+                       "--sigma", *map(str, args.sigma)] + (["--out", args.out] if args.out else []))
+
+
 def cmd_bench(args) -> int:
     from .bench import main as bench_main
     bench_main()
@@ -87,6 +93,14 @@ def main(argv=None) -> int:
     p.add_argument("--workers", type=int)
     p.add_argument("--out")
     p.set_defaults(fn=cmd_sweep)
+    p = sub.add_parser("study", help="bias study of every identification method over noise seeds")
+    p.add_argument("scenario", nargs="?", default=str(Path(__file__).resolve().parents[1] / "scenarios"
+                                                     / "paper.yaml"))
+    p.add_argument("--seeds", type=int, default=50)
+    p.add_argument("--sigma", type=float, nargs="+", default=[0.02, 0.2], help="noise levels (K)")
+    p.add_argument("--estimations", type=int, default=1, help="records per run (the first N)")
+    p.add_argument("--out", help="output folder (default results/study/<scenario name>)")
+    p.set_defaults(fn=cmd_study)
     p = sub.add_parser("bench", help="benchmarks -> results/bench/")
     p.set_defaults(fn=cmd_bench)
     args = ap.parse_args(argv)

@@ -224,9 +224,12 @@ class _Subspace:
         n = select_order(self.singular_values, self.max_order) if order is None else int(order)
         ss, _ = self.sid.system_identification(rank=n)
         model = reduce_first_order(*d2c_zoh(ss.a, ss.b, ss.c, ss.d, Ts))
-        how = "selected" if order is None else "fixed"
-        note = "" if n == 1 else f"order {n} reduced to first order (DC gain, first moment)"
-        return Baseline(f"subspace N4SID (nfoursid), order {n} ({how})", model, n, note)
+        notes = [f"order {n} selected"] if order is None else []
+        if n > 1:
+            notes.append("reduced to first order (DC gain, first moment)")
+        name = ("subspace N4SID (nfoursid), selected order" if order is None
+                else f"subspace N4SID (nfoursid), order {n} (fixed)")
+        return Baseline(name, model, n, "; ".join(notes))
 
 
 def subspace(u, y, Ts: float, order: int | None = None, block_rows: int = 8,
