@@ -28,7 +28,6 @@ import numpy as np
 
 from .controller import discretise
 from .errors import PyidError
-from .metrics import overshoot_pct, settling_time
 from .model_loop import simulate_loop
 from .yk import Model
 
@@ -56,6 +55,7 @@ class StepSpec:
     r0: float
     r1: float
     t_step: float
+    steps: list | None = None      # a set-point profile (pyid.metrics.SetpointStep): worst step
 
 
 @dataclass(frozen=True)
@@ -81,23 +81,24 @@ def secant_gain(y0: float, y1: float, u0: float, u1: float) -> float:
     return float((y1 - y0) / du) if du != 0 else NAN
 
 
-def fmu_secant_gain(sc) -> tuple[float, str]:
-    """(K_secant, note) of the scenario's set-point step on its plant FMU.
+def fmu_secant_gain(sc, y0: float, y1: float, fmu=None) -> tuple[float, str]:
+    """(K_secant, note) of the step y0 -> y1 (user units) on the scenario's plant FMU.
 
-    The steady-state inputs at y_op and at the final set point are found by the FMU's Model
-    Exchange root search (:func:`pyid.linearize.linearise`, ``.op.u``) with the plant's own start
-    values. A plant without Model Exchange, or without a step, gives NaN and says why in the note.
+    The steady-state inputs at y0 and y1 are found by the FMU's Model Exchange root search
+    (:func:`pyid.linearize.linearise`, ``.op.u``) with the plant's own start values; ``fmu`` may
+    be the run's :class:`pyid.plant.FMUArchive` (default: the scenario's FMU file). A plant
+    without Model Exchange, a failed search, or no step gives NaN and says why in the note.
     """
     from .linearize import linearise
     from .plant import Signal
-    y0, y1 = sc.operating_point.y, sc.setpoint[-1].value
     if y1 == y0:
         return NAN, "no set-point step: secant gain undefined"
     inp = Signal(sc.plant.input.name, sc.plant.input.scale, sc.plant.input.offset)
     out = Signal(sc.plant.output.name, sc.plant.output.scale, sc.plant.output.offset)
+    fmu = sc.fmu_path if fmu is None else fmu
     try:
-        u0 = linearise(sc.fmu_path, inp, out, y0, sc.plant.start_values).op.u
-        u1 = linearise(sc.fmu_path, inp, out, y1, sc.plant.start_values).op.u
+        u0 = linearise(fmu, inp, out, y0, sc.plant.start_values).op.u
+        u1 = linearise(fmu, inp, out, y1, sc.plant.start_values).op.u
     except PyidError as exc:
         return NAN, f"secant gain unavailable: {exc}"
     return secant_gain(y0, y1, u0, u1), ""
@@ -116,9 +117,11 @@ def _gain_tau(model: Model) -> tuple[float, float]:
 
 
 def _step_metrics(model: Model, ctrl, spec: StepSpec) -> tuple[float, float]:
-    ml = simulate_loop(model.a, model.b, discretise(ctrl, spec.Ts, *spec.limits), spec.r, spec.Ts)
-    return (overshoot_pct(ml.t, ml.y, spec.r0, spec.r1, spec.t_step),
-            settling_time(ml.t, ml.y, spec.r0, spec.r1, spec.t_step))
+    """Overshoot and settling of ``ctrl`` on the model loop of ``model``, measured exactly as the
+    redesign rule measures its predictions (pyid.redesign._predict)."""
+    from .redesign import _predict
+    return _predict(model.a, model.b, ctrl, spec.Ts, spec.limits, spec.r, spec.r0, spec.r1,
+                    spec.t_step, spec.steps)
 
 
 def evaluate(candidates, in_loop, spec: StepSpec, y_plant, K_secant: float,

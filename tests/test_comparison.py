@@ -61,7 +61,7 @@ def test_evaluate_gain_error_loop_gap_reference_and_design():
 
 def test_secant_gain_of_the_paper_step_lies_between_the_end_point_gains():
     sc = load_scenario(ROOT / "scenarios" / "paper.yaml")
-    k, note = fmu_secant_gain(sc)
+    k, note = fmu_secant_gain(sc, sc.operating_point.y, sc.setpoint[-1].value)
     assert note == "" and np.isfinite(k)
     ends = []
     for y in (sc.operating_point.y, sc.setpoint[-1].value):     # small-signal DC gains, cm^3/s
@@ -72,8 +72,10 @@ def test_secant_gain_of_the_paper_step_lies_between_the_end_point_gains():
 
 
 def test_secant_gain_of_a_plant_without_model_exchange_is_nan_with_the_reason():
-    k, note = fmu_secant_gain(load_scenario(ROOT / "scenarios" / "vendor_reactor.yaml"))
-    assert np.isnan(k) and "Model Exchange" in note
+    sc = load_scenario(ROOT / "scenarios" / "vendor_reactor.yaml")
+    k, note = fmu_secant_gain(sc, sc.operating_point.y, sc.setpoint[-1].value)
+    assert np.isnan(k) and "Model Exchange" in note, note
+    assert np.isnan(fmu_secant_gain(sc, 1.0, 1.0)[0])
 
 
 def test_paper_run_has_one_table_per_estimation(paper_run):
