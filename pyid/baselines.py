@@ -23,9 +23,15 @@ Methods, and what is a library and what is written here:
   :class:`_EconomyNFourSID`: nfoursid 1.0.2 takes a *full* SVD of the (block rows x N)
   observability estimate, whose N x N right factor costs seconds on a 3000-sample record; the
   override takes the economy SVD, which has the same leading singular triplets (the only ones
-  the state-space fit uses). A test checks it against the stock class.
+  the state-space fit uses). A test checks it against the stock class. PO-MOESP treats the
+  future inputs as exogenous; in closed loop they are correlated with past noise through the
+  controller, so on closed-loop records it is biased (on the paper records its order-1 model has
+  an unstable pole and is reported as failed, not fitted).
 
-Conversion to continuous time (written here, scipy.linalg for the matrix logarithm): a discrete
+Not here: the two-stage and indirect closed-loop methods (which use the known controller).
+
+Conversion to continuous time (written here, scipy.linalg for the matrix logarithm; python-control
+0.10 samples, c2d, but has no inverse of ZOH sampling): a discrete
 model from ZOH-sampled data is converted by the exact inverse of ZOH sampling, the matrix
 logarithm of [[A, B], [0, 1]] (:func:`d2c_zoh`); for a first-order model this is
 tau = -Ts / ln(-a1), K = b1 / (1 + a1), the same formula. A model of higher order is then reduced

@@ -11,6 +11,7 @@ table (:mod:`pyid.comparison`: the dual-YK schemes and the baselines) is collect
   study.csv        per (sigma, estimation, method): runs, failures, mean and standard deviation
                    of K and tau, and the mean gain error against the secant gain of the step
   study.md         the same as a table;  study.png  mean +- standard deviation of K and tau
+                   (axes 0 .. 2x the modified scheme's mean; a method far off is marked at the edge)
 
 The study takes one experiment per (sigma, seed): about a second each for one record, so the
 default (2 x 50) takes minutes; it is not part of ``make test`` (a test runs it with 2 seeds).
@@ -118,6 +119,20 @@ def write(out: Path, sc, runs: pd.DataFrame, summary: pd.DataFrame, seeds: int) 
             x = np.arange(len(methods)) + (j - (len(sigmas) - 1) / 2) * 0.25
             ax.errorbar(x, g[f"{col}_mean"], yerr=g[f"{col}_sd"], fmt="o", capsize=3,
                         label=f"σ = {sigma:g} K")
+        # the scale of the first method (the modified scheme): 0 .. 2x its mean; a method far off
+        # (e.g. an unstable fit) is marked at the edge with its mean instead of squashing the rest
+        c = first[f"{col}_mean"].dropna()
+        if len(c) and c.iloc[0] != 0:
+            lo, hi = sorted([0.0, 2.0 * float(c.iloc[0])])
+            ax.set_ylim(lo, hi)
+            for j, sigma in enumerate(sigmas):
+                g = first[first["sigma"] == sigma].set_index("method").reindex(methods)
+                for k, v in enumerate(g[f"{col}_mean"]):
+                    if np.isfinite(v) and not lo <= v <= hi:
+                        ax.annotate(f"off scale: {v:.3g}", (k, hi if v > hi else lo), fontsize=6,
+                                    ha="center", va="top" if v > hi else "bottom",
+                                    xytext=(0, (-4 if v > hi else 4) - 8 * j),
+                                    textcoords="offset points")
         if col == "gain" and np.isfinite(first["secant_gain"].iloc[0]):
             ax.axhline(first["secant_gain"].iloc[0], color="k", lw=0.8, ls=":", label="secant gain")
         ax.set_xticks(np.arange(len(methods)))
