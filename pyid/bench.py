@@ -123,6 +123,29 @@ def identification_ms_per_iteration(repeats=5):
     return _stats(out)
 
 
+def baselines_ms_per_record(repeats=5):
+    """The baselines of the comparison table (pyid.baselines: ARX, output error, N4SID orders 1
+    and selected) on one 3000-sample closed-loop record, per record."""
+    from .baselines import identify_baselines
+    from .controller import discretise
+    from .design import lq_design
+    from .model_loop import simulate_loop
+    from .yk import Model
+    true = Model.of([1, 1 / 300], [-2 / 300])
+    nom = Model.of([1, 1 / 450], [-1.2 / 450])
+    ctrl = lq_design(nom.a, nom.b, 1.0, 200.0, -0.01)
+    r = np.where(np.arange(N_STEPS) >= 100, 3.0, 0.0)
+    rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0), r, 1.0,
+                        np.random.default_rng(0).normal(0, 0.02, N_STEPS))
+    identify_baselines(rec.u, rec.y_meas, 1.0)          # imports (nfoursid, pandas) outside the timing
+    out = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        identify_baselines(rec.u, rec.y_meas, 1.0)
+        out.append((time.perf_counter() - t0) * 1e3)
+    return _stats(out)
+
+
 def default_scenario_s(repeats=3):
     from .experiment import run_experiment
     from .scenario import load_scenario
@@ -151,6 +174,7 @@ def main(out_dir: Path = ROOT / "results" / "bench") -> dict:
     for name, fn in (("bare_step_us", bare_step_us), ("closed_loop_step_us", closed_loop_step_us),
                      ("simulate_fmu_step_us", simulate_fmu_step_us),
                      ("identification_ms_per_iteration", identification_ms_per_iteration),
+                     ("baselines_ms_per_record", baselines_ms_per_record),
                      ("default_scenario_s", default_scenario_s)):
         print(f"bench: {name} ...", file=sys.stderr, flush=True)
         res[name] = fn()
