@@ -1,4 +1,4 @@
-"""Estimations: run the loop on the plant FMU -> identify -> design -> next record (METHOD.md 6).
+"""Estimations: run the loop on the plant FMU -> identify -> design -> next record (docs/method.md 7).
 
 Estimation i (i = 1..E):
   1. C_i is designed from model_{i-1} (model_0 = the nominal model of the scenario): C_1 is the
@@ -35,7 +35,7 @@ from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
                               check_setpoints,
                               default_settle_time, find_operating_point)
-from .plant import FMUArchive, FMUPlant, Signal
+from .plant import FMUArchive, FMUPlant, Signal, check_communication_step, inspect_fmu
 from .redesign import choose_design
 from .standard_yk import identify_standard
 from .results import ResultWriter
@@ -50,6 +50,55 @@ from .errors import ExperimentError  # noqa: E402  (re-exported)
 
 @dataclass(frozen=True)
 class Estimation:
+    """One estimation: the record taken with C_i in the loop and what was learnt from it.
+
+    Signals are in the scenario's units (K, cm³/s); ``_dev`` columns are deviations from the
+    operating point.
+
+    Parameters
+    ----------
+    index : int
+        i = 1, 2, ...
+    design_model : Model
+        model_{i-1}, the model C_i was designed for (model_0: the nominal model).
+    controller : Controller
+        C_i, the controller in the loop for this record (``.to_tf()`` for python-control).
+    plant : pandas.DataFrame
+        The plant-loop record, one row per sample: k, t [s], r, y, y_dev, y_meas, u, u_dev and
+        the monitored outputs.
+    model_loop : LoopRecord
+        C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
+        ``.frame()`` gives a DataFrame.
+    overshoot_pct, settling_time_s : float
+        Of the noise-free plant output, eqs. (24)-(25) [%, s].
+    J : PerformanceError
+        J^Delta of eq. (15), with its y-term, u̇-term and weights.
+    identification : Identification
+        The iterations on this record; ``.model`` (also ``Estimation.model``) is model_i.
+    y_loop_gap : float
+        rms(y_plant - y_model_loop) [K].
+    comparison : list of ComparisonRow
+        The comparison table of this record (:mod:`pyid.comparison`): the modified and the
+        standard scheme and the baselines of :mod:`pyid.baselines`, each with its gain error,
+        loop gap and (with ``compare_designs``) design.
+    tail_error : float
+        max |y - r| over the last fifth of the record [K].
+    converged : bool
+        ``tail_error`` < 20 % of the set-point step.
+    predicted_overshoot_pct, predicted_settling_s : float
+        The redesign rule's prediction on the model loop [%, s].
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pyid
+    >>> est = pyid.run_experiment(pyid.load_scenario("scenarios/short.yaml"),
+    ...                           tempfile.mkdtemp(), progress=False)[0]
+    >>> est.index, list(est.plant.columns[:4]), est.model_loop.frame().shape
+    (1, ['k', 't', 'r', 'y'], (1500, 5))
+    >>> bool(est.J.J == est.J.J_y + est.J.J_du), est.model.to_tf().ninputs
+    (True, 1)
+    """
     index: int
     design_model: Model
     controller: Controller
@@ -110,6 +159,8 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
     rng = sc.plant.input.range
     y_op = sc.operating_point.y
+    inspect_fmu(archive.path, archive.md)
+    check_communication_step(archive.md, archive.path, sc.sampling_time)
     search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
     try:
         try:
@@ -142,12 +193,41 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     if sc.nominal.polynomials is not None:
         model = Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num)
     else:
-        lin = linearise(archive, inp, out, y_op, sc.nominal.linearise.start_values,
-                        sc.nominal.linearise.relative_step, u_range=rng)
+        nsv = sc.nominal.linearise.start_values
+        try:
+            lin = linearise(archive, inp, out, y_op, nsv, sc.nominal.linearise.relative_step, u_range=rng)
+        except OperatingPointError as exc:
+            if "did not converge" not in str(exc):
+                raise
+            _nominal_limit(sc, archive, inp, out, nsv, exc)
+            raise
         model = Model.of(*first_order(lin))
     steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)
+
+
+def _nominal_limit(sc, archive, inp, out, nsv, exc) -> None:
+    """Explain a failed nominal steady-state search when the nominal model cannot reach y_op with
+    an input in the range (its valve saturates there, so df/du = 0 and the root finder stalls)."""
+    rng = sc.plant.input.range
+    search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, nsv)
+    try:
+        y_lo, y_hi = search.ends()
+        y_op = sc.operating_point.y
+        if (y_lo - y_op) * (y_hi - y_op) > 0:
+            need = search.needed_input(y_op)
+            raise OperatingPointError(
+                f"{sc.source or sc.name}: the nominal linearisation (nominal.linearise.start_values "
+                f"{dict(nsv)}) has no steady state at {out.name} = {y_op:g} with {inp.name} inside "
+                f"plant.input.range [{rng[0]:g}, {rng[1]:g}]: it would need about {need:.4g}, so its "
+                "operating point sits on the valve limit, where the input has no effect (df/du = 0); "
+                "choose other nominal start values or give nominal.polynomials") from exc
+    except PlantError as other:
+        if isinstance(other, OperatingPointError) and "nominal linearisation" in str(other):
+            raise
+    finally:
+        search.close()
 
 
 def nominal_model(sc: Scenario):
@@ -197,8 +277,51 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=Non
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
                    writer: ResultWriter | None = None,
                    compare_designs: bool = False) -> list[Estimation]:
-    """``compare_designs``: also design a controller from every model of the comparison table
-    (about one redesign's time per row and record; off by default, see pyid.comparison)."""
+    """Run a scenario's estimations on its plant FMU (docs/method.md section 7).
+
+    Each estimation designs C_i, takes one closed-loop record on the FMU with it, simulates
+    the model loop, identifies model_i from the record and writes its results as it goes.
+
+    Parameters
+    ----------
+    sc : Scenario
+        From :func:`load_scenario`.
+    out_dir : str or pathlib.Path, optional
+        Results folder (default ``sc.output_dir``): summary.csv, iterations.csv, the records,
+        figures and report.md (see :mod:`pyid.results`).
+    progress : bool, optional
+        Show a progress bar; default when stderr is a terminal.
+    writer : ResultWriter, optional
+        Writes the results; default a :class:`pyid.results.ResultWriter` on ``out_dir``.
+    compare_designs : bool
+        Also design a controller from every model of the comparison table (:mod:`pyid.comparison`;
+        about one redesign's time per row and record, so off by default).
+
+    Returns
+    -------
+    list of Estimation
+        One per estimation, in order.
+
+    Raises
+    ------
+    PlantError
+        The FMU cannot serve as the plant (also its subclasses for the operating point).
+    RunError
+        The co-simulation stopped (FMU error, NaN, Ctrl-C); the record up to there is on disk.
+    ExperimentError, DesignError, IdentificationError
+        A design or an identification failed; the message names the estimation.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import pyid
+    >>> sc = pyid.load_scenario("scenarios/short.yaml")
+    >>> out = tempfile.mkdtemp()
+    >>> [e.index for e in pyid.run_experiment(sc, out, progress=False)]
+    [1]
+    >>> import pathlib; (pathlib.Path(out) / "status.txt").read_text().split(":")[0]
+    'finished'
+    """
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     archive = FMUArchive(sc.fmu_path)           # extracted once, shared by every FMU use of the run
