@@ -21,10 +21,10 @@ from .results import ResultWriter, goal_problem
 from .scenario import load_scenario
 
 
-def _run(sc, out: Path, progress) -> list:
+def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
     """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt."""
     with ResultWriter(out, sc) as writer:
-        return run_experiment(sc, out, progress=progress, writer=writer)
+        return run_experiment(sc, out, progress=progress, writer=writer, compare_designs=compare_designs)
 
 
 def _goal(sc, results) -> None:
@@ -37,7 +37,8 @@ def cmd_run(args) -> int:
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
     t0 = time.perf_counter()
-    results = _run(sc, out, progress=None if not args.quiet else False)
+    results = _run(sc, out, progress=None if not args.quiet else False,
+                   compare_designs=args.compare_designs)
     dt = time.perf_counter() - t0
     for e in results:
         print(f"estimation {e.index}: overshoot {e.overshoot_pct:.2f} %, settling "
@@ -79,6 +80,12 @@ def cmd_sweep(args) -> int:
                       + ({True: ["--progress"], False: ["--no-progress"]}.get(args.progress, [])))
 
 
+def cmd_study(args) -> int:
+    from .study import main as study_main
+    return study_main([args.scenario, "--seeds", str(args.seeds), "--estimations", str(args.estimations),
+                       "--sigma", *map(str, args.sigma)] + (["--out", args.out] if args.out else []))
+
+
 def cmd_bench(args) -> int:
     from .bench import main as bench_main
     bench_main()
@@ -92,6 +99,8 @@ def main(argv=None) -> int:
     p.add_argument("scenario")
     p.add_argument("--out", help="output folder (default results/<scenario name>)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--compare-designs", action="store_true",
+                   help="design a controller from every model of the comparison table (slower)")
     p.set_defaults(fn=cmd_run)
     p = sub.add_parser("bless", help="run a scenario and make its results the golden ones")
     p.add_argument("scenario")
@@ -111,6 +120,14 @@ def main(argv=None) -> int:
     p.add_argument("--progress", dest="progress", action="store_true", default=None)
     p.add_argument("--no-progress", dest="progress", action="store_false")
     p.set_defaults(fn=cmd_sweep)
+    p = sub.add_parser("study", help="bias study of every identification method over noise seeds")
+    p.add_argument("scenario", nargs="?", default=str(Path(__file__).resolve().parents[1] / "scenarios"
+                                                     / "paper.yaml"))
+    p.add_argument("--seeds", type=int, default=50)
+    p.add_argument("--sigma", type=float, nargs="+", default=[0.02, 0.2], help="noise levels (K)")
+    p.add_argument("--estimations", type=int, default=1, help="records per run (the first N)")
+    p.add_argument("--out", help="output folder (default results/study/<scenario name>)")
+    p.set_defaults(fn=cmd_study)
     p = sub.add_parser("bench", help="benchmarks -> results/bench/")
     p.set_defaults(fn=cmd_bench)
     args = ap.parse_args(argv)
