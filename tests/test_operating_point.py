@@ -251,3 +251,24 @@ def test_two_step_profile_has_finite_metrics_per_step(tmp_path):
     s = summary(tmp_path / "o")
     assert np.all(np.isfinite(s["J_delta"])) and s["setpoint_reached"].all()
     assert "## Set-point steps" in (tmp_path / "o" / "report.md").read_text()
+
+
+# -- the reactor compiled by our pipeline with initial equations der(x) = 0 ---------------------
+@pytest.mark.parametrize("fmu", ["ReactorSteadyInit.fmu", "ReactorSteadyInit_fmi3.fmu"])
+def test_steady_state_initialising_reactor(tmp_path, fmu):
+    """CSTRLab.ReactorSteadyInit initialises at the steady state of the input it sees during
+    initialisation; its input start value is 1 cm3/s, not the operating point. With a rough
+    nominal model and no operating_point.u, three estimations improve as on our CSTR."""
+    with FMUPlant(FMUS / fmu, [Signal("F_cool", 0.06)], [Signal("theta", 1.0, -273.15)]) as p:
+        assert abs(p.get_outputs()[0] - 303.15) > 1.0        # at its own start value: far off
+    sc = variant(tmp_path, "steady_init.yaml", "si", **{"plant.fmu": str(FMUS / fmu)})
+    assert sc.operating_point.u is None
+    out = tmp_path / "si"
+    run_experiment(sc, out, progress=False)
+    s = summary(out)
+    assert np.all(np.abs(s["y0"] - 303.15) <= 1e-3) and np.all(s["start_settled_s"] == 0)
+    for i in (1, 2, 3):
+        rec = pd.read_csv(out / f"estimation_{i}" / "plant_loop.csv")
+        assert abs(rec["y"].iloc[0] - 303.15) <= 1e-3
+    ov, st, J = s["overshoot_pct"], s["settling_time_s"], s["J_delta"]
+    assert ov[2] <= 1.0 and J[2] <= J[0] and st[2] <= 1.1 * st[1]

@@ -36,7 +36,10 @@ FMUS = ROOT / "fmus"
 MANIFEST = FMUS / "MANIFEST.json"
 MODEL = "CSTRLab.Reactor"
 PACKAGE = MODELICA / "CSTRLab" / "package.mo"
-TARGETS = {"fmi2": "CSTR.fmu", "fmi3": "CSTR_fmi3.fmu"}
+# every model the pipeline compiles: (Modelica class, rumoca target, sources below fmus/src, FMU)
+MODELS = [(MODEL, "fmi2", "fmi2", "CSTR.fmu"), (MODEL, "fmi3", "fmi3", "CSTR_fmi3.fmu"),
+          ("CSTRLab.ReactorSteadyInit", "fmi2", "steady_init/fmi2", "ReactorSteadyInit.fmu"),
+          ("CSTRLab.ReactorSteadyInit", "fmi3", "steady_init/fmi3", "ReactorSteadyInit_fmi3.fmu")]
 VENDOR_SRC = FMUS / "vendor" / "src"
 # third-party stand-ins (not from the Modelica pipeline): folder -> FMU, with shared headers
 VENDOR = {"reactor_vendor": ("vendor/ReactorVendor.fmu", ["cs_skeleton.h"]),
@@ -65,10 +68,10 @@ def tree_hash(folder: Path) -> str:
 
 
 # -- stage 1: sources ------------------------------------------------------------------------
-def _codegen(target: str, out: Path) -> None:
+def _codegen(target: str, out: Path, model_name: str = MODEL) -> None:
     import rumoca
     session = rumoca.Session(roots=[str(MODELICA)])
-    model = session.load(str(PACKAGE), model=MODEL)
+    model = session.load(str(PACKAGE), model=model_name)
     result = model.codegen(target)
     result.save_all(str(out))
 
@@ -102,10 +105,10 @@ def normalise(folder: Path) -> str:
 def generate_sources(dest: Path) -> None:
     if dest.exists():
         shutil.rmtree(dest)
-    for target in TARGETS:
-        out = dest / target
+    for model, target, rel, _name in MODELS:
+        out = dest / rel
         out.mkdir(parents=True)
-        _codegen(target, out)
+        _codegen(target, out, model)
         normalise(out)
 
 
@@ -186,12 +189,12 @@ def build_fmus(src_root: Path, out_dir: Path) -> dict:
     """Build every FMU of the project into out_dir; returns {relative name: sha256}."""
     _use_pinned_cmake()
     shas = {}
-    for target, name in TARGETS.items():
+    for _model, _target, rel, name in MODELS:
         # the FMU folder layout is the one rumoca writes: modelDescription.xml and sources/
-        _build_one(lambda unzip, t=target: shutil.copytree(src_root / t, unzip), out_dir / name)
+        _build_one(lambda unzip, r=rel: shutil.copytree(src_root / r, unzip), out_dir / name)
     for folder, (name, headers) in VENDOR.items():
         _build_one(_vendor_layout(folder, headers), out_dir / name)
-    for name in list(TARGETS.values()) + [v[0] for v in VENDOR.values()]:
+    for name in [m[3] for m in MODELS] + [v[0] for v in VENDOR.values()]:
         shas[name] = sha256_bytes((out_dir / name).read_bytes())
     return shas
 
@@ -218,9 +221,10 @@ def cmd_build(_args) -> None:
         "modelica_sha256": tree_hash(MODELICA),
         "rumoca": rumoca,
         "tools": tool_versions(),
-        "fmus": {name: {"sha256": shas[name], "fmi": target, "provenance": "rumoca codegen of modelica/",
-                        "sources": f"fmus/src/{target}", "sources_sha256": tree_hash(SRC / target)}
-                 for target, name in TARGETS.items()},
+        "fmus": {name: {"sha256": shas[name], "fmi": target, "model": model,
+                        "provenance": "rumoca codegen of modelica/",
+                        "sources": f"fmus/src/{rel}", "sources_sha256": tree_hash(SRC / rel)}
+                 for model, target, rel, name in MODELS},
     }
     for folder, (name, headers) in VENDOR.items():
         fmi = "fmi3" if 'fmiVersion="3.0"' in (VENDOR_SRC / folder / "modelDescription.xml").read_text() else "fmi2"

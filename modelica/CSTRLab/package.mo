@@ -1,6 +1,6 @@
 package CSTRLab "Laboratory cooled CSTR: exothermic H2O2 decomposition (Kozka and Mikles)"
 
-  record ReactorParameters "Calibrated default parameter set (METHOD.md section 1)"
+  record ReactorParameters "Calibrated default parameter set (docs/method.md section 1)"
     // Provenance: the paper's own values (its ref. [10]) are not available. V, A and the valve
     // range are the paper's; alpha and E are calibrated so that the 303.15 K steady state needs a
     // coolant flow well inside the valve range, 306.15 K is reachable without steady-state
@@ -32,7 +32,7 @@ package CSTRLab "Laboratory cooled CSTR: exothermic H2O2 decomposition (Kozka an
     parameter Real q_CH_max(unit = "m3/s") = 2.33e-6 "Valve fully open (paper: valve saturation)";
   end ReactorParameters;
 
-  model Reactor "Cooled CSTR, eqs. (1)-(3) of METHOD.md, with a saturated coolant valve"
+  model Reactor "Cooled CSTR, eqs. (1)-(3) of docs/method.md, with a saturated coolant valve"
     extends ReactorParameters;
     parameter Real T_op(unit = "K") = 303.15 "Temperature of the steady state the start values are derived at";
     // Start values: the steady state at T = T_op, solved in closed form from (1)-(3) with
@@ -62,4 +62,39 @@ package CSTRLab "Laboratory cooled CSTR: exothermic H2O2 decomposition (Kozka an
     der(T_CH) = q_CH / V_CH * (T_CHV - T_CH) + A * alpha / (rho_CH * c_pCH * V_CH) * (T - T_CH);
     annotation(experiment(StartTime = 0, StopTime = 3000, Tolerance = 1e-8, Interval = 1));
   end Reactor;
+
+  model ReactorSteadyInit "The reactor as another exporter would ship it: other names and units, initialised at the steady state of its input"
+    // The same plant as Reactor (docs/method.md eqs. 1-3) with the names and units of another
+    // vendor: coolant command F_cool and applied flow F_applied in l/min, temperature theta in
+    // degC. Its initial equations put it at the steady state of whatever coolant command it sees
+    // during initialisation; the input's start value (1 cm3/s) is NOT the operating point
+    // (about 1.5 cm3/s at 303.15 K), so a master that sets its inputs only after initialisation
+    // starts every record about 2 K off.
+    extends ReactorParameters;
+    input Real F_cool(unit = "l/min", start = 0.06) "Coolant flow command (valve set point)";
+    output Real theta(unit = "degC") "Reactor temperature";
+    output Real theta_coil(unit = "degC") "Coolant temperature in the coil";
+    output Real F_applied(unit = "l/min") "Applied coolant flow, after valve saturation";
+    Real T(unit = "K", start = 303.15) "Reactor temperature (state)";
+    Real T_CH(unit = "K", start = 301.3) "Coolant temperature (state)";
+    Real c_A(unit = "mol/m3", start = 575) "H2O2 concentration (state)";
+    Real q_CH(unit = "m3/s") "Applied coolant flow";
+    Real c_B(unit = "mol/m3") "Catalyst concentration";
+    Real nu(unit = "mol/(m3.s)") "Reaction rate";
+  initial equation
+    der(c_A) = 0;
+    der(T) = 0;
+    der(T_CH) = 0;
+  equation
+    q_CH = min(max(F_cool / 60000, q_CH_min), q_CH_max);
+    c_B = c_BV * q_B / (q_A + q_B);
+    nu = k * c_A ^ z1 * c_B ^ z2 * exp(E * (T - T_0) / (R * T * T_0));
+    der(c_A) = (q_A * c_AV - (q_A + q_B) * c_A) / V - 2 * nu;
+    der(T) = dH_neg * 2 * nu / (rho * c_p) + (q_A + q_B) / V * (T_V - T) - A * alpha / (rho * c_p * V) * (T - T_CH) - k_s * A * alpha / (rho * c_p * V) * (T - T_out);
+    der(T_CH) = q_CH / V_CH * (T_CHV - T_CH) + A * alpha / (rho_CH * c_pCH * V_CH) * (T - T_CH);
+    theta = T - 273.15;
+    theta_coil = T_CH - 273.15;
+    F_applied = q_CH * 60000;
+    annotation(experiment(StartTime = 0, StopTime = 3000, Tolerance = 1e-8, Interval = 1));
+  end ReactorSteadyInit;
 end CSTRLab;

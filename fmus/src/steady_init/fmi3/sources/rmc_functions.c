@@ -1,0 +1,7 @@
+
+#include "model.h"
+/* Pure functions and their directional derivatives. */
+typedef int RmcFunctionsUnit;
+
+
+
