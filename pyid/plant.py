@@ -650,16 +650,7 @@ class FMUPlant:
         self.step_index = 0
 
     def _free(self) -> None:
-        if getattr(self, "fmu", None) is not None:
-            try:
-                self.fmu.terminate()
-            except Exception:
-                pass
-            try:
-                self.fmu.freeInstance()
-            except Exception:
-                pass
-            self.fmu = None
+        self.fmu = _free_instance(getattr(self, "fmu", None))
 
     def close(self) -> None:
         self._free()
@@ -811,16 +802,18 @@ class ModelExchange:
         return np.array(self._dx[:self.nx]), self._get(self.vr_y, self._ny)[self._iy]
 
     def close(self):
-        if getattr(self, "fmu", None) is not None:
+        self.fmu = _free_instance(getattr(self, "fmu", None))
+
+
+def _free_instance(fmu) -> None:
+    """Terminate and free an fmpy instance, ignoring the FMU's complaints; returns None."""
+    if fmu is not None:
+        for call in (fmu.terminate, fmu.freeInstance):
             try:
-                self.fmu.terminate()
+                call()
             except Exception:
                 pass
-            try:
-                self.fmu.freeInstance()
-            except Exception:
-                pass
-            self.fmu = None
+    return None
 
 
 def _input_buffer(v, size, start_values) -> list:
