@@ -61,6 +61,20 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_export(args) -> int:
+    from .export import export, rebuild_problems
+    if args.verify:
+        problems = rebuild_problems(args.results_dir)
+        for p in problems:
+            print(p, file=sys.stderr)
+        print(f"{args.results_dir}/controller: {'rebuild reproduces the manifest' if not problems else 'DIFFERS'}")
+        return 1 if problems else 0
+    out = export(args.results_dir, args.estimation)
+    print(f"controller exported to {out}/ (Controller.mo, Controller.fmu, Controller_fmi3.fmu, "
+          "controller.json, MANIFEST.json)")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="python -m pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -86,6 +100,16 @@ def main(argv=None) -> int:
     p.set_defaults(fn=cmd_sweep)
     p = sub.add_parser("bench", help="benchmarks -> results/bench/")
     p.set_defaults(fn=cmd_bench)
+    p = sub.add_parser("export", help="export a designed controller as Modelica, FMI 2/3 FMUs and JSON",
+                       description="Write RESULTS_DIR/controller/: Controller.mo, Controller.fmu (FMI 2.0 CS), "
+                                   "Controller_fmi3.fmu (FMI 3.0 CS), controller.json and MANIFEST.json.")
+    p.add_argument("results_dir", help="results folder of a finished run (with controllers.json)")
+    p.add_argument("--estimation", type=int, metavar="N",
+                   help="N = 1..E: the in-loop controller of estimation N; default E + 1: the controller "
+                        "the campaign would apply next, designed from the last identified model")
+    p.add_argument("--verify", action="store_true",
+                   help="rebuild into a temporary folder and compare with controller/MANIFEST.json")
+    p.set_defaults(fn=cmd_export)
     args = ap.parse_args(argv)
     try:
         return args.fn(args)

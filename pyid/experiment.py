@@ -188,5 +188,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         raise
     finally:
         plant.close()
+    from .export import after_run
+    after_run(out_dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
     writer.finish(results)
     return results

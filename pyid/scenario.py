@@ -26,6 +26,7 @@ class SignalSpec(_Strict):
     name: str = Field(description="FMU variable name")
     scale: float = Field(1.0, description="fmu value = scale * user value + offset")
     offset: float = Field(0.0, description="see scale")
+    unit: Optional[str] = Field(None, description="name of the user unit (documents exported controllers)")
 
     @field_validator("scale")
     @classmethod
@@ -115,6 +116,7 @@ class OutputSpec(_Strict):
     dir: Optional[str] = None
     figures: bool = True
     flush_every: int = Field(200, ge=1)
+    export: bool = False
 
 
 class Scenario(_Strict):

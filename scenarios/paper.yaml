@@ -8,8 +8,8 @@ description: |
   from the models identified on the previous record (rule zero_overshoot, see pyid/redesign.py).
 plant:
   fmu: ../fmus/CSTR.fmu
-  input: {name: q_CH_cmd, scale: 1.0e-6, range: [0.0, 2.33]}   # user units cm^3/s
-  output: {name: T}                                              # K
+  input: {name: q_CH_cmd, scale: 1.0e-6, range: [0.0, 2.33], unit: cm3/s}   # user units cm^3/s
+  output: {name: T, unit: K}                                     # K
   monitor:
     - {name: q_CH, scale: 1.0e-6}
     - {name: c_A}

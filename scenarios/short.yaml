@@ -3,8 +3,8 @@ name: short
 description: One estimation of 5 iterations on a 1500 s record of the CSTR FMU.
 plant:
   fmu: ../fmus/CSTR.fmu
-  input: {name: q_CH_cmd, scale: 1.0e-6, range: [0.0, 2.33]}
-  output: {name: T}
+  input: {name: q_CH_cmd, scale: 1.0e-6, range: [0.0, 2.33], unit: cm3/s}
+  output: {name: T, unit: K}
   monitor:
     - {name: q_CH, scale: 1.0e-6}
 operating_point:

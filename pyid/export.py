@@ -1,0 +1,532 @@
+"""Export a designed controller as Modelica, as FMI 2.0 / 3.0 Co-Simulation FMUs and as JSON.
+
+``pyid export RESULTS_DIR [--estimation N]`` writes ``RESULTS_DIR/controller/``:
+
+  Controller.mo          the discrete controller in standard Modelica (``when sample(0, Ts)``)
+  Controller.fmu         FMI 2.0 Co-Simulation, compiled from generated C with fmpy's build helper
+  Controller_fmi3.fmu    FMI 3.0 Co-Simulation, the same C core
+  controller.json        coefficients, Ts, limits, operating point, interface and provenance
+  MANIFEST.json          sha256 of every file; a rebuild reproduces the FMU bytes
+
+What is exported is the controller exactly as :mod:`pyid.controller` runs it in the loop: the
+ZOH-exact C(z) = N(z)/P(z) of q/p, saturation to the valve range and the anti-windup observer
+form A(z) u = N(z) e + (A(z) - P(z)) sat(u), on deviations from the operating point; the
+exported interface is absolute (r, y, u in the scenario's user units, u = u_op + sat(...)).
+
+Which controller (``--estimation N``): N = 1..E is the in-loop controller C_N of estimation N;
+the default, N = E + 1, is the controller the campaign would apply next: designed from the
+model identified in the last estimation E by the same redesign-rule call
+(:func:`pyid.redesign.choose_design`) as estimation E + 1 would make. Everything that call
+needs is recorded at the end of every run in ``RESULTS_DIR/controllers.json`` (full-precision
+floats), so the export needs neither the scenario file nor the plant.
+
+The FMUs are built from generated C (templates in :mod:`pyid.export_c`), with the FMI headers
+and CMake project that fmpy ships (``fmpy/c-code``), like ``tools/fmu.py`` builds the vendor
+FMUs: fixed zip order and timestamps, no build paths in the binary, so a rebuild gives the
+same bytes. No Modelica compiler is needed; ``Controller.mo`` is checked by loading and
+flattening it with rumoca in ``make fmu-verify`` (rumoca 0.10.2's FMI targets refuse
+``sample()``, so it cannot compile it to an FMU).
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import uuid
+import zipfile
+from pathlib import Path
+
+import numpy as np
+
+from . import __version__, export_c
+from .controller import DiscreteController, discretise
+from .design import Controller
+from .errors import ExportError, PyidError
+
+__all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
+           "rebuild_problems", "modelica_source", "INTERFACE"]
+
+RECORD = "controllers.json"
+RECORD_FORMAT = "pyid controllers record 1"
+FORMAT = "pyid exported controller 1"
+FMU_FILES = {"2": "Controller.fmu", "3": "Controller_fmi3.fmu"}
+ZIP_TIME = (1980, 1, 1, 0, 0, 0)
+# names in Controller.mo / the FMUs (checked against the flattened model by make fmu-verify)
+INTERFACE = {"inputs": ["r", "y"], "outputs": ["u"],
+             "fmu_parameters": ["u_min", "u_max", "u_op"],
+             "modelica_parameters": ["Ts", "N", "P", "A", "u_min", "u_max", "u_op", "y_op"]}
+
+
+# -- the record written at the end of every run --------------------------------------------------
+def _sha_file(path) -> str | None:
+    try:
+        return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+    except OSError:
+        return None
+
+
+def _fmu_unit(fmu_path, name: str) -> str:
+    try:
+        from .plant import read_fmu
+        md = read_fmu(fmu_path)
+    except PyidError:
+        return ""
+    for v in md.modelVariables:
+        if v.name == name:
+            unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+            return unit or ""
+    return ""
+
+
+def _unit(sc, spec) -> str:
+    """The user unit of a mapped signal: the scenario's ``unit``, else the FMU's unit when the
+    mapping is the identity, else none."""
+    if getattr(spec, "unit", None):
+        return spec.unit
+    if spec.scale == 1.0 and spec.offset == 0.0:
+        return _fmu_unit(sc.fmu_path, spec.name)
+    return ""
+
+
+def _controller_dict(c: Controller) -> dict:
+    return {"q": [float(x) for x in c.q], "p": [float(x) for x in c.p],
+            "m1": [float(x) for x in c.m1], "m2": [float(x) for x in c.m2],
+            "mu": float(c.mu), "phi": float(c.phi), "observer": [float(x) for x in c.observer]}
+
+
+def _model_dict(m) -> dict:
+    return {"a": [float(x) for x in m.a], "b": [float(x) for x in m.b]}
+
+
+def _versions() -> dict:
+    import fmpy
+    import scipy
+    return {"pyid": __version__, "python": platform.python_version(), "numpy": np.__version__,
+            "scipy": scipy.__version__, "fmpy": fmpy.__version__}
+
+
+def record_run(out_dir, sc, results, u_op: float) -> Path:
+    """Write ``controllers.json``: every estimation's controller and models at full precision and
+    the inputs of the next redesign (the rule's settings, Ts, limits, set point)."""
+    from .experiment import _step_info
+    r0, r1, t_step = _step_info(sc)
+    rd = sc.design.redesign
+    obs = sc.design.observer
+    rec = {
+        "format": RECORD_FORMAT,
+        "scenario": {"name": sc.name, "description": sc.description, "file": sc.source,
+                     "sha256": _sha_file(sc.source) if sc.source else None},
+        "plant": {"fmu": str(sc.fmu_path), "fmu_sha256": _sha_file(sc.fmu_path),
+                  "input": sc.plant.input.name, "output": sc.plant.output.name},
+        "units": {"y": _unit(sc, sc.plant.output), "u": _unit(sc, sc.plant.input)},
+        "Ts": float(sc.sampling_time), "steps": int(sc.steps),
+        "y_op": float(sc.operating_point.y), "u_op": float(u_op),
+        "range": [float(x) for x in sc.plant.input.range],
+        "setpoint": [[float(s.time), float(s.value)] for s in sc.setpoint],
+        "step": {"r0": float(r0), "r1": float(r1), "t_step": float(t_step)},
+        "design": {"mu": float(sc.design.mu), "phi": float(sc.design.phi),
+                   "observer": [float(x) for x in obs] if isinstance(obs, list) else float(obs),
+                   "rule": rd.rule, "factor": float(rd.factor),
+                   "max_overshoot_pct": float(rd.max_overshoot_pct)},
+        "estimations": [{"index": e.index, "controller": _controller_dict(e.controller),
+                         "design_model": _model_dict(e.design_model), "model": _model_dict(e.model),
+                         "predicted_overshoot_pct": float(e.predicted_overshoot_pct),
+                         "predicted_settling_s": float(e.predicted_settling_s)} for e in results],
+        "versions": _versions(),
+    }
+    path = Path(out_dir) / RECORD
+    path.write_text(json.dumps(rec, indent=1) + "\n")
+    return path
+
+
+def after_run(out_dir, sc, results, u_op: float, writer=None) -> None:
+    """End-of-run hook of :func:`pyid.experiment.run_experiment`: write the record and, with the
+    scenario key ``output.export: true``, export the next controller."""
+    try:
+        record_run(out_dir, sc, results, u_op)
+        if getattr(sc.output, "export", False):
+            export(out_dir)
+    except Exception as exc:
+        if writer is not None:
+            writer.failed(f"export: {exc}")
+        raise
+
+
+def load_record(results_dir) -> dict:
+    path = Path(results_dir) / RECORD
+    if not Path(results_dir).is_dir():
+        raise ExportError(f"{results_dir}: results folder not found")
+    if not path.is_file():
+        status = Path(results_dir) / "status.txt"
+        why = f" (status.txt: {status.read_text().strip()})" if status.is_file() else ""
+        raise ExportError(f"{path} not found: the run did not finish or predates the export "
+                          f"record{why}; run the scenario again")
+    try:
+        rec = json.loads(path.read_text())
+    except (OSError, ValueError) as exc:
+        raise ExportError(f"{path}: cannot read the record: {exc}") from exc
+    if not isinstance(rec, dict) or rec.get("format") != RECORD_FORMAT:
+        raise ExportError(f"{path}: key 'format' is {rec.get('format') if isinstance(rec, dict) else rec!r}, "
+                          f"expected {RECORD_FORMAT!r}")
+    if not rec.get("estimations"):
+        raise ExportError(f"{path}: key 'estimations' is empty: no estimation finished")
+    return rec
+
+
+def _controller(d: dict) -> Controller:
+    return Controller(p=np.array(d["p"]), q=np.array(d["q"]), m1=np.array(d["m1"]), m2=np.array(d["m2"]),
+                      mu=d["mu"], phi=d["phi"], observer=tuple(d["observer"]))
+
+
+def _reference(rec: dict) -> np.ndarray:
+    from .cosim import ReferenceBlock
+    ref = ReferenceBlock([tuple(s) for s in rec["setpoint"]], rec["y_op"])
+    return np.array([ref.value(k * rec["Ts"]) for k in range(rec["steps"])])
+
+
+def _limits(rec: dict) -> tuple[float, float]:
+    lo, hi = rec["range"]
+    return (lo - rec["u_op"], hi - rec["u_op"])
+
+
+def select_controller(rec: dict, estimation: int | None = None) -> dict:
+    """The controller of ``estimation`` (1..E: the in-loop one; E + 1 or None: the next one)."""
+    ests = rec["estimations"]
+    E = len(ests)
+    n = E + 1 if estimation is None else int(estimation)
+    if not 1 <= n <= E + 1:
+        raise ExportError(f"--estimation {n}: the record has estimations 1..{E}; "
+                          f"{E + 1} (the default) is the controller designed from the last model")
+    if n <= E:
+        e = ests[n - 1]
+        assert e["index"] == n, "controllers.json estimations are in order"
+        return {"estimation": n, "controller": _controller(e["controller"]),
+                "role": f"in-loop controller of estimation {n} (ran on the plant in record {n})",
+                "design_model": e["design_model"],
+                "designed_from": "the nominal model" if n == 1 else f"the model identified in estimation {n - 1}",
+                "predicted_overshoot_pct": e["predicted_overshoot_pct"],
+                "predicted_settling_s": e["predicted_settling_s"]}
+    from .errors import DesignError
+    from .redesign import choose_design
+    model = ests[-1]["model"]
+    d, st = rec["design"], rec["step"]
+    try:
+        # the call estimation n of pyid.experiment.run_experiment would make
+        choice = choose_design(
+            np.array(model["a"]), np.array(model["b"]), mu=d["mu"], phi=d["phi"],
+            observer=d["observer"], rule="fixed" if n == 1 else d["rule"], redesign_index=n - 1,
+            factor=d["factor"], max_overshoot_pct=d["max_overshoot_pct"], Ts=rec["Ts"],
+            limits=_limits(rec), r=_reference(rec), r0=st["r0"], r1=st["r1"], t_step=st["t_step"])
+    except DesignError as exc:
+        raise ExportError(f"estimation {n}: redesign from the model of estimation {E} failed: {exc}") from exc
+    return {"estimation": n, "controller": choice.controller,
+            "role": f"next controller: the one estimation {n} would apply (not yet run on the plant)",
+            "design_model": model, "designed_from": f"the model identified in estimation {E}",
+            "predicted_overshoot_pct": float(choice.predicted_overshoot_pct),
+            "predicted_settling_s": float(choice.predicted_settling_s)}
+
+
+# -- the discrete controller, as it runs ---------------------------------------------------------
+def _discrete(rec: dict, ctrl: Controller):
+    """(DiscreteController exactly as run_experiment builds it, N, P, A) with N(z)/P(z) the ZOH
+    equivalent and A the anti-windup polynomial; the state-space form must match them bit for
+    bit (else the export would not be the controller that ran)."""
+    import scipy.signal
+    from . import poly
+    dc: DiscreteController = discretise(ctrl, rec["Ts"], *_limits(rec))
+    num, den, _ = scipy.signal.cont2discrete((poly.as_poly(ctrl.q), poly.as_poly(ctrl.p)), rec["Ts"],
+                                             method="zoh")
+    num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
+    A = np.concatenate([[1.0], -np.array(dc.Phi)[:, 0]])
+    N = np.concatenate([[0.0], dc.Ge])
+    n = dc.n
+    problems = []
+    if den.size != n + 1 or num.size != n + 1:
+        problems.append(f"degrees: num {num.size - 1}, den {den.size - 1}, state {n}")
+    else:
+        if list(num[1:]) != list(dc.Ge):
+            problems.append("N(z) differs from the state-space input vector of e")
+        if list(A[1:] - den[1:]) != list(dc.Gv):
+            problems.append("A(z) - P(z) differs from the state-space input vector of sat(u)")
+    if problems:
+        raise ExportError(f"discretised controller is not reproducible from q/p: {'; '.join(problems)}")
+    return dc, N, den, A, float(num[0])
+
+
+# -- artefacts -------------------------------------------------------------------------------------
+def _lit(x: float) -> str:
+    """Shortest exact decimal of a double; valid in C, Modelica and XML."""
+    x = float(x)
+    if not np.isfinite(x):
+        raise ExportError(f"cannot export the non-finite value {x}")
+    s = repr(x)
+    return s if ("." in s or "e" in s or "n" in s) else s + ".0"
+
+
+def _vec(v) -> str:
+    return ", ".join(_lit(x) for x in v)
+
+
+def _provenance(info: dict, rec: dict) -> list[str]:
+    sc = rec["scenario"]
+    dm = info["design_model"]
+    return [f"scenario '{sc['name']}' ({Path(sc['file']).name if sc.get('file') else 'no file'}, "
+            f"sha256 {sc.get('sha256') or 'unknown'})",
+            f"estimation {info['estimation']}: {info['role']}",
+            f"designed from {info['designed_from']}: G(s) = ({_vec(dm['b'])}) / ({_vec(dm['a'])})",
+            f"pyid {__version__}"]
+
+
+def modelica_source(info: dict, rec: dict, dc: DiscreteController, N, P, A) -> str:
+    n = dc.n
+    uy, uu = rec["units"]["y"], rec["units"]["u"]
+    yat = f'unit="{uy}", ' if uy else ""
+    uat = f'unit="{uu}", ' if uu else ""
+    py = f'(unit="{uy}")' if uy else ""
+    pu = f'(unit="{uu}")' if uu else ""
+    c = info["controller"]
+    prov = "\n".join(f"  // {line}" for line in _provenance(info, rec))
+    rows = []
+    for i in range(n):
+        nxt = f" + pre(x[{i + 2}])" if i + 1 < n else ""
+        rows.append(f"    x[{i + 1}] = -A[{i + 2}]*pre(x[1]){nxt} + N[{i + 2}]*(r - y) + (A[{i + 2}] - P[{i + 2}])*v;")
+    title = (f"Discrete LQ controller with integral action and anti-windup: scenario {rec['scenario']['name']}, "
+             f"estimation {info['estimation']}")
+    return f"""within ;
+model Controller
+  "{title}"
+  // Generated by pyid.export (do not edit; re-export instead). Provenance:
+{prov}
+  //
+  // All controller signals are deviations from the operating point (y_op, u_op). With
+  // e = r - y and v = sat(u) to [u_min - u_op, u_max - u_op], the controller at period Ts is
+  //   A(z) u = N(z) e + (A(z) - P(z)) v        (anti-windup observer form)
+  // i.e. P(z) u = N(z) e while the valve is not saturated; C(z) = N(z)/P(z) is the ZOH-exact
+  // equivalent of C(s) = q(s)/p(s) = ({_vec(c.q)}) / ({_vec(c.p)}).
+  // Observable canonical form, state x (x[1] is the unsaturated deviation output): at every
+  // sample t_k the output u = u_op + v is computed from x(t_k) and held until t_(k+1), and the
+  // state advances with the samples r(t_k), y(t_k). Initial state: the operating point (x = 0).
+  parameter Real Ts(unit="s") = {_lit(rec["Ts"])} "Sample period";
+  parameter Real N[{n + 1}] = {{{_vec(N)}}}
+    "Numerator of C(z), coefficients of z^{n} .. z^0 (N[1] = 0: no direct feed-through)";
+  parameter Real P[{n + 1}] = {{{_vec(P)}}}
+    "Denominator of C(z) (monic; root z = 1: integral action)";
+  parameter Real A[{n + 1}] = {{{_vec(A)}}}
+    "Anti-windup observer polynomial A(z), roots exp(Ts*roots(m2))";
+  parameter Real u_min{pu} = {_lit(rec["range"][0])} "Valve lower limit (absolute)";
+  parameter Real u_max{pu} = {_lit(rec["range"][1])} "Valve upper limit (absolute)";
+  parameter Real u_op{pu} = {_lit(rec["u_op"])} "Valve command at the operating point";
+  parameter Real y_op{py} = {_lit(rec["y_op"])}
+    "Controlled output at the operating point (C acts on r - y, so y_op only documents it)";
+  input Real r({yat}start={_lit(rec["y_op"])}) "Set point";
+  input Real y({yat}start={_lit(rec["y_op"])}) "Measurement of the controlled output";
+  output Real u({uat}start={_lit(rec["u_op"])}) "Valve command u_op + v";
+  discrete Real x[{n}](each start=0.0, each fixed=true) "Controller state (deviation)";
+  discrete Real v(start=0.0, fixed=true) "Saturated controller output (deviation)";
+equation
+  when sample(0, Ts) then
+    v = min(max(pre(x[1]), u_min - u_op), u_max - u_op);
+{chr(10).join(rows)}
+  end when;
+  u = u_op + v;
+  annotation (Documentation(info="<html><p>Exported by pyid from scenario {rec['scenario']['name']},
+estimation {info['estimation']}. See controller.json beside this file for the continuous design
+(q, p, m1, m2, mu, phi) and the provenance.</p></html>"));
+end Controller;
+"""
+
+
+def _guid(parts: list[str]) -> str:
+    h = hashlib.sha256("\0".join(parts).encode()).hexdigest()
+    return str(uuid.UUID(h[:32], version=5))
+
+
+def _fmu_layout(fmi: str, info: dict, rec: dict, dc, N, P, A) -> dict:
+    """{path inside the FMU: text} of the source tree (the binary is added by the build)."""
+    values = {"NX": str(dc.n), "TS": _lit(rec["Ts"]), "N": _vec(N), "P": _vec(P), "A": _vec(A),
+              "Y_OP": _lit(rec["y_op"]), "U_OP": _lit(rec["u_op"]), "U_MIN": _lit(rec["range"][0]),
+              "U_MAX": _lit(rec["range"][1])}
+    desc = (f"Discrete LQ controller (anti-windup), scenario {rec['scenario']['name']}, "
+            f"estimation {info['estimation']}")
+    md_args = dict(description=desc, tool=f"pyid {__version__} (pyid.export, fmpy.build)", Ts=values["TS"],
+                   y_op=values["Y_OP"], u_op=values["U_OP"], u_min=values["U_MIN"], u_max=values["U_MAX"],
+                   unit_y=rec["units"]["y"], unit_u=rec["units"]["u"])
+    prov = _provenance(info, rec)
+    blank = "00000000-0000-0000-0000-000000000000"
+    content = [fmi, export_c.model_description(fmi, guid=blank, **md_args),
+               export_c.c_source(fmi, guid=blank, provenance=prov, values=values)]
+    guid = _guid(content)
+    files = {"modelDescription.xml": export_c.model_description(fmi, guid=guid, **md_args),
+             "sources/controller.c": export_c.c_source(fmi, guid=guid, provenance=prov, values=values)}
+    if fmi == "3":
+        files["sources/buildDescription.xml"] = export_c.BUILD_DESCRIPTION_FMI3
+    return files
+
+
+def _cmake() -> str:
+    bindir = str(Path(sys.executable).parent)
+    exe = shutil.which("cmake", path=bindir + os.pathsep + os.environ.get("PATH", ""))
+    if not exe:
+        raise ExportError("cmake not found (neither beside the interpreter nor on PATH): install the "
+                          "package's fmu-build extra (pip install -e '.[fmu-build]')")
+    return exe
+
+
+def _run(cmd: list[str], what: str) -> None:
+    res = subprocess.run(cmd, capture_output=True, text=True)
+    if res.returncode != 0:
+        tail = " | ".join((res.stdout + res.stderr).strip().splitlines()[-6:])
+        raise ExportError(f"{what} failed (exit {res.returncode}): {tail}")
+
+
+def _zip(folder: Path, out: Path) -> None:
+    entries = sorted(p for p in folder.rglob("*") if p.is_file())
+    with zipfile.ZipFile(out, "w") as z:
+        for p in entries:
+            info = zipfile.ZipInfo(p.relative_to(folder).as_posix(), date_time=ZIP_TIME)
+            info.external_attr = (0o755 if p.suffix in (".so", ".dylib", ".dll") else 0o644) << 16
+            info.compress_type = zipfile.ZIP_DEFLATED
+            info.create_system = 3
+            z.writestr(info, p.read_bytes(), compresslevel=9)
+
+
+def build_fmu(files: dict, out: Path) -> None:
+    """Lay out ``files``, compile the platform binary with fmpy's CMake project, zip to ``out``."""
+    import fmpy
+    from fmpy.build import create_cmake_settings
+    cmake = _cmake()
+    source_dir = Path(fmpy.__file__).parent / "c-code"      # fmpy's CMakeLists.txt and FMI headers
+    with tempfile.TemporaryDirectory(prefix="pyid-export-") as tmp:
+        unzip, build = Path(tmp) / "fmu", Path(tmp) / "build"
+        build.mkdir()
+        for rel, text in files.items():
+            (unzip / rel).parent.mkdir(parents=True, exist_ok=True)
+            (unzip / rel).write_text(text)
+        # nothing of the temporary folders may reach the binary; no FMA contraction, so the
+        # arithmetic is that of pyid.controller (IEEE double, one rounding per operation)
+        flags = (f"-ffile-prefix-map={unzip}=. -ffile-prefix-map={build}=. -fno-ident "
+                 "-ffp-contract=off -Wall")
+        try:
+            create_cmake_settings(str(unzip), str(build), cmake_options={
+                "CMAKE_C_FLAGS": flags, "CMAKE_SHARED_LINKER_FLAGS": "-Wl,--build-id=sha1"})
+        except Exception as exc:
+            raise ExportError(f"{out.name}: fmpy could not set up the build: {exc}") from exc
+        _run([cmake, "-S", str(source_dir), "-B", str(build)], f"{out.name}: cmake configure")
+        _run([cmake, "--build", str(build), "--target", "install", "--config", "Release"],
+             f"{out.name}: cmake build")
+        _zip(unzip, out)
+
+
+def _tools() -> dict:
+    import fmpy
+    def first(cmd):
+        try:
+            return subprocess.run(cmd, capture_output=True, text=True).stdout.splitlines()[0]
+        except (OSError, IndexError):
+            return "unknown"
+    return {"cmake": first([_cmake(), "--version"]), "gcc": first(["gcc", "--version"]),
+            "fmpy": fmpy.__version__}
+
+
+def _sha(data: bytes) -> str:
+    return hashlib.sha256(data).hexdigest()
+
+
+def _controller_json(info: dict, rec: dict, dc, N, P, A, dropped: float) -> dict:
+    c = info["controller"]
+    lo, hi = rec["range"]
+    dlo, dhi = _limits(rec)
+    return {
+        "format": FORMAT,
+        "estimation": info["estimation"], "role": info["role"],
+        "Ts": rec["Ts"], "units": {"r": rec["units"]["y"], "y": rec["units"]["y"], "u": rec["units"]["u"],
+                                   "time": "s"},
+        "operating_point": {"u_op": rec["u_op"], "y_op": rec["y_op"]},
+        "limits": {"u_min": lo, "u_max": hi, "u_min_deviation": dlo, "u_max_deviation": dhi},
+        "continuous": {"C": "q(s)/p(s), deviations, e = r - y", **_controller_dict(c)},
+        "discrete": {"method": "zoh", "num": [float(x) for x in N], "den": [float(x) for x in P],
+                     "num_leading_dropped": dropped,
+                     "note": "C(z) = num/den, coefficients of z^n .. z^0; num[0] = 0 (strictly proper)"},
+        "anti_windup": {"A": [float(x) for x in A],
+                        "form": "A(z) u = N(z) e + (A(z) - P(z)) sat(u)",
+                        "roots_z": [[float(z.real), float(z.imag)] for z in np.roots(A)]},
+        "state_space": {"Phi": dc.Phi, "Ge": dc.Ge, "Gv": dc.Gv, "C": dc.C,
+                        "note": "x' = Phi x + Ge e + Gv sat(u), u = C x (observable canonical form)"},
+        "interface": INTERFACE,
+        "provenance": {
+            "scenario": rec["scenario"], "plant": rec["plant"], "estimation": info["estimation"],
+            "designed_from": info["designed_from"], "design_model": info["design_model"],
+            "identified_models": {str(e["index"]): e["model"] for e in rec["estimations"]},
+            "predicted_overshoot_pct": info["predicted_overshoot_pct"],
+            "predicted_settling_s": info["predicted_settling_s"],
+            "redesign": rec["design"], "run_versions": rec["versions"], "export_versions": _versions()},
+    }
+
+
+def _artefacts(results_dir, estimation: int | None, dest: Path) -> dict:
+    """Write every artefact into dest; returns the manifest."""
+    rec = load_record(results_dir)
+    info = select_controller(rec, estimation)
+    dc, N, P, A, dropped = _discrete(rec, info["controller"])
+    dest.mkdir(parents=True, exist_ok=True)
+    files = {}
+    for fmi, name in FMU_FILES.items():
+        layout = _fmu_layout(fmi, info, rec, dc, N, P, A)
+        build_fmu(layout, dest / name)
+        files[name] = {"sha256": _sha((dest / name).read_bytes()), "fmi": f"{fmi}.0",
+                       "sources_sha256": _sha("".join(f"{k}\0{v}" for k, v in sorted(layout.items())).encode())}
+    (dest / "Controller.mo").write_text(modelica_source(info, rec, dc, N, P, A))
+    (dest / "controller.json").write_text(json.dumps(_controller_json(info, rec, dc, N, P, A, dropped),
+                                                     indent=1) + "\n")
+    for name in ("Controller.mo", "controller.json"):
+        files[name] = {"sha256": _sha((dest / name).read_bytes())}
+    manifest = {"note": "sha256 of the exported files; `pyid export RESULTS_DIR --verify` rebuilds the "
+                        "FMUs and compares", "estimation": info["estimation"], "files": files,
+                "tools": _tools()}
+    (dest / "MANIFEST.json").write_text(json.dumps(manifest, indent=2, sort_keys=True) + "\n")
+    return manifest
+
+
+def export(results_dir, estimation: int | None = None) -> Path:
+    """Write RESULTS_DIR/controller/ (see the module docstring); returns that folder."""
+    results_dir = Path(results_dir)
+    final = results_dir / "controller"
+    tmp = Path(tempfile.mkdtemp(prefix=".controller-", dir=results_dir)) if results_dir.is_dir() else None
+    if tmp is None:
+        raise ExportError(f"{results_dir}: results folder not found")
+    try:
+        _artefacts(results_dir, estimation, tmp)
+        tmp.chmod(0o755)                 # mkdtemp makes it private; the export is for sharing
+        if final.exists():
+            shutil.rmtree(final)
+        tmp.rename(final)
+    finally:
+        shutil.rmtree(tmp, ignore_errors=True)
+    return final
+
+
+def rebuild_problems(results_dir) -> list[str]:
+    """Export again into a temporary folder with the manifest's estimation and compare sha256."""
+    cdir = Path(results_dir) / "controller"
+    try:
+        man = json.loads((cdir / "MANIFEST.json").read_text())
+    except (OSError, ValueError) as exc:
+        raise ExportError(f"{cdir / 'MANIFEST.json'}: cannot read the manifest: {exc}") from exc
+    with tempfile.TemporaryDirectory() as tmp:
+        fresh = _artefacts(results_dir, man["estimation"], Path(tmp) / "controller")
+    problems = []
+    for name, entry in sorted(man["files"].items()):
+        if name == "controller.json":
+            continue          # carries the exporting versions; its numbers are in the sources
+        got = fresh["files"].get(name, {}).get("sha256")
+        if got != entry["sha256"]:
+            problems.append(f"{cdir / name}: rebuilt sha256 {got} differs from the manifest's {entry['sha256']}")
+        on_disk = _sha_file(cdir / name)
+        if on_disk != entry["sha256"]:
+            problems.append(f"{cdir / name}: sha256 on disk {on_disk} differs from the manifest's {entry['sha256']}")
+    return problems
