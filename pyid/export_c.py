@@ -151,7 +151,7 @@ static const char *ctrl_do_step(Instance *m, double t, double h) {
 FMI2 = r"""
 #include "fmi2Functions.h"
 
-#define GUID "@GUID@"
+#define GUID "{@GUID@}"
 
 static fmi2Status fail(Instance *m, const char *msg) {
     if (m && m->logger)

@@ -1,0 +1,315 @@
+"""The exported controller (pyid export): FMU-only loops against recorded pyid runs (FMI 2 and
+FMI 3, with the valve saturating), the default export is the controller the campaign applies
+next, step response against controller.json, validation, reproducible bytes, errors, CLI.
+
+The FMU-only loop below deliberately uses fmpy alone: no pyid.cosim, no pyid.controller, no
+pyid.plant. It is the example of README "Using the exported controller in another FMI tool"."""
+import hashlib
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import scipy.signal
+import yaml
+
+import fmpy
+from fmpy import read_model_description
+from fmpy.fmi1 import FMICallException
+from fmpy.validation import validate_fmu
+
+ROOT = Path(__file__).resolve().parents[1]
+FMUS = {"2": ROOT / "fmus" / "CSTR.fmu", "3": ROOT / "fmus" / "CSTR_fmi3.fmu"}
+CTRL = {"2": "Controller.fmu", "3": "Controller_fmi3.fmu"}
+U_LOW = 0.9      # a tight valve range: the 3 K step needs ~0.67 cm3/s, so u sits at 0.9 for a while
+
+
+# -- the FMU-only loop (fmpy only) ----------------------------------------------------------------
+class Slave:
+    """An fmpy Co-Simulation instance addressed by variable names."""
+
+    def __init__(self, path, tmp, name, tolerance=None):
+        md = read_model_description(str(path))
+        self.fmi3 = md.fmiVersion.startswith("3")
+        unzip = fmpy.extract(str(path), str(Path(tmp) / name))
+        cls = fmpy.fmi3.FMU3Slave if self.fmi3 else fmpy.fmi2.FMU2Slave
+        self.fmu = cls(guid=md.instantiationToken if self.fmi3 else md.guid, unzipDirectory=unzip,
+                       modelIdentifier=md.coSimulation.modelIdentifier, instanceName=name)
+        self.vr = {v.name: v.valueReference for v in md.modelVariables}
+        self.md = md
+        self.fmu.instantiate()
+        if self.fmi3:
+            self.fmu.enterInitializationMode(tolerance=tolerance, startTime=0.0)
+        else:
+            self.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
+            self.fmu.enterInitializationMode()
+        self.fmu.exitInitializationMode()
+
+    def get(self, name):
+        vr = [self.vr[name]]
+        return (self.fmu.getFloat64(vr) if self.fmi3 else self.fmu.getReal(vr))[0]
+
+    def set(self, **values):
+        vr, val = [self.vr[n] for n in values], [float(v) for v in values.values()]
+        (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vr, val)
+
+    def step(self, t, h):
+        self.fmu.doStep(t, h)
+
+    def close(self):
+        self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+def fmu_only_loop(plant_fmu, controller_fmu, r, noise, Ts, u_scale, tolerance, tmp):
+    """Plant and controller FMUs in a plain loop: y_k from the plant, u_k from the controller,
+    then r_k and the noisy measurement to the controller, u_k to the plant, both doStep(Ts)."""
+    plant = Slave(plant_fmu, tmp, "plant", tolerance)
+    ctrl = Slave(controller_fmu, tmp, "controller")
+    ys, us = [], []
+    for k in range(len(r)):
+        t = k * Ts
+        y, u = plant.get("T"), ctrl.get("u")
+        ys.append(y)
+        us.append(u)
+        ctrl.set(r=r[k], y=y + noise[k])
+        plant.set(q_CH_cmd=u * u_scale)
+        plant.step(t, Ts)
+        ctrl.step(t, Ts)
+    plant.close()
+    ctrl.close()
+    return np.array(ys), np.array(us)
+
+
+# -- recorded pyid runs ---------------------------------------------------------------------------
+def _scenario(tmp, name, fmi, estimations, export=False, nominal=None):
+    sc = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    if nominal:    # the FMI 3 FMU cannot be linearised by pyid: the FMI 2 run's nominal model
+        sc["nominal"] = {"polynomials": {"num": nominal["b"], "den": nominal["a"]}}
+        sc["operating_point"]["u"] = nominal["u_op"]
+    sc["name"] = name
+    sc["plant"]["fmu"] = str(FMUS[fmi])
+    sc["plant"]["input"]["range"] = [U_LOW, 2.33]
+    sc["estimations"] = estimations
+    sc["identification"] = {"iterations": 3, "standard_order": 0}
+    sc["output"] = {"figures": False, "export": export}
+    path = Path(tmp) / f"{name}.yaml"
+    path.write_text(yaml.safe_dump(sc))
+    return path
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory):
+    """run2: FMI 2 plant, 2 estimations; run1: the same scenario with 1 estimation and
+    output.export (its default export is C_2); run3: FMI 3 plant, 1 estimation."""
+    from pyid.experiment import run_experiment
+    from pyid.export import export
+    from pyid.scenario import load_scenario
+    tmp = tmp_path_factory.mktemp("export")
+    out = {}
+    nominal = None
+    for key, fmi, n, exp in (("run2", "2", 2, False), ("run1", "2", 1, True), ("run3", "3", 1, False)):
+        sc = load_scenario(_scenario(tmp, key, fmi, n, exp, nominal if fmi == "3" else None))
+        out[key] = (sc, tmp / key)
+        run_experiment(sc, tmp / key, progress=False)
+        if key == "run2":
+            rec = json.loads((tmp / key / "controllers.json").read_text())
+            nominal = {**rec["estimations"][0]["design_model"], "u_op": rec["u_op"]}
+    for key, est in (("run2", 1), ("run3", 1)):
+        export(out[key][1], est)
+        shutil.copytree(out[key][1] / "controller", tmp / f"{key}_est{est}")
+    out["exports"] = {"run2_est1": tmp / "run2_est1", "run3_est1": tmp / "run3_est1",
+                      "run1_next": out["run1"][1] / "controller"}
+    return out
+
+
+def _record(sc, out_dir, i):
+    df = pd.read_csv(out_dir / f"estimation_{i}" / "plant_loop.csv")
+    y_op = sc.operating_point.y
+    t = df["t"].to_numpy()
+    r = np.full(len(t), sc.setpoint[0].value)
+    for s in sc.setpoint:                       # the set point, from the scenario's steps
+        r[t >= s.time] = s.value
+    assert np.max(np.abs(r - y_op - df["r"].to_numpy())) < 1e-12
+    # the measurement-noise sequence of estimation i (seed + 1000 (i - 1)), as recorded
+    noise = np.random.default_rng(sc.noise.seed + 1000 * (i - 1)).normal(0.0, sc.noise.sigma, len(t))
+    assert np.max(np.abs(df["y_meas"] - df["y_dev"] - noise)) < 1e-12
+    return df, r, noise
+
+
+@pytest.mark.parametrize("case", [("2", "run2", 1, "run2_est1"), ("3", "run3", 1, "run3_est1"),
+                                  ("2", "run2", 2, "run1_next"), ("3", "run2", 2, "run1_next")],
+                         ids=["fmi2-saturating", "fmi3-saturating", "fmi2-next-controller",
+                              "fmi3-controller-on-fmi2-plant"])
+def test_fmu_only_loop_reproduces_pyid_run(runs, tmp_path, case):
+    fmi, run, i, exported = case
+    sc, out_dir = runs[run]
+    df, r, noise = _record(sc, out_dir, i)
+    plant = sc.fmu_path
+    y, u = fmu_only_loop(plant, runs["exports"][exported] / CTRL[fmi], r, noise, sc.sampling_time,
+                         sc.plant.input.scale, sc.plant.tolerance, tmp_path)
+    dy = np.max(np.abs(y - df["y"].to_numpy()))
+    du = np.max(np.abs(u - df["u"].to_numpy()))
+    print(f"{case}: max |dy| {dy:.3g} K, max |du| {du:.3g} cm3/s")
+    assert dy <= 1e-9 and du <= 1e-9, f"FMU-only loop differs from pyid: y {dy:.3g} K, u {du:.3g} cm3/s"
+    assert np.ptp(u) > 0.2                       # the controller acts
+    if i == 1:                                    # the valve saturates in this record
+        at_limit = np.sum(u == U_LOW)
+        assert at_limit >= 20 and np.sum(df["u"].to_numpy() == U_LOW) == at_limit
+
+
+def test_default_export_is_the_next_controller(runs):
+    """run1 (1 estimation, output.export) exported C_2 at its end; run2 ran C_2 in estimation 2."""
+    rec2 = json.loads((runs["run2"][1] / "controllers.json").read_text())
+    c2 = rec2["estimations"][1]["controller"]
+    exp = json.loads((runs["exports"]["run1_next"] / "controller.json").read_text())
+    assert exp["estimation"] == 2 and "next" in exp["role"]
+    for key in ("q", "p", "m1", "m2", "mu", "phi", "observer"):
+        assert exp["continuous"][key] == c2[key], key          # bit for bit
+    assert exp["provenance"]["designed_from"] == "the model identified in estimation 1"
+
+
+def test_controller_json_is_consistent(runs):
+    exp = json.loads((runs["exports"]["run2_est1"] / "controller.json").read_text())
+    c = exp["continuous"]
+    num, den, _ = scipy.signal.cont2discrete((c["q"], c["p"]), exp["Ts"], method="zoh")
+    num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
+    assert exp["discrete"]["den"] == list(den)
+    assert exp["discrete"]["num"][1:] == list(num[1:]) and exp["discrete"]["num"][0] == 0.0
+    assert abs(num[0]) < 1e-12 * np.max(np.abs(num))
+    m2_z = np.exp(np.roots(c["m2"]) * exp["Ts"])
+    assert np.allclose(np.sort_complex(np.roots(exp["anti_windup"]["A"])), np.sort_complex(m2_z), atol=1e-12)
+    assert exp["limits"]["u_min"] == U_LOW and exp["operating_point"]["y_op"] == 303.15
+    assert exp["units"] == {"r": "K", "y": "K", "u": "cm3/s", "time": "s"}
+    prov = exp["provenance"]
+    assert prov["scenario"]["name"] == "run2" and prov["estimation"] == 1
+    assert prov["designed_from"] == "the nominal model" and "pyid" in prov["run_versions"]
+
+
+def _open_loop(path, tmp, e, steps, limits=None):
+    c = Slave(path, tmp, "ctrl")
+    u_op = c.get("u_op")
+    if limits:
+        c.set(u_min=limits[0], u_max=limits[1])
+    out = []
+    for k in range(steps):
+        out.append(c.get("u") - u_op)
+        c.set(r=303.15 + e[k], y=303.15)
+        c.step(k * 1.0, 1.0)
+    c.close()
+    return np.array(out)
+
+
+@pytest.mark.parametrize("fmi", ["2", "3"])
+def test_step_response_equals_transfer_function(runs, tmp_path, fmi):
+    d = runs["exports"]["run2_est1"]
+    exp = json.loads((d / "controller.json").read_text())
+    num, den = exp["discrete"]["num"], exp["discrete"]["den"]
+    steps = 400
+    e = np.ones(steps)
+    u = _open_loop(d / CTRL[fmi], tmp_path, e, steps, limits=(-1e6, 1e6))   # tunable limits
+    ref = scipy.signal.lfilter(num, den, e)
+    assert np.max(np.abs(u - ref)) < 1e-12
+    assert u[0] == 0.0 and np.ptp(u) > 0.05
+    # with a tight valve: the anti-windup form A u = N e + (A - P) sat(u), written directly
+    A, P = exp["anti_windup"]["A"], den
+    lo, hi = -0.05, 0.05
+    e = np.where(np.arange(steps) < 200, 1.0, -1.0)
+    us, vs = np.zeros(steps), np.zeros(steps)
+    n = len(A) - 1
+    for k in range(steps):
+        us[k] = sum(-A[j] * us[k - j] + num[j] * e[k - j] + (A[j] - P[j]) * vs[k - j]
+                    for j in range(1, n + 1) if k - j >= 0)
+        vs[k] = min(max(us[k], lo), hi)
+    u_op = exp["operating_point"]["u_op"]
+    u = _open_loop(d / CTRL[fmi], tmp_path, e, steps, limits=(u_op + lo, u_op + hi))
+    assert np.max(np.abs(u - vs)) < 1e-12
+    assert np.sum(np.abs(vs) == 0.05) > 50
+
+
+@pytest.mark.parametrize("fmi", ["2", "3"])
+def test_controller_fmu_is_valid_and_declares_its_interface(runs, tmp_path, fmi):
+    path = runs["exports"]["run2_est1"] / CTRL[fmi]
+    assert validate_fmu(str(path)) == []
+    md = read_model_description(str(path))
+    assert md.coSimulation.canHandleVariableCommunicationStepSize is False
+    assert float(md.defaultExperiment.stepSize) == 1.0
+    if fmi == "3":
+        assert float(md.coSimulation.fixedInternalStepSize) == 1.0
+    v = {x.name: x for x in md.modelVariables}
+    assert [n for n in v if v[n].causality == "input"] == ["r", "y"]
+    assert [n for n in v if v[n].causality == "output"] == ["u"]
+    assert {n: v[n].variability for n in ("u_min", "u_max", "u_op")} == \
+        {"u_min": "tunable", "u_max": "tunable", "u_op": "fixed"}
+    assert v["r"].unit == "K" and v["u"].unit == "cm3/s"
+    c = Slave(path, tmp_path, "c")
+    exp = json.loads((path.parent / "controller.json").read_text())
+    assert c.get("u") == exp["operating_point"]["u_op"]          # starts at the operating point
+    with pytest.raises(FMICallException):                       # Ts is the only step
+        c.step(0.0, 0.5)
+    with pytest.raises(FMICallException):                       # u is an output
+        c.set(u=1.0)
+    with pytest.raises(FMICallException):                       # u_op is fixed after init
+        c.set(u_op=1.0)
+    with pytest.raises(FMICallException):
+        c.set(y=float("nan"))
+    c.set(u_min=2.0, u_max=1.0)
+    with pytest.raises(FMICallException):
+        c.step(0.0, 1.0)
+
+
+def test_rebuild_reproduces_the_manifest(runs):
+    d = runs["run2"][1]
+    man = json.loads((d / "controller" / "MANIFEST.json").read_text())
+    assert man["estimation"] == 1 and set(man["files"]) == {
+        "Controller.fmu", "Controller_fmi3.fmu", "Controller.mo", "controller.json"}
+    for name, entry in man["files"].items():
+        assert hashlib.sha256((d / "controller" / name).read_bytes()).hexdigest() == entry["sha256"]
+    # a rebuild in a temporary folder (pyid.export.rebuild_problems) gives the same bytes
+    res = subprocess.run([sys.executable, "-m", "pyid", "export", str(d), "--verify"],
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert "rebuild reproduces the manifest" in res.stdout
+
+
+def test_modelica_names_match_the_json(runs):
+    from pyid.export import INTERFACE
+    d = runs["exports"]["run2_est1"]
+    mo = (d / "Controller.mo").read_text()
+    exp = json.loads((d / "controller.json").read_text())
+    assert exp["interface"] == INTERFACE
+    for name in INTERFACE["modelica_parameters"]:
+        assert f"parameter Real {name}" in mo, name
+    assert "input Real r(" in mo and "input Real y(" in mo and "output Real u(" in mo
+    assert "when sample(0, Ts) then" in mo
+    nums = ", ".join(repr(x) for x in exp["discrete"]["num"])
+    assert f"parameter Real N[3] = {{{nums}}}" in mo
+
+
+def test_export_errors(runs, tmp_path):
+    from pyid.errors import ExportError, PyidError
+    from pyid.export import export
+    assert issubclass(ExportError, PyidError)
+    with pytest.raises(ExportError, match="results folder not found"):
+        export(tmp_path / "nope")
+    with pytest.raises(ExportError, match="controllers.json not found"):
+        export(tmp_path)
+    with pytest.raises(ExportError, match=r"--estimation 4: the record has estimations 1\.\.2"):
+        export(runs["run2"][1], 4)
+    bad = tmp_path / "bad"
+    bad.mkdir()
+    (bad / "controllers.json").write_text('{"format": "something else"}')
+    with pytest.raises(ExportError, match="key 'format'"):
+        export(bad)
+
+
+def test_cli_export(runs, tmp_path):
+    res = subprocess.run([sys.executable, "-m", "pyid", "export", "--help"], capture_output=True, text=True)
+    assert res.returncode == 0 and "--estimation" in res.stdout
+    res = subprocess.run([sys.executable, "-m", "pyid", "export", str(tmp_path / "missing")],
+                         capture_output=True, text=True)
+    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "results folder not found" in res.stderr
