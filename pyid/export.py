@@ -49,7 +49,7 @@ from .design import Controller
 from .errors import ExportError, PyidError
 
 __all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
-           "rebuild_problems", "modelica_source", "INTERFACE"]
+           "rebuild_problems", "modelica_source", "modelica_for", "INTERFACE"]
 
 RECORD = "controllers.json"
 RECORD_FORMAT = "pyid controllers record 1"
@@ -339,6 +339,14 @@ estimation {info['estimation']}. See controller.json beside this file for the co
 (q, p, m1, m2, mu, phi) and the provenance.</p></html>"));
 end Controller;
 """
+
+
+def modelica_for(results_dir, estimation: int | None = None) -> tuple[str, dict]:
+    """(Controller.mo text, controller.json content) without building the FMUs."""
+    rec = load_record(results_dir)
+    info = select_controller(rec, estimation)
+    dc, N, P, A, dropped = _discrete(rec, info["controller"])
+    return modelica_source(info, rec, dc, N, P, A), _controller_json(info, rec, dc, N, P, A, dropped)
 
 
 def _guid(parts: list[str]) -> str:
