@@ -39,7 +39,7 @@ fmu: $(STAMP)
 	$(PY) tools/fmu.py build
 
 fmu-verify: compiler
-	@start=$$(date +%s); $(PY) tools/fmu.py verify-sources; rc=$$?; \
+	@start=$$(date +%s); $(PY) tools/fmu.py verify-sources && $(PY) tools/fmu.py verify-controller; rc=$$?; \
 	echo "fmu-verify: $$(( $$(date +%s) - start )) s"; exit $$rc
 
 # Deliberately update the golden results: make bless S=scenarios/paper.yaml REASON="why"

@@ -291,6 +291,7 @@ def modelica_source(info: dict, rec: dict, dc: DiscreteController, N, P, A) -> s
     pu = f'(unit="{uu}")' if uu else ""
     c = info["controller"]
     prov = "\n".join(f"  // {line}" for line in _provenance(info, rec))
+    src = f"scenario {rec['scenario']['name']}, estimation {info['estimation']}"
     rows = []
     for i in range(n):
         nxt = f" + pre(x[{i + 2}])" if i + 1 < n else ""
@@ -311,16 +312,16 @@ model Controller
   // Observable canonical form, state x (x[1] is the unsaturated deviation output): at every
   // sample t_k the output u = u_op + v is computed from x(t_k) and held until t_(k+1), and the
   // state advances with the samples r(t_k), y(t_k). Initial state: the operating point (x = 0).
-  parameter Real Ts(unit="s") = {_lit(rec["Ts"])} "Sample period";
+  parameter Real Ts(unit="s") = {_lit(rec["Ts"])} "Sample period ({src})";
   parameter Real N[{n + 1}] = {{{_vec(N)}}}
-    "Numerator of C(z), coefficients of z^{n} .. z^0 (N[1] = 0: no direct feed-through)";
+    "Numerator of C(z), coefficients of z^{n} .. z^0 (N[1] = 0: no direct feed-through; {src})";
   parameter Real P[{n + 1}] = {{{_vec(P)}}}
-    "Denominator of C(z) (monic; root z = 1: integral action)";
+    "Denominator of C(z) (monic; root z = 1: integral action; {src})";
   parameter Real A[{n + 1}] = {{{_vec(A)}}}
-    "Anti-windup observer polynomial A(z), roots exp(Ts*roots(m2))";
+    "Anti-windup observer polynomial A(z), roots exp(Ts*roots(m2)) ({src})";
   parameter Real u_min{pu} = {_lit(rec["range"][0])} "Valve lower limit (absolute)";
   parameter Real u_max{pu} = {_lit(rec["range"][1])} "Valve upper limit (absolute)";
-  parameter Real u_op{pu} = {_lit(rec["u_op"])} "Valve command at the operating point";
+  parameter Real u_op{pu} = {_lit(rec["u_op"])} "Valve command at the operating point ({src})";
   parameter Real y_op{py} = {_lit(rec["y_op"])}
     "Controlled output at the operating point (C acts on r - y, so y_op only documents it)";
   input Real r({yat}start={_lit(rec["y_op"])}) "Set point";

@@ -313,3 +313,14 @@ def test_cli_export(runs, tmp_path):
     res = subprocess.run([sys.executable, "-m", "pyid", "export", str(tmp_path / "missing")],
                          capture_output=True, text=True)
     assert res.returncode == 2 and res.stderr.count("\n") == 1 and "results folder not found" in res.stderr
+
+
+def test_controller_mo_flattens_with_rumoca(runs):
+    """The check of make fmu-verify, on the exported files; skipped where the compiler is absent."""
+    pytest.importorskip("rumoca")
+    sys.path.insert(0, str(ROOT / "tools"))
+    from fmu import check_controller_modelica
+    for key in ("run2_est1", "run1_next"):
+        d = runs["exports"][key]
+        exported = json.loads((d / "controller.json").read_text())
+        assert check_controller_modelica(d / "Controller.mo", exported) == []

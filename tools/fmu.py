@@ -8,6 +8,8 @@
                                 check the Modelica hash (no compiler needed)
   python tools/fmu.py verify-sources   regenerate the sources with the compiler into a temporary
                                 folder and require them byte-identical to fmus/src
+  python tools/fmu.py verify-controller   load and flatten an exported Controller.mo (pyid export)
+                                with the compiler: inputs, outputs and parameters as controller.json
 
 rumoca draws a random GUID at every codegen; it lands in the guid/instantiationToken, the
 modelIdentifier, the binary's name and C strings. ``sources`` replaces it everywhere by a UUID
@@ -277,11 +279,66 @@ def cmd_verify(_args) -> None:
     print("fmu verify: FMUs, sources and Modelica match fmus/MANIFEST.json")
 
 
+# -- the exported controller's Modelica (pyid export; needs the compiler) ------------------------
+CONTROLLER_SCENARIO = ROOT / "scenarios" / "short.yaml"
+
+
+def check_controller_modelica(mo: Path, exported: dict) -> list[str]:
+    """Load and flatten an exported Controller.mo with rumoca; problems with its inputs, outputs
+    and parameters against controller.json (``exported``): names, and the parameter values."""
+    import rumoca
+    try:
+        model = rumoca.Session(roots=[str(mo.parent)]).load(str(mo), model="Controller")
+        model.to_dict("flat")
+    except Exception as exc:
+        return [f"{mo}: rumoca {rumoca.version()} cannot load and flatten it: {exc}"]
+    iface = exported["interface"]
+    problems = []
+    for role, view, want in (("inputs", model.inputs, iface["inputs"]),
+                             ("outputs", model.outputs, iface["outputs"]),
+                             ("parameters", model.parameters, iface["modelica_parameters"])):
+        got = sorted({n.split("[")[0] for n in view.names})
+        if got != sorted(want):
+            problems.append(f"{mo}: flattened {role} {got}, controller.json names {sorted(want)}")
+    values = {"Ts": exported["Ts"], "u_min": exported["limits"]["u_min"], "u_max": exported["limits"]["u_max"],
+              "u_op": exported["operating_point"]["u_op"], "y_op": exported["operating_point"]["y_op"]}
+    for name, want in values.items():
+        if name in model.parameters.names:
+            got = model.parameters[name].value
+            if got is None or got != want:
+                problems.append(f"{mo}: parameter {name} = {got} after flattening, controller.json says {want}")
+    return problems
+
+
+def cmd_verify_controller(_args) -> None:
+    """Run the short scenario, write Controller.mo for its in-loop and its next controller, and
+    require rumoca to load and flatten both with the interface of controller.json."""
+    from pyid.experiment import run_experiment
+    from pyid.export import modelica_for
+    from pyid.scenario import load_scenario
+    sc = load_scenario(CONTROLLER_SCENARIO)
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False, "export": False})})
+    problems = []
+    with tempfile.TemporaryDirectory() as tmp:
+        run = Path(tmp) / "run"
+        run_experiment(sc, run, progress=False)
+        for est in (1, None):
+            text, exported = modelica_for(run, est)
+            mo = Path(tmp) / f"est{exported['estimation']}" / "Controller.mo"
+            mo.parent.mkdir()
+            mo.write_text(text)
+            problems += check_controller_modelica(mo, exported)
+    if problems:
+        raise SystemExit("fmu-verify: exported Controller.mo:\n  " + "\n  ".join(problems))
+    print("fmu-verify: exported Controller.mo (in-loop and next controller of scenarios/short.yaml) "
+          "loads and flattens with rumoca, with the inputs, outputs and parameters of controller.json")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     for name, fn in (("sources", cmd_sources), ("build", cmd_build), ("verify", cmd_verify),
-                     ("verify-sources", cmd_verify_sources)):
+                     ("verify-sources", cmd_verify_sources), ("verify-controller", cmd_verify_controller)):
         sub.add_parser(name).set_defaults(fn=fn)
     args = ap.parse_args(argv)
     args.fn(args)
