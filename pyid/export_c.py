@@ -59,7 +59,7 @@ typedef struct {
     char name[64];
     char msg[256];
     void *env;
-    void *logger;
+    void (*logger)(void);     /* the FMI version's logger, cast back by the wrapper */
 } Instance;
 
 static double ctrl_sat(const Instance *m) {
@@ -173,7 +173,7 @@ FMI2_Export fmi2Component fmi2Instantiate(fmi2String name, fmi2Type type, fmi2St
     if (type != fmi2CoSimulation || !guid || strcmp(guid, GUID) != 0) return NULL;
     Instance *m = (Instance *)calloc(1, sizeof(Instance));
     if (!m) return NULL;
-    if (cb) { m->env = cb->componentEnvironment; m->logger = (void *)cb->logger; }
+    if (cb) { m->env = cb->componentEnvironment; m->logger = (void (*)(void))cb->logger; }
     strncpy(m->name, name ? name : "", sizeof(m->name) - 1);
     ctrl_reset(m);
     return m;
@@ -275,7 +275,7 @@ FMI3_Export fmi3Instance fmi3InstantiateCoSimulation(fmi3String name, fmi3String
     }
     Instance *m = (Instance *)calloc(1, sizeof(Instance));
     if (!m) return NULL;
-    m->env = env; m->logger = (void *)logger;
+    m->env = env; m->logger = (void (*)(void))logger;
     strncpy(m->name, name ? name : "", sizeof(m->name) - 1);
     ctrl_reset(m);
     return m;
@@ -312,10 +312,10 @@ FMI3_Export fmi3Status fmi3SetFloat64(fmi3Instance instance, const fmi3ValueRefe
 
 #define NO_GET(T, CT) FMI3_Export fmi3Status fmi3Get##T(fmi3Instance instance, const fmi3ValueReference vr[], \
         size_t n, CT values[], size_t nValues) { (void)vr; (void)values; (void)nValues; \
-        if (n) NOT_SUPPORTED("type " #T); return fmi3OK; }
+        return n ? fail((Instance *)instance, "type " #T " is not supported by this FMU") : fmi3OK; }
 #define NO_SET(T, CT) FMI3_Export fmi3Status fmi3Set##T(fmi3Instance instance, const fmi3ValueReference vr[], \
         size_t n, const CT values[], size_t nValues) { (void)vr; (void)values; (void)nValues; \
-        if (n) NOT_SUPPORTED("type " #T); return fmi3OK; }
+        return n ? fail((Instance *)instance, "type " #T " is not supported by this FMU") : fmi3OK; }
 NO_GET(Float32, fmi3Float32) NO_GET(Int8, fmi3Int8) NO_GET(UInt8, fmi3UInt8) NO_GET(Int16, fmi3Int16)
 NO_GET(UInt16, fmi3UInt16) NO_GET(Int32, fmi3Int32) NO_GET(UInt32, fmi3UInt32) NO_GET(Int64, fmi3Int64)
 NO_GET(UInt64, fmi3UInt64) NO_GET(Boolean, fmi3Boolean) NO_GET(String, fmi3String)
@@ -325,14 +325,14 @@ NO_SET(UInt64, fmi3UInt64) NO_SET(Boolean, fmi3Boolean) NO_SET(String, fmi3Strin
 
 FMI3_Export fmi3Status fmi3GetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, size_t sizes[],
         fmi3Binary values[], size_t nValues) { (void)vr; (void)sizes; (void)values; (void)nValues;
-    if (n) NOT_SUPPORTED("type Binary"); return fmi3OK; }
+    return n ? fail((Instance *)instance, "type Binary is not supported by this FMU") : fmi3OK; }
 FMI3_Export fmi3Status fmi3SetBinary(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const size_t sizes[],
         const fmi3Binary values[], size_t nValues) { (void)vr; (void)sizes; (void)values; (void)nValues;
-    if (n) NOT_SUPPORTED("type Binary"); return fmi3OK; }
+    return n ? fail((Instance *)instance, "type Binary is not supported by this FMU") : fmi3OK; }
 FMI3_Export fmi3Status fmi3GetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, fmi3Clock values[]) {
-    (void)vr; (void)values; if (n) NOT_SUPPORTED("type Clock"); return fmi3OK; }
+    (void)vr; (void)values; return n ? fail((Instance *)instance, "type Clock is not supported by this FMU") : fmi3OK; }
 FMI3_Export fmi3Status fmi3SetClock(fmi3Instance instance, const fmi3ValueReference vr[], size_t n, const fmi3Clock values[]) {
-    (void)vr; (void)values; if (n) NOT_SUPPORTED("type Clock"); return fmi3OK; }
+    (void)vr; (void)values; return n ? fail((Instance *)instance, "type Clock is not supported by this FMU") : fmi3OK; }
 
 FMI3_Export fmi3Status fmi3GetNumberOfVariableDependencies(fmi3Instance instance, fmi3ValueReference vr, size_t *n) {
     (void)vr; (void)n; NOT_SUPPORTED("variable dependencies"); }
