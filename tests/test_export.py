@@ -105,7 +105,7 @@ def _scenario(tmp, name, fmi, estimations, export=False, nominal=None):
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
     """run2: FMI 2 plant, 2 estimations; run1: the same scenario with 1 estimation and
-    output.export (its default export is C_2); run3: FMI 3 plant, 1 estimation."""
+    output.export (its default export is C_2); run3: FMI 3 plant, 1 estimation (same C_1)."""
     from pyid.experiment import run_experiment
     from pyid.export import export
     from pyid.scenario import load_scenario
@@ -119,11 +119,13 @@ def runs(tmp_path_factory):
         if key == "run2":
             rec = json.loads((tmp / key / "controllers.json").read_text())
             nominal = {**rec["estimations"][0]["design_model"], "u_op": rec["u_op"]}
-    for key, est in (("run2", 1), ("run3", 1)):
-        export(out[key][1], est)
-        shutil.copytree(out[key][1] / "controller", tmp / f"{key}_est{est}")
-    out["exports"] = {"run2_est1": tmp / "run2_est1", "run3_est1": tmp / "run3_est1",
-                      "run1_next": out["run1"][1] / "controller"}
+    export(out["run2"][1], 1)
+    shutil.copytree(out["run2"][1] / "controller", tmp / "run2_est1")
+    out["exports"] = {"run2_est1": tmp / "run2_est1", "run1_next": out["run1"][1] / "controller"}
+    # run3 started from run2's nominal model and operating point: its C_1 is run2's, bit for bit
+    c1 = [json.loads((out[k][1] / "controllers.json").read_text())["estimations"][0]["controller"]
+          for k in ("run2", "run3")]
+    assert c1[0] == c1[1]
     return out
 
 
@@ -141,7 +143,7 @@ def _record(sc, out_dir, i):
     return df, r, noise
 
 
-@pytest.mark.parametrize("case", [("2", "run2", 1, "run2_est1"), ("3", "run3", 1, "run3_est1"),
+@pytest.mark.parametrize("case", [("2", "run2", 1, "run2_est1"), ("3", "run3", 1, "run2_est1"),
                                   ("2", "run2", 2, "run1_next"), ("3", "run2", 2, "run1_next")],
                          ids=["fmi2-saturating", "fmi3-saturating", "fmi2-next-controller",
                               "fmi3-controller-on-fmi2-plant"])
@@ -307,12 +309,14 @@ def test_export_errors(runs, tmp_path):
         export(bad)
 
 
-def test_cli_export(runs, tmp_path):
-    res = subprocess.run([sys.executable, "-m", "pyid", "export", "--help"], capture_output=True, text=True)
-    assert res.returncode == 0 and "--estimation" in res.stdout
-    res = subprocess.run([sys.executable, "-m", "pyid", "export", str(tmp_path / "missing")],
-                         capture_output=True, text=True)
-    assert res.returncode == 2 and res.stderr.count("\n") == 1 and "results folder not found" in res.stderr
+def test_cli_export(tmp_path, capsys):
+    from pyid.__main__ import main
+    with pytest.raises(SystemExit) as exc:
+        main(["export", "--help"])
+    assert exc.value.code == 0 and "--estimation" in capsys.readouterr().out
+    assert main(["export", str(tmp_path / "missing")]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "results folder not found" in err
 
 
 def test_controller_mo_flattens_with_rumoca(runs):
