@@ -173,6 +173,7 @@ def test_default_export_is_the_next_controller(runs):
     for key in ("q", "p", "m1", "m2", "mu", "phi", "observer"):
         assert exp["continuous"][key] == c2[key], key          # bit for bit
     assert exp["provenance"]["designed_from"] == "the model identified in estimation 1"
+    assert not (runs["run3"][1] / "controller").exists()        # output.export is off by default
 
 
 def test_controller_json_is_consistent(runs):
