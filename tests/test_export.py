@@ -160,8 +160,9 @@ def test_fmu_only_loop_reproduces_pyid_run(runs, tmp_path, case):
     assert dy <= 1e-9 and du <= 1e-9, f"FMU-only loop differs from pyid: y {dy:.3g} K, u {du:.3g} cm3/s"
     assert np.ptp(u) > 0.2                       # the controller acts
     if i == 1:                                    # the valve saturates in this record
-        at_limit = np.sum(u == U_LOW)
-        assert at_limit >= 20 and np.sum(df["u"].to_numpy() == U_LOW) == at_limit
+        at_limit = np.abs(u - U_LOW) < 1e-12
+        assert at_limit.sum() >= 20 and np.array_equal(np.abs(df["u"].to_numpy() - U_LOW) < 1e-12, at_limit)
+        assert np.all(u >= U_LOW - 1e-12)
 
 
 def test_default_export_is_the_next_controller(runs):
