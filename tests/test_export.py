@@ -330,3 +330,49 @@ def test_controller_mo_flattens_with_rumoca(runs):
         d = runs["exports"][key]
         exported = json.loads((d / "controller.json").read_text())
         assert check_controller_modelica(d / "Controller.mo", exported) == []
+
+
+def test_third_order_controller_at_another_sample_period(tmp_path):
+    """A second-order model gives a third-order controller; Ts = 2.5 s. No plant run needed:
+    the record is written by hand, as run_experiment would."""
+    from pyid.design import lq_design
+    from pyid.export import RECORD, RECORD_FORMAT, _controller_dict, export
+    a, b = [1.0, 0.05, 0.0006], [0.0, 0.002]
+    ctrl = lq_design(a, b, 1.0, 1e3, [-0.02, -0.03])
+    rec = {"format": RECORD_FORMAT, "scenario": {"name": "synthetic", "description": "", "file": None,
+                                                  "sha256": None},
+           "plant": {"fmu": None, "fmu_sha256": None, "input": "q", "output": "T"},
+           "units": {"y": "degC", "u": "kW"}, "Ts": 2.5, "steps": 100, "y_op": 50.0, "u_op": 3.0,
+           "range": [0.0, 10.0], "setpoint": [[0.0, 50.0], [10.0, 51.0]],
+           "step": {"r0": 0.0, "r1": 1.0, "t_step": 10.0},
+           "design": {"mu": 1.0, "phi": 1e3, "observer": [-0.02, -0.03], "rule": "fixed", "factor": 1.5,
+                      "max_overshoot_pct": 0.5},
+           "estimations": [{"index": 1, "controller": _controller_dict(ctrl), "design_model": {"a": a, "b": b},
+                            "model": {"a": a, "b": b}, "predicted_overshoot_pct": 0.0,
+                            "predicted_settling_s": 0.0}],
+           "versions": {}}
+    (tmp_path / RECORD).write_text(json.dumps(rec))
+    d = export(tmp_path, 1)
+    exp = json.loads((d / "controller.json").read_text())
+    num, den = exp["discrete"]["num"], exp["discrete"]["den"]
+    assert len(den) == 4 and exp["Ts"] == 2.5
+    assert "x[3] = -A[4]*pre(x[1]) + N[4]*(r - y) + (A[4] - P[4])*v;" in (d / "Controller.mo").read_text()
+    e = np.ones(200)
+    for fmi in ("2", "3"):
+        assert validate_fmu(str(d / CTRL[fmi])) == []
+        c = Slave(d / CTRL[fmi], tmp_path, f"c{fmi}")
+        c.set(u_min=-1e6, u_max=1e6)
+        u = []
+        for k in range(len(e)):
+            u.append(c.get("u") - 3.0)
+            c.set(r=50.0 + e[k], y=50.0)
+            c.step(k * 2.5, 2.5)
+        c.close()
+        # the anti-windup form (A and A - P, as pyid runs it) and lfilter's direct form round
+        # differently; over 200 steps of a ramp to |u| ~ 3 that is ~1e-12: relative bound
+        ref = scipy.signal.lfilter(num, den, e)
+        assert np.max(np.abs(np.array(u) - ref)) < 1e-12 * np.max(np.abs(ref))
+    # the next controller of this record is the same fixed-rule design from the same model
+    export(tmp_path)
+    nxt = json.loads((tmp_path / "controller" / "controller.json").read_text())
+    assert nxt["estimation"] == 2 and nxt["continuous"]["q"] == exp["continuous"]["q"]
