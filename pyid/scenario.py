@@ -26,7 +26,8 @@ class SignalSpec(_Strict):
     name: str = Field(description="FMU variable name")
     scale: float = Field(1.0, description="fmu value = scale * user value + offset")
     offset: float = Field(0.0, description="see scale")
-    unit: Optional[str] = Field(None, description="name of the user unit (documents exported controllers)")
+    unit: Optional[str] = Field(None, pattern=r"^[A-Za-z0-9_/.^()*+-]{1,32}$",
+                                description="name of the user unit (documents exported controllers)")
 
     @field_validator("scale")
     @classmethod

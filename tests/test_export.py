@@ -376,3 +376,17 @@ def test_third_order_controller_at_another_sample_period(tmp_path):
     export(tmp_path)
     nxt = json.loads((tmp_path / "controller" / "controller.json").read_text())
     assert nxt["estimation"] == 2 and nxt["continuous"]["q"] == exp["continuous"]["q"]
+
+
+def test_unit_and_export_keys_are_validated(tmp_path):
+    from pyid.scenario import ScenarioError, load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    d["plant"]["output"]["unit"] = 'K"; x'          # would break Controller.mo and the XML
+    (tmp_path / "a.yaml").write_text(yaml.safe_dump(d))
+    with pytest.raises(ScenarioError, match="plant.output.unit"):
+        load_scenario(tmp_path / "a.yaml")
+    d["plant"]["output"]["unit"] = "K"
+    d["output"] = {"export": [1]}
+    (tmp_path / "b.yaml").write_text(yaml.safe_dump(d))
+    with pytest.raises(ScenarioError, match="output.export"):
+        load_scenario(tmp_path / "b.yaml")
