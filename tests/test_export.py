@@ -280,6 +280,18 @@ def test_rebuild_reproduces_the_manifest(runs):
     assert "rebuild reproduces the manifest" in res.stdout
 
 
+def test_rebuild_check_finds_a_changed_file(runs, tmp_path):
+    from pyid.export import rebuild_problems
+    d = tmp_path / "run"
+    shutil.copytree(runs["run2"][1], d)
+    mo = d / "controller" / "Controller.mo"
+    text = mo.read_text()
+    assert '= 2.33 "Valve upper limit' in text
+    mo.write_text(text.replace('= 2.33 "Valve upper limit', '= 2.34 "Valve upper limit'))
+    problems = rebuild_problems(d)
+    assert len(problems) == 1 and "Controller.mo: sha256 on disk" in problems[0]
+
+
 def test_modelica_names_match_the_json(runs):
     from pyid.export import INTERFACE
     d = runs["exports"]["run2_est1"]
