@@ -157,13 +157,17 @@ def after_run(out_dir, sc, results, u_op: float, writer=None) -> None:
         raise
 
 
+_RECORD_KEYS = ("scenario", "plant", "units", "Ts", "steps", "y_op", "u_op", "range", "setpoint", "step",
+                "design", "estimations", "versions")
+
+
 def load_record(results_dir) -> dict:
     path = Path(results_dir) / RECORD
     if not Path(results_dir).is_dir():
         raise ExportError(f"{results_dir}: results folder not found")
     if not path.is_file():
         status = Path(results_dir) / "status.txt"
-        why = f" (status.txt: {status.read_text().strip()})" if status.is_file() else ""
+        why = f" (status.txt: {' '.join(status.read_text().split())})" if status.is_file() else ""
         raise ExportError(f"{path} not found: the run did not finish or predates the export "
                           f"record{why}; run the scenario again")
     try:
@@ -173,8 +177,18 @@ def load_record(results_dir) -> dict:
     if not isinstance(rec, dict) or rec.get("format") != RECORD_FORMAT:
         raise ExportError(f"{path}: key 'format' is {rec.get('format') if isinstance(rec, dict) else rec!r}, "
                           f"expected {RECORD_FORMAT!r}")
-    if not rec.get("estimations"):
+    missing = [k for k in _RECORD_KEYS if k not in rec]
+    if missing:
+        raise ExportError(f"{path}: key '{missing[0]}' is missing")
+    if not rec["estimations"]:
         raise ExportError(f"{path}: key 'estimations' is empty: no estimation finished")
+    for j, e in enumerate(rec["estimations"]):
+        bad = [k for k in ("index", "controller", "design_model", "model") if k not in e] or \
+              [f"controller.{k}" for k in ("p", "q", "m1", "m2", "mu", "phi", "observer")
+               if k not in e["controller"]]
+        if bad or e["index"] != j + 1:
+            what = f"key '{bad[0]}' is missing" if bad else f"index is {e['index']}, expected {j + 1}"
+            raise ExportError(f"{path}: estimations[{j}]: {what}")
     return rec
 
 
@@ -204,7 +218,6 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
                           f"{E + 1} (the default) is the controller designed from the last model")
     if n <= E:
         e = ests[n - 1]
-        assert e["index"] == n, "controllers.json estimations are in order"
         return {"estimation": n, "controller": _controller(e["controller"]),
                 "role": f"in-loop controller of estimation {n} (ran on the plant in record {n})",
                 "design_model": e["design_model"],

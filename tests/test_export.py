@@ -321,6 +321,15 @@ def test_export_errors(runs, tmp_path):
     (bad / "controllers.json").write_text('{"format": "something else"}')
     with pytest.raises(ExportError, match="key 'format'"):
         export(bad)
+    rec = json.loads((runs["run2"][1] / "controllers.json").read_text())
+    del rec["estimations"][1]["controller"]["q"]
+    (bad / "controllers.json").write_text(json.dumps(rec))
+    with pytest.raises(ExportError, match=r"estimations\[1\]: key 'controller.q' is missing"):
+        export(bad)
+    del rec["step"]
+    (bad / "controllers.json").write_text(json.dumps(rec))
+    with pytest.raises(ExportError, match="key 'step' is missing"):
+        export(bad)
 
 
 def test_cli_export(tmp_path, capsys):
