@@ -148,7 +148,10 @@ def after_run(out_dir, sc, results, u_op: float, writer=None) -> None:
     """End-of-run hook of :func:`pyid.experiment.run_experiment`: write the record and, with the
     scenario key ``output.export: true``, export the next controller."""
     try:
-        record_run(out_dir, sc, results, u_op)
+        try:
+            record_run(out_dir, sc, results, u_op)
+        except OSError as exc:
+            raise ExportError(f"{Path(out_dir) / RECORD}: cannot write the record: {exc}") from exc
         if getattr(sc.output, "export", False):
             export(out_dir)
     except Exception as exc:
@@ -522,7 +525,10 @@ def export(results_dir, estimation: int | None = None) -> Path:
     if tmp is None:
         raise ExportError(f"{results_dir}: results folder not found")
     try:
-        _artefacts(results_dir, estimation, tmp)
+        try:
+            _artefacts(results_dir, estimation, tmp)
+        except OSError as exc:
+            raise ExportError(f"{final}: cannot write the export: {exc}") from exc
         tmp.chmod(0o755)                 # mkdtemp makes it private; the export is for sharing
         if final.exists():
             shutil.rmtree(final)
