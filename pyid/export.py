@@ -308,10 +308,11 @@ def modelica_source(info: dict, rec: dict, dc: DiscreteController, N, P, A) -> s
     c = info["controller"]
     prov = "\n".join(f"  // {line}" for line in _provenance(info, rec))
     src = f"scenario {rec['scenario']['name']}, estimation {info['estimation']}"
-    rows = []
+    rows = []      # one vector equation (rumoca 0.10.2 rejects when-assignments to x[i] elements)
     for i in range(n):
         nxt = f" + pre(x[{i + 2}])" if i + 1 < n else ""
-        rows.append(f"    x[{i + 1}] = -A[{i + 2}]*pre(x[1]){nxt} + N[{i + 2}]*(r - y) + (A[{i + 2}] - P[{i + 2}])*v;")
+        rows.append(f"-A[{i + 2}]*pre(x[1]){nxt} + N[{i + 2}]*(r - y) + (A[{i + 2}] - P[{i + 2}])*v")
+    rows = ["    x = {" + (",\n         ".join(rows)) + "};"]
     title = (f"Discrete LQ controller with integral action and anti-windup: scenario {rec['scenario']['name']}, "
              f"estimation {info['estimation']}")
     return f"""within ;

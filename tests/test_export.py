@@ -346,11 +346,16 @@ def test_controller_mo_flattens_with_rumoca(runs):
     """The check of make fmu-verify, on the exported files; skipped where the compiler is absent."""
     pytest.importorskip("rumoca")
     sys.path.insert(0, str(ROOT / "tools"))
-    from fmu import check_controller_modelica
+    from fmu import check_controller_modelica, controller_step_problems
     for key in ("run2_est1", "run1_next"):
         d = runs["exports"][key]
         exported = json.loads((d / "controller.json").read_text())
         assert check_controller_modelica(d / "Controller.mo", exported) == []
+        assert controller_step_problems(d / "Controller.mo", exported) == []
+    bad = json.loads((runs["exports"]["run2_est1"] / "controller.json").read_text())
+    bad["discrete"]["num"][1] *= 1 + 1e-9                     # the checks can fail
+    assert check_controller_modelica(runs["exports"]["run2_est1"] / "Controller.mo", bad)
+    assert controller_step_problems(runs["exports"]["run2_est1"] / "Controller.mo", bad)
 
 
 def test_third_order_controller_at_another_sample_period(tmp_path):
@@ -377,7 +382,7 @@ def test_third_order_controller_at_another_sample_period(tmp_path):
     exp = json.loads((d / "controller.json").read_text())
     num, den = exp["discrete"]["num"], exp["discrete"]["den"]
     assert len(den) == 4 and exp["Ts"] == 2.5
-    assert "x[3] = -A[4]*pre(x[1]) + N[4]*(r - y) + (A[4] - P[4])*v;" in (d / "Controller.mo").read_text()
+    assert "         -A[4]*pre(x[1]) + N[4]*(r - y) + (A[4] - P[4])*v};" in (d / "Controller.mo").read_text()
     e = np.ones(200)
     for fmi in ("2", "3"):
         assert validate_fmu(str(d / CTRL[fmi])) == []

@@ -288,8 +288,9 @@ def check_controller_modelica(mo: Path, exported: dict) -> list[str]:
     and parameters against controller.json (``exported``): names, and the parameter values."""
     import rumoca
     try:
-        model = rumoca.Session(roots=[str(mo.parent)]).load(str(mo), model="Controller")
-        model.to_dict("flat")
+        # no library roots: the exported model must stand alone
+        model = rumoca.Session(roots=[]).load(str(mo), model="Controller")
+        flat = model.to_dict("flat")
     except Exception as exc:
         return [f"{mo}: rumoca {rumoca.version()} cannot load and flatten it: {exc}"]
     iface = exported["interface"]
@@ -307,7 +308,67 @@ def check_controller_modelica(mo: Path, exported: dict) -> list[str]:
             got = model.parameters[name].value
             if got is None or got != want:
                 problems.append(f"{mo}: parameter {name} = {got} after flattening, controller.json says {want}")
+    arrays = {"N": exported["discrete"]["num"], "P": exported["discrete"]["den"], "A": exported["anti_windup"]["A"]}
+    for name, want in arrays.items():
+        try:
+            got = [_flat_number(e) for e in flat["variables"][name]["start"]["Array"]["elements"]]
+        except (KeyError, TypeError, ValueError) as exc:
+            problems.append(f"{mo}: cannot read the flattened binding of {name}: {exc!r}")
+            continue
+        if got != want:
+            problems.append(f"{mo}: parameter {name} = {got} after flattening, controller.json says {want}")
+    units = {"r": exported["units"]["r"], "y": exported["units"]["y"], "u": exported["units"]["u"]}
+    for view in (model.inputs, model.outputs):
+        for v in view:
+            if (v.unit or "") != units.get(v.name, ""):
+                problems.append(f"{mo}: {v.name} has unit {v.unit!r}, controller.json says {units.get(v.name)!r}")
     return problems
+
+
+def controller_step_problems(mo: Path, exported: dict, steps: int = 30) -> list[str]:
+    """Simulate the exported Modelica with rumoca on a unit step of r - y (inputs bound to
+    constants, limits opened) and compare u just after each sample with u_op + the step
+    response of controller.json's N(z)/P(z): the when/sample timing and the difference equation
+    of Controller.mo are those of the FMUs and of pyid."""
+    import re
+    import numpy as np
+    import rumoca
+    import scipy.signal
+    y_op, u_op, Ts = exported["operating_point"]["y_op"], exported["operating_point"]["u_op"], exported["Ts"]
+    text = mo.read_text()
+
+    def bind(m):
+        name, attrs, desc = m.group(1), m.group(2), m.group(3)
+        attrs = ", ".join(a for a in (x.strip() for x in attrs.split(",")) if a and not a.startswith("start="))
+        value = y_op + 1.0 if name == "r" else y_op
+        return f'  Real {name}{f"({attrs})" if attrs else ""} = {value!r} "{desc}";'
+    bound, n = re.subn(r'^  input Real (r|y)\((.*)\) "(.*)";$', bind, text, flags=re.M)
+    if n != 2:
+        return [f"{mo}: could not bind the inputs r and y for the step test ({n} of 2 found)"]
+    try:
+        res = rumoca.Session(roots=[]).loads(bound, model="Controller", filename=mo.name).simulate(
+            (0.0, steps * Ts), dt=Ts, params={"u_min": u_op - 1e6, "u_max": u_op + 1e6})
+        t, u = np.asarray(res["time"]), np.asarray(res["u"])
+    except Exception as exc:
+        return [f"{mo}: rumoca cannot simulate the step test: {exc}"]
+    after = [u[np.nonzero(np.abs(t - k * Ts) <= 1e-9 * Ts)[0][-1]] for k in range(steps)
+             if np.any(np.abs(t - k * Ts) <= 1e-9 * Ts)]
+    want = u_op + scipy.signal.lfilter(exported["discrete"]["num"], exported["discrete"]["den"], np.ones(steps))
+    if len(after) != steps:
+        return [f"{mo}: the simulation has samples at {len(after)} of the {steps} instants k*Ts"]
+    err = float(np.max(np.abs(np.array(after) - want)))
+    if not err <= 1e-12:
+        return [f"{mo}: step response of the Modelica model differs from N(z)/P(z) by {err:.3g}"]
+    return []
+
+
+def _flat_number(expr) -> float:
+    """A literal (possibly negated) real of rumoca's flat JSON."""
+    if "Literal" in expr:
+        return float(expr["Literal"]["value"]["Real"])
+    if "Unary" in expr and expr["Unary"]["op"] == "Minus":
+        return -_flat_number(expr["Unary"]["rhs"])
+    raise ValueError(f"not a literal: {str(expr)[:80]}")
 
 
 def cmd_verify_controller(_args) -> None:
@@ -327,11 +388,12 @@ def cmd_verify_controller(_args) -> None:
             mo = Path(tmp) / f"est{exported['estimation']}" / "Controller.mo"
             mo.parent.mkdir()
             mo.write_text(text)
-            problems += check_controller_modelica(mo, exported)
+            problems += check_controller_modelica(mo, exported) + controller_step_problems(mo, exported)
     if problems:
         raise SystemExit("fmu-verify: exported Controller.mo:\n  " + "\n  ".join(problems))
     print("fmu-verify: exported Controller.mo (in-loop and next controller of scenarios/short.yaml) "
-          "loads and flattens with rumoca, with the inputs, outputs and parameters of controller.json")
+          "loads and flattens with rumoca, with the inputs, outputs and parameters of controller.json; "
+          "its simulated step response is N(z)/P(z) within 1e-12")
 
 
 def main(argv=None) -> None:
