@@ -230,6 +230,14 @@ def _nominal_limit(sc, archive, inp, out, nsv, exc) -> None:
         search.close()
 
 
+def design_steps(steps) -> tuple:
+    """(r0, r1, t_step, profile) for :func:`pyid.redesign.choose_design` from the set-point steps:
+    the first step, and the whole profile when there is more than one step (else None)."""
+    first = steps[0] if steps else None
+    r0, r1, t_step = (first.r_from, first.r_to, first.time) if first else (0.0, 0.0, 0.0)
+    return r0, r1, t_step, (list(steps) if len(steps) > 1 else None)
+
+
 def nominal_model(sc: Scenario):
     """(model_0, u at the operating point of the plant)."""
     with FMUArchive(sc.fmu_path) as archive:
@@ -347,9 +355,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         starter = PlantStarter(plant, u_op, sc.operating_point.y, sc.operating_point.tolerance,
                                prep.settle_time, Ts)
         writer.start(model, u_op, prep)
-        first = steps[0] if steps else None
-        r0, r1, t_step = (first.r_from, first.r_to, first.time) if first else (0.0, 0.0, 0.0)
-        profile = steps if len(steps) > 1 else None
+        r0, r1, t_step, profile = design_steps(steps)
         rd = sc.design.redesign
         ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
         r_design = np.array([ref.value(k * Ts) for k in range(N)])
@@ -413,5 +419,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             plant.close()
         if archive is not None:
             archive.close()
+    from .export import after_run
+    after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
     writer.finish(results)
     return results

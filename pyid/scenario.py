@@ -42,6 +42,8 @@ class SignalSpec(_Strict):
     name: str = Field(description="FMU variable name")
     scale: float = Field(1.0, description="fmu value = scale * user value + offset")
     offset: float = Field(0.0, description="see scale")
+    unit: Optional[str] = Field(None, pattern=r"^[A-Za-z0-9_/.^()*+-]{1,32}$",
+                                description="name of the user unit (documents exported controllers)")
 
     @field_validator("scale")
     @classmethod
@@ -149,6 +151,7 @@ class OutputSpec(_Strict):
     dir: Optional[str] = Field(None, min_length=1)
     figures: bool = True
     flush_every: int = Field(200, ge=1)
+    export: bool = False
 
 
 class LimitsSpec(_Strict):

@@ -8,6 +8,8 @@
                                 check the Modelica hash (no compiler needed)
   python tools/fmu.py verify-sources   regenerate the sources with the compiler into a temporary
                                 folder and require them byte-identical to fmus/src
+  python tools/fmu.py verify-controller   load and flatten an exported Controller.mo (pyid export)
+                                with the compiler: inputs, outputs and parameters as controller.json
 
 rumoca draws a random GUID at every codegen; it lands in the guid/instantiationToken, the
 modelIdentifier, the binary's name and C strings. ``sources`` replaces it everywhere by a UUID
@@ -286,11 +288,128 @@ def cmd_verify(_args) -> None:
     print("fmu verify: FMUs, sources and Modelica match fmus/MANIFEST.json")
 
 
+# -- the exported controller's Modelica (pyid export; needs the compiler) ------------------------
+CONTROLLER_SCENARIO = ROOT / "scenarios" / "short.yaml"
+
+
+def check_controller_modelica(mo: Path, exported: dict) -> list[str]:
+    """Load and flatten an exported Controller.mo with rumoca; problems with its inputs, outputs
+    and parameters against controller.json (``exported``): names, and the parameter values."""
+    import rumoca
+    try:
+        # no library roots: the exported model must stand alone
+        model = rumoca.Session(roots=[]).load(str(mo), model="Controller")
+        flat = model.to_dict("flat")
+    except Exception as exc:
+        return [f"{mo}: rumoca {rumoca.version()} cannot load and flatten it: {exc}"]
+    iface = exported["interface"]
+    problems = []
+    for role, view, want in (("inputs", model.inputs, iface["inputs"]),
+                             ("outputs", model.outputs, iface["outputs"]),
+                             ("parameters", model.parameters, iface["modelica_parameters"])):
+        got = sorted({n.split("[")[0] for n in view.names})
+        if got != sorted(want):
+            problems.append(f"{mo}: flattened {role} {got}, controller.json names {sorted(want)}")
+    values = {"Ts": exported["Ts"], "u_min": exported["limits"]["u_min"], "u_max": exported["limits"]["u_max"],
+              "u_op": exported["operating_point"]["u_op"], "y_op": exported["operating_point"]["y_op"]}
+    for name, want in values.items():
+        if name in model.parameters.names:
+            got = model.parameters[name].value
+            if got is None or got != want:
+                problems.append(f"{mo}: parameter {name} = {got} after flattening, controller.json says {want}")
+    arrays = {"N": exported["discrete"]["num"], "P": exported["discrete"]["den"], "A": exported["anti_windup"]["A"]}
+    for name, want in arrays.items():
+        try:
+            got = [_flat_number(e) for e in flat["variables"][name]["start"]["Array"]["elements"]]
+        except (KeyError, TypeError, ValueError) as exc:
+            problems.append(f"{mo}: cannot read the flattened binding of {name}: {exc!r}")
+            continue
+        if got != want:
+            problems.append(f"{mo}: parameter {name} = {got} after flattening, controller.json says {want}")
+    units = {"r": exported["units"]["r"], "y": exported["units"]["y"], "u": exported["units"]["u"]}
+    for view in (model.inputs, model.outputs):
+        for v in view:
+            if (v.unit or "") != units.get(v.name, ""):
+                problems.append(f"{mo}: {v.name} has unit {v.unit!r}, controller.json says {units.get(v.name)!r}")
+    return problems
+
+
+def controller_step_problems(mo: Path, exported: dict, steps: int = 30) -> list[str]:
+    """Simulate the exported Modelica with rumoca on a unit step of r - y (inputs bound to
+    constants, limits opened) and compare u just after each sample with u_op + the step
+    response of controller.json's N(z)/P(z): the when/sample timing and the difference equation
+    of Controller.mo are those of the FMUs and of pyid."""
+    import re
+    import numpy as np
+    import rumoca
+    import scipy.signal
+    y_op, u_op, Ts = exported["operating_point"]["y_op"], exported["operating_point"]["u_op"], exported["Ts"]
+    text = mo.read_text()
+
+    def bind(m):
+        name, attrs, desc = m.group(1), m.group(2), m.group(3)
+        attrs = ", ".join(a for a in (x.strip() for x in attrs.split(",")) if a and not a.startswith("start="))
+        value = y_op + 1.0 if name == "r" else y_op
+        return f'  Real {name}{f"({attrs})" if attrs else ""} = {value!r} "{desc}";'
+    bound, n = re.subn(r'^  input Real (r|y)\((.*)\) "(.*)";$', bind, text, flags=re.M)
+    if n != 2:
+        return [f"{mo}: could not bind the inputs r and y for the step test ({n} of 2 found)"]
+    try:
+        res = rumoca.Session(roots=[]).loads(bound, model="Controller", filename=mo.name).simulate(
+            (0.0, steps * Ts), dt=Ts, params={"u_min": u_op - 1e6, "u_max": u_op + 1e6})
+        t, u = np.asarray(res["time"]), np.asarray(res["u"])
+    except Exception as exc:
+        return [f"{mo}: rumoca cannot simulate the step test: {exc}"]
+    after = [u[np.nonzero(np.abs(t - k * Ts) <= 1e-9 * Ts)[0][-1]] for k in range(steps)
+             if np.any(np.abs(t - k * Ts) <= 1e-9 * Ts)]
+    want = u_op + scipy.signal.lfilter(exported["discrete"]["num"], exported["discrete"]["den"], np.ones(steps))
+    if len(after) != steps:
+        return [f"{mo}: the simulation has samples at {len(after)} of the {steps} instants k*Ts"]
+    err = float(np.max(np.abs(np.array(after) - want)))
+    if not err <= 1e-12:
+        return [f"{mo}: step response of the Modelica model differs from N(z)/P(z) by {err:.3g}"]
+    return []
+
+
+def _flat_number(expr) -> float:
+    """A literal (possibly negated) real of rumoca's flat JSON."""
+    if "Literal" in expr:
+        return float(expr["Literal"]["value"]["Real"])
+    if "Unary" in expr and expr["Unary"]["op"] == "Minus":
+        return -_flat_number(expr["Unary"]["rhs"])
+    raise ValueError(f"not a literal: {str(expr)[:80]}")
+
+
+def cmd_verify_controller(_args) -> None:
+    """Run the short scenario, write Controller.mo for its in-loop and its next controller, and
+    require rumoca to load and flatten both with the interface of controller.json."""
+    from pyid.experiment import run_experiment
+    from pyid.export import modelica_for
+    from pyid.scenario import load_scenario
+    sc = load_scenario(CONTROLLER_SCENARIO)
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False, "export": False})})
+    problems = []
+    with tempfile.TemporaryDirectory() as tmp:
+        run = Path(tmp) / "run"
+        run_experiment(sc, run, progress=False)
+        for est in (1, None):
+            text, exported = modelica_for(run, est)
+            mo = Path(tmp) / f"est{exported['estimation']}" / "Controller.mo"
+            mo.parent.mkdir()
+            mo.write_text(text)
+            problems += check_controller_modelica(mo, exported) + controller_step_problems(mo, exported)
+    if problems:
+        raise SystemExit("fmu-verify: exported Controller.mo:\n  " + "\n  ".join(problems))
+    print("fmu-verify: exported Controller.mo (in-loop and next controller of scenarios/short.yaml) "
+          "loads and flattens with rumoca, with the inputs, outputs and parameters of controller.json; "
+          "its simulated step response is N(z)/P(z) within 1e-12")
+
+
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="cmd", required=True)
     for name, fn in (("sources", cmd_sources), ("build", cmd_build), ("verify", cmd_verify),
-                     ("verify-sources", cmd_verify_sources)):
+                     ("verify-sources", cmd_verify_sources), ("verify-controller", cmd_verify_controller)):
         sub.add_parser(name).set_defaults(fn=fn)
     args = ap.parse_args(argv)
     args.fn(args)
