@@ -122,7 +122,8 @@ def test_duplicate_yaml_key_names_both_lines(tmp_path):
     with pytest.raises(ScenarioError, match=rf"duplicate key 'horizon' at line {last} "
                                             rf"\(first given at line {first}\)"):
         load_scenario(p)
-    nested = SHORT.replace("  output: {name: T}", "  output: {name: T, name: q_CH}")
+    assert "  output: {name: T" in SHORT
+    nested = SHORT.replace("  output: {name: T", "  output: {name: T, name: q_CH", 1)
     with pytest.raises(ScenarioError, match="duplicate key 'name'"):
         load_scenario(scenario_file(tmp_path, nested, name="n.yaml"))
 
