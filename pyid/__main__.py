@@ -54,19 +54,25 @@ def cmd_bless(args) -> int:
     from .golden import bless, golden_dir
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
+    gdir = golden_dir(args.golden)         # before the run: an installed package has none
     _goal(sc, _run(sc, out, progress=False))
-    g = bless(out, sc.name, args.reason)
-    print(f"blessed {sc.name}: {g} (reason recorded in {golden_dir() / 'MANIFEST.json'})")
+    g = bless(out, sc.name, args.reason, golden=gdir)
+    print(f"blessed {sc.name}: {g} (reason recorded in {gdir / 'MANIFEST.json'})")
     return 0
 
 
 def cmd_check(args) -> int:
-    from .golden import compare
+    from .errors import GoldenError
+    from .golden import compare, golden_dir
     sc = load_scenario(args.scenario)
     out = Path(args.out) if args.out else sc.output_dir
+    gdir = golden_dir(args.golden)
+    if not (gdir / sc.name).is_dir():
+        raise GoldenError(f"no golden result for scenario '{sc.name}' in {gdir} (bless one first: "
+                          f"make bless S={args.scenario} REASON=\"...\")")
     if not args.no_run:
         _run(sc, out, progress=False)
-    problems = compare(out, sc.name)
+    problems = compare(out, sc.name, golden=gdir)
     for p in problems:
         print(p, file=sys.stderr)
     print(f"{sc.name}: {'within' if not problems else 'OUTSIDE'} the golden bands")
@@ -82,7 +88,7 @@ def cmd_sweep(args) -> int:
 
 def cmd_study(args) -> int:
     from .study import main as study_main
-    return study_main([args.scenario, "--seeds", str(args.seeds), "--estimations", str(args.estimations),
+    return study_main(([args.scenario] if args.scenario else []) + ["--seeds", str(args.seeds), "--estimations", str(args.estimations),
                        "--sigma", *map(str, args.sigma)] + (["--out", args.out] if args.out else []))
 
 
@@ -119,12 +125,14 @@ def main(argv=None) -> int:
     p = sub.add_parser("bless", help="run a scenario and make its results the golden ones")
     p.add_argument("scenario")
     p.add_argument("--reason", required=True, help="why the golden results change (recorded)")
-    p.add_argument("--out")
+    p.add_argument("--out", help="results folder of the run (default results/<scenario name>)")
+    p.add_argument("--golden", help="golden folder (default: the repository's tests/golden)")
     p.set_defaults(fn=cmd_bless)
     p = sub.add_parser("check", help="run a scenario and compare with its golden results")
     p.add_argument("scenario")
-    p.add_argument("--out")
+    p.add_argument("--out", help="results folder of the run (default results/<scenario name>)")
     p.add_argument("--no-run", action="store_true", help="compare the existing results folder")
+    p.add_argument("--golden", help="golden folder (default: the repository's tests/golden)")
     p.set_defaults(fn=cmd_check)
     p = sub.add_parser("sweep", help="run a robustness sweep file on Dask")
     p.add_argument("sweep")
@@ -135,8 +143,8 @@ def main(argv=None) -> int:
     p.add_argument("--no-progress", dest="progress", action="store_false")
     p.set_defaults(fn=cmd_sweep)
     p = sub.add_parser("study", help="bias study of every identification method over noise seeds")
-    p.add_argument("scenario", nargs="?", default=str(Path(__file__).resolve().parents[1] / "scenarios"
-                                                     / "paper.yaml"))
+    p.add_argument("scenario", nargs="?", default=None,
+                   help="scenario file (default: the repository's scenarios/paper.yaml)")
     p.add_argument("--seeds", type=int, default=50)
     p.add_argument("--sigma", type=float, nargs="+", default=[0.02, 0.2], help="noise levels (K)")
     p.add_argument("--estimations", type=int, default=1, help="records per run (the first N)")

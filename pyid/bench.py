@@ -167,7 +167,10 @@ def _goal_text(key, value):
     return f"{op} {goal} ({'met' if met else 'not met'})"
 
 
-def main(out_dir: Path = ROOT / "results" / "bench") -> dict:
+def main(out_dir: Path | None = None) -> dict:
+    from .repo import repository
+    out_dir = Path(out_dir) if out_dir else repository("pyid bench (the committed FMU and scenarios)") \
+        / "results" / "bench"
     out_dir.mkdir(parents=True, exist_ok=True)
     res = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
                        "system": platform.platform()}}

@@ -41,7 +41,10 @@ def golden_dir(golden=None) -> Path:
     if golden is not None:
         return Path(golden)
     g = globals().get("GOLDEN")
-    return Path(g) if g is not None else ROOT / "tests" / "golden"
+    if g is not None:
+        return Path(g)
+    from .repo import repository
+    return repository("the golden results", "pass --golden DIR") / "tests" / "golden"
 SERIES_COLUMNS = {"plant_loop.csv": ["r", "y", "y_meas", "u"], "model_loop.csv": ["y", "u"]}
 SUMMARY_COLUMNS = ["overshoot_pct", "settling_time_s", "J_delta", "J_delta_y", "J_delta_du",
                    "y_loop_gap_rms", "nR_rel_first"]
@@ -172,7 +175,8 @@ def bless(run_dir: Path, scenario: str, reason: str, golden=None) -> Path:
         shutil.copy2(run_dir / rel, gdir / rel)
     mpath = root / "MANIFEST.json"
     man = json.loads(mpath.read_text()) if mpath.exists() else {}
-    fmu_man = json.loads((ROOT / "fmus" / "MANIFEST.json").read_text())
+    from .repo import repository
+    fmu_man = json.loads((repository("bless (the FMU manifest)") / "fmus" / "MANIFEST.json").read_text())
     man[scenario] = {"reason": reason.strip(), "blessed": datetime.date.today().isoformat(),
                      "versions": _versions(),
                      "fmus": {k: v["sha256"] for k, v in fmu_man["fmus"].items()},

@@ -24,6 +24,7 @@ from __future__ import annotations
 import csv
 import fcntl
 import os
+import re
 import shutil
 import socket
 import sys
@@ -71,10 +72,35 @@ def parse_poly(text: str) -> np.ndarray:
     return np.array([float(c) for c in str(text).split()])
 
 
+#: what a run writes at the top of its folder; anything else there is the user's and is never
+#: removed (a folder holding such files is refused)
+RESULT_FILES = {"status.txt", ".status.txt.tmp", "summary.csv", "iterations.csv", "comparison.csv",
+                "steps.csv", "controllers.json", "report.md", MARKER_NAME, LOCK_NAME}
+_RESULT_DIRS = re.compile(r"^(estimation_\d+|controller)$")
+_RESULT_FIGURES = re.compile(r"^[A-Za-z0-9_]+\.png$")
+
+
+def _foreign_entries(d: Path) -> list[str]:
+    """Entries of d that no run writes (the user's files), sorted."""
+    out = []
+    for e in os.scandir(d):
+        if e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name) and e.is_file(follow_symlinks=False):
+            continue
+        if _RESULT_DIRS.match(e.name) and e.is_dir(follow_symlinks=False):
+            continue
+        out.append(e.name)
+    return sorted(out)
+
+
 def _is_results_folder(d: Path) -> bool:
-    """Empty, or written by this toolchain (marker file, or a status.txt of ours)."""
+    """Empty, or written by this toolchain (marker file, or a status.txt of ours) and holding
+    nothing but what a run writes."""
     entries = [e.name for e in d.iterdir() if e.name != LOCK_NAME]
-    if not entries or MARKER_NAME in entries:
+    if not entries:
+        return True
+    if _foreign_entries(d):
+        return False
+    if MARKER_NAME in entries:
         return True
     st = d / "status.txt"
     if "status.txt" in entries and st.is_file() and not st.is_symlink():
@@ -116,8 +142,12 @@ class ResultWriter:
         d = req.resolve()
         try:
             if d.is_dir() and not _is_results_folder(d):
-                raise ResultsError(f"output folder {req} is not empty and is not a pyid results "
-                                   "folder; choose a new or empty folder (nothing was changed)")
+                foreign = _foreign_entries(d)
+                held = (f"holds files pyid did not write ({', '.join(foreign[:3])}"
+                        f"{', ...' if len(foreign) > 3 else ''}): move them or" if foreign
+                        else "is not empty and is not a pyid results folder:")
+                raise ResultsError(f"output folder {req} {held} choose a new or empty folder "
+                                   "(nothing was changed)")
             d.mkdir(parents=True, exist_ok=True)
             self.dir = d
             self._lock()              # a run holding the folder stops us here, before any change

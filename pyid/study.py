@@ -151,14 +151,19 @@ def write(out: Path, sc, runs: pd.DataFrame, summary: pd.DataFrame, seeds: int) 
 def main(argv=None) -> int:
     from .scenario import load_scenario
     ap = argparse.ArgumentParser(prog="python -m pyid study", description=__doc__.splitlines()[0])
-    ap.add_argument("scenario", nargs="?", default=str(ROOT / "scenarios" / "paper.yaml"))
+    ap.add_argument("scenario", nargs="?", default=None,
+                    help="scenario file (default: the repository's scenarios/paper.yaml)")
     ap.add_argument("--seeds", type=int, default=50)
     ap.add_argument("--sigma", type=float, nargs="+", default=[0.02, 0.2])
     ap.add_argument("--estimations", type=int, default=1)
     ap.add_argument("--out", help="output folder (default results/study/<scenario name>)")
     args = ap.parse_args(argv)
+    if args.scenario is None:
+        from .repo import repository
+        args.scenario = str(repository("pyid study without a scenario", "name a scenario file")
+                            / "scenarios" / "paper.yaml")
     sc = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else ROOT / "results" / "study" / sc.name
+    out = Path(args.out) if args.out else Path("results") / "study" / sc.name
     runs = run_study(sc, args.seeds, args.sigma, args.estimations)
     summary = summarise(runs)
     write(out, sc, runs, summary, args.seeds)

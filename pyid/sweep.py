@@ -752,8 +752,18 @@ def main(argv=None) -> int:
         warnings.formatwarning = fmt
 
 
+def _require_dask() -> None:
+    """SweepError (exit 2) unless dask.distributed can be imported: it is the extra pyid[dask]."""
+    try:
+        import dask.distributed  # noqa: F401
+    except ImportError as exc:
+        raise SweepError(f"sweeps need dask.distributed, which is not installed here ({exc}); "
+                         "install the extra: pip install 'pyid[dask]'") from None
+
+
 def _main(args) -> int:
     try:
+        _require_dask()
         spec = load_sweep(args.sweep)
         out = Path(args.out) if args.out else default_out(spec)
         table = run_sweep(spec, out, args.workers, progress=args.progress, resume=args.resume)

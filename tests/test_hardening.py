@@ -269,19 +269,23 @@ def test_rerun_leaves_no_stale_file(tmp_path, short_run):
     for extra in ("estimation_2/plant_loop.csv", "estimation_7_loops.png", "report.md"):
         (d / extra).parent.mkdir(exist_ok=True)
         (d / extra).write_text("from a previous run\n")
-    outside = tmp_path / "outside"
-    outside.mkdir()
-    (outside / "keep.txt").write_text("keep")
-    (d / "link").symlink_to(outside)
     sc = load_scenario(ROOT / "scenarios" / "short.yaml")
     sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False})})
     from pyid.experiment import run_experiment
     run_experiment(sc, d, progress=False)
     names = {str(p.relative_to(d)) for p in d.rglob("*")}
     assert not {"estimation_2", "estimation_2/plant_loop.csv", "estimation_7_loops.png",
-                "report.md", "link"} & names
-    assert (outside / "keep.txt").read_text() == "keep"
+                "report.md"} & names
     assert golden.compare(d, "short") == []
+    # a symlink in the folder is the user's: the run is refused and nothing is followed
+    outside = tmp_path / "outside"
+    outside.mkdir()
+    (outside / "keep.txt").write_text("keep")
+    (d / "estimation_9").symlink_to(outside)
+    from pyid.results import ResultsError
+    with pytest.raises(ResultsError, match="holds files pyid did not write \\(estimation_9\\)"):
+        run_experiment(sc, d, progress=False)
+    assert (outside / "keep.txt").read_text() == "keep" and (d / "estimation_9").is_symlink()
 
 
 def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
@@ -312,8 +316,28 @@ def test_foreign_folder_is_refused_and_untouched(tmp_path):
     (foreign / "thesis.tex").write_text("precious")
     before = tree_hash(tmp_path)
     r = cli("run", ROOT / "scenarios" / "short.yaml", "--out", foreign, "--quiet")
-    assert r.returncode == 2 and "is not a pyid results folder" in r.stderr
+    assert r.returncode == 2 and "holds files pyid did not write (sub, thesis.tex)" in r.stderr
     assert tree_hash(tmp_path) == before
+
+
+def test_user_files_in_a_results_folder_are_never_removed(tmp_path):
+    """A copied status.txt does not make a folder ours, and files a user put into a real results
+    folder stop the next run instead of being deleted with the previous run's files."""
+    out = tmp_path / "res"
+    r = cli("run", ROOT / "scenarios" / "short.yaml", "--out", out, "--quiet")
+    assert r.returncode == 0, r.stderr
+    (out / "mynotes.txt").write_text("mine")
+    (out / "myanalysis").mkdir()
+    before = tree_hash(tmp_path)
+    r = cli("run", ROOT / "scenarios" / "short.yaml", "--out", out, "--quiet")
+    assert r.returncode == 2 and "holds files pyid did not write (myanalysis, mynotes.txt)" in r.stderr
+    assert tree_hash(tmp_path) == before
+    proj = tmp_path / "proj"
+    proj.mkdir()
+    (proj / "thesis.tex").write_text("precious")
+    (proj / "status.txt").write_text((out / "status.txt").read_text())
+    r = cli("run", ROOT / "scenarios" / "short.yaml", "--out", proj, "--quiet")
+    assert r.returncode == 2 and (proj / "thesis.tex").read_text() == "precious"
 
 
 # -- names and paths: nothing outside the owned folder changes -------------------------------
@@ -384,7 +408,7 @@ def test_cli_with_pathlike_names_and_symlinked_output_changes_nothing_outside(tm
     p = scenario_file(work / "scenarios", doc(output__dir="../results/to_notes"), name="l1.yaml")
     before = tree_hash(work)
     r = cli("run", p, "--quiet", cwd=work)
-    assert r.returncode == 2 and "not a pyid results folder" in r.stderr
+    assert r.returncode == 2 and "holds files pyid did not write (a.txt)" in r.stderr
     assert tree_hash(work) == before
     # output.dir a symlink to an empty folder: that folder is the one owned, nothing else changes
     owned = work / "owned"
