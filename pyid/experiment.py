@@ -35,7 +35,8 @@ from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
                               check_setpoints,
                               default_settle_time, find_operating_point)
-from .plant import FMUArchive, FMUPlant, Signal, check_communication_step, inspect_fmu
+from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, check_mapping,
+                    check_start_values, inspect_fmu)
 from .redesign import choose_design
 from .standard_yk import identify_standard
 from .results import ResultWriter
@@ -120,8 +121,10 @@ class Estimation:
     CONVERGED_SHARE = 0.2
 
     @property
-    def setpoint_reached(self) -> bool:
-        """Every set-point step settled into its 2 % band within its window."""
+    def steps_settled(self) -> bool:
+        """Every set-point step settled into its 2 % band before the next step (or the record's
+        end). Not the same as the exit code 3 of the CLI, which says that the loop never came
+        near its set point (see :func:`pyid.results.goal_problem`)."""
         return all(m.reached for m in self.steps)
 
     @property
@@ -159,18 +162,34 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
     rng = sc.plant.input.range
     y_op = sc.operating_point.y
-    inspect_fmu(archive.path, archive.md)
-    check_communication_step(archive.md, archive.path, sc.sampling_time)
+    src = sc.source or sc.name
+    md = archive.md
+    for key, check in (
+            ("plant.fmu", lambda: inspect_fmu(archive.path, md)),
+            ("plant.start_values", lambda: check_start_values(md, archive.path, sc.plant.start_values)),
+            ("plant.input.name", lambda: check_mapping(md, archive.path, "input", [inp], sc.plant.start_values)),
+            ("plant.output.name", lambda: check_mapping(md, archive.path, "output", [out], sc.plant.start_values)),
+            ("plant.monitor", lambda: check_mapping(md, archive.path, "output",
+                                                    [_signal(m) for m in sc.plant.monitor], sc.plant.start_values)),
+            ("sampling_time", lambda: check_communication_step(md, archive.path, sc.sampling_time))):
+        try:
+            check()
+        except PlantError as exc:
+            raise PlantError(f"{src}: {key}: {exc}") from exc
     search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
     try:
         try:
             op = find_operating_point(archive, inp, out, y_op, rng, sc.sampling_time, sc.plant.tolerance,
                                       sc.plant.start_values, u_given=sc.operating_point.u, search=search)
-        except OperatingPointError:
-            raise
+        except OperatingPointError as exc:
+            if str(exc).startswith(src):
+                raise
+            raise OperatingPointError(f"{src}: {exc}") from exc
         except PlantError as exc:
-            raise OperatingPointError(f"{sc.source or sc.name}: the steady-state search for the "
+            raise OperatingPointError(f"{src}: the steady-state search for the "
                                       f"operating point failed: {exc}") from exc
+        if op.method == "given":
+            _check_given_input(sc, search, op)
         try:
             checks = check_setpoints(search, [s.value for s in sc.setpoint], y_op, op.u)
         except PlantError as exc:
@@ -205,6 +224,25 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
     steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)
+
+
+def _check_given_input(sc, search, op) -> None:
+    """A given operating_point.u must hold operating_point.y in steady state (within
+    operating_point.tolerance): else every record would drift away from the operating point."""
+    src = sc.source or sc.name
+    try:
+        y_ss = search.steady_output(op.u)
+    except PlantError as exc:
+        if sc.operating_point.allow_unreachable_setpoint:
+            return                       # the steady-state checks are waived for this FMU
+        raise OperatingPointError(f"{src}: the steady-state check of operating_point.u failed: {exc}") \
+            from exc
+    if not abs(y_ss - op.y) <= sc.operating_point.tolerance:
+        raise OperatingPointError(
+            f"{src}: operating_point.u = {op.u:g} does not hold operating_point.y = {op.y:g}: its "
+            f"steady-state output is {y_ss:.6g} (operating_point.tolerance "
+            f"{sc.operating_point.tolerance:g}); omit operating_point.u to let the steady-state "
+            "search find it")
 
 
 def _nominal_limit(sc, archive, inp, out, nsv, exc) -> None:
@@ -340,7 +378,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     results = []
     i = 0
     try:
-        archive = FMUArchive(sc.fmu_path)       # extracted once, shared by every FMU use of the run
+        try:
+            archive = FMUArchive(sc.fmu_path)   # extracted once, shared by every FMU use of the run
+        except PlantError as exc:
+            raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
         writer.phase(0, "operating point")
         prep = prepare(sc, archive)
         model, u_op, steps = prep.nominal, prep.op.u, prep.steps

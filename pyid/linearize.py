@@ -91,6 +91,25 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
     return z[:-1] * xs, float(z[-1] * us)
 
 
+def me_steady_output(me: ModelExchange, u_fmu: float):
+    """Output (FMU units) of the steady state f(x, u) = 0 at the fixed input u (FMU units), by a
+    root search on the states from the initialised ones; None when it does not converge."""
+    xs = np.maximum(np.abs(me.x0), 1e-12)
+
+    def residual(z):
+        dx, _ = me.eval(z * xs, u_fmu)
+        return dx * 1e3 / xs
+
+    try:
+        z, info, ier, msg = scipy.optimize.fsolve(residual, np.ones(me.nx), full_output=True, xtol=1e-13)
+        res = np.max(np.abs(residual(z))) if me.nx else 0.0
+    except FMICallException as exc:
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}") from exc
+    if not res <= 1e-8:
+        return None
+    return float(me.eval(z * xs, u_fmu)[1])
+
+
 def linearise(fmu, inp, out, y_op: float, start_values: dict | None = None,
               relative_step: float = 1e-6, u_range=None) -> Linearisation:
     """Steady state at output y_op (user units) and the Jacobians there, in user units.

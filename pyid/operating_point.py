@@ -159,6 +159,21 @@ class _Search:
             self._ends = (settled_output(self.plant(), lo, self.Ts), settled_output(self.plant(), hi, self.Ts))
         return self._ends
 
+    def steady_output(self, u: float) -> float:
+        """Steady-state output (user units) at the constant input u: the Model Exchange root
+        search on the states when the FMU has that interface and it converges, else simulated."""
+        if self.has_me:
+            from .linearize import me_steady_output
+            me = ModelExchange(self.archive, self.inp, self.out, self.start_values,
+                               u_start=u * self.inp.scale + self.inp.offset)
+            try:
+                y = me_steady_output(me, u * self.inp.scale + self.inp.offset)
+            finally:
+                me.close()
+            if y is not None:
+                return (y - self.out.offset) / self.out.scale
+        return settled_output(self.plant(), u, self.Ts)
+
     def cs_input(self, y: float) -> float:
         lo, hi = self.u_range
         y_lo, y_hi = self.ends()

@@ -307,6 +307,54 @@ def _element(md, path, name: str, role: str, start_values: dict):
     return v, flat, size
 
 
+def check_start_values(md, path, start_values: dict) -> None:
+    """Check parameter overrides against the model description: known, settable, finite, of the
+    variable's size (whole arrays) and type; PlantError naming the variable."""
+    for name, value in start_values.items():
+        v = _variable(md, path, name, "start value")
+        if v.name != name:
+            raise PlantError(f"{path}: start value '{name}': set the whole array '{v.name}' "
+                             "(a list), not one element")
+        if v.variability == "constant" or v.causality in ("independent", "calculatedParameter") \
+                or v.type not in _REAL + _INTEGER:
+            raise PlantError(f"{path}: cannot set a start value of '{name}' "
+                             f"(causality {v.causality}, variability {v.variability}, type {v.type})")
+        vals = np.ravel(np.asarray(value, dtype=float))
+        if not np.all(np.isfinite(vals)):
+            raise PlantError(f"{path}: start value '{name}' is not finite: {value}")
+        if v.type in _INTEGER and np.any(vals != np.round(vals)):
+            raise PlantError(f"{path}: start value '{name}' must be a whole number "
+                             f"(type {v.type}), got {value}")
+        if v.causality == "structuralParameter" and not md.fmiVersion.startswith("3"):
+            raise PlantError(f"{path}: structural parameter '{name}' needs FMI 3")
+        size = int(np.prod(_shape(md, v, start_values))) if v.dimensions else 1
+        if vals.size != size:
+            raise PlantError(f"{path}: start value '{name}' has {vals.size} values; "
+                             f"'{name}' has {size} (shape {_shape(md, v, start_values)})")
+
+
+def _mapped(md, path, sig, role: str, start_values: dict):
+    """(variable, flat index, size) of a mapped plant signal, checked: a Real input (role
+    "input") or a Real output or local (role "output"), continuous or discrete."""
+    causalities = ("input",) if role == "input" else ("output", "local")
+    v, flat, size = _element(md, path, sig.name, role, start_values)
+    if v.causality not in causalities or v.type not in _REAL:
+        raise PlantError(f"{path}: {role} '{sig.name}' has causality '{v.causality}' and "
+                         f"type {v.type}; a plant {role} must be a Real with causality "
+                         f"{' or '.join(repr(c) for c in causalities)}")
+    if v.variability not in ("continuous", "discrete"):
+        raise PlantError(f"{path}: {role} '{sig.name}' has variability '{v.variability}'; "
+                         "a mapped signal must be continuous or discrete")
+    return v, flat, size
+
+
+def check_mapping(md, path, role: str, signals, start_values: dict) -> None:
+    """Check mapped signals (role "input" or "output") against the model description, without
+    loading the FMU; PlantError naming the variable (with close matches)."""
+    for sig in signals:
+        _mapped(md, path, Signal.of(sig), role, start_values)
+
+
 def _array_start(v, size: int) -> list:
     """Start values of an array variable as a flat list of floats."""
     if v.start is None:
@@ -429,18 +477,8 @@ class FMUPlant:
             raise PlantError(f"{self.path}: tolerance must be positive, got {tolerance}")
         self.start_values = dict(start_values or {})
         self._check_start_values()
-        mapped = []
-        for sig, role, causalities in [(x, "input", ("input",)) for x in self.inputs] + \
-                [(x, "output", ("output", "local")) for x in self.outputs]:
-            v, flat, size = _element(md, self.path, sig.name, role, self.start_values)
-            if v.causality not in causalities or v.type not in _REAL:
-                raise PlantError(f"{self.path}: {role} '{sig.name}' has causality '{v.causality}' and "
-                                 f"type {v.type}; a plant {role} must be a Real with causality "
-                                 f"{' or '.join(repr(c) for c in causalities)}")
-            if v.variability not in ("continuous", "discrete"):
-                raise PlantError(f"{self.path}: {role} '{sig.name}' has variability '{v.variability}'; "
-                                 "a mapped signal must be continuous or discrete")
-            mapped.append((v, flat, size))
+        mapped = [_mapped(md, self.path, sig, role, self.start_values)
+                  for sig, role in [(x, "input") for x in self.inputs] + [(x, "output") for x in self.outputs]]
         self._vars = {v.name: v for v in md.modelVariables}
         self._vr = {v.name: v.valueReference for v in md.modelVariables}
         n_in = len(self.inputs)
@@ -482,27 +520,7 @@ class FMUPlant:
         return vals
 
     def _check_start_values(self) -> None:
-        for name, value in self.start_values.items():
-            v = _variable(self.md, self.path, name, "start value")
-            if v.name != name:
-                raise PlantError(f"{self.path}: start value '{name}': set the whole array '{v.name}' "
-                                 "(a list), not one element")
-            if v.variability == "constant" or v.causality in ("independent", "calculatedParameter") \
-                    or v.type not in _REAL + _INTEGER:
-                raise PlantError(f"{self.path}: cannot set a start value of '{name}' "
-                                 f"(causality {v.causality}, variability {v.variability}, type {v.type})")
-            vals = np.ravel(np.asarray(value, dtype=float))
-            if not np.all(np.isfinite(vals)):
-                raise PlantError(f"{self.path}: start value '{name}' is not finite: {value}")
-            if v.type in _INTEGER and np.any(vals != np.round(vals)):
-                raise PlantError(f"{self.path}: start value '{name}' must be a whole number "
-                                 f"(type {v.type}), got {value}")
-            if v.causality == "structuralParameter" and not self.md.fmiVersion.startswith("3"):
-                raise PlantError(f"{self.path}: structural parameter '{name}' needs FMI 3")
-            size = int(np.prod(_shape(self.md, v, self.start_values))) if v.dimensions else 1
-            if vals.size != size:
-                raise PlantError(f"{self.path}: start value '{name}' has {vals.size} values; "
-                                 f"'{name}' has {size} (shape {_shape(self.md, v, self.start_values)})")
+        check_start_values(self.md, self.path, self.start_values)
 
     def _instantiate(self) -> None:
         md = self.md

@@ -161,15 +161,15 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
         if e.start is not None:
             lines.append(f"| {e.index} | {e.start.y0:.6g} | {e.start.y0 - y_op:.2e} | "
                          f"{e.start.settled_s:g} | {e.start.how} |")
-    if any(len(e.steps) > 1 for e in results) or any(not e.setpoint_reached for e in results):
+    if any(len(e.steps) > 1 for e in results) or any(not e.steps_settled for e in results):
         lines += ["", "## Set-point steps", "",
-                  "| estimation | step | time s | from → to | overshoot % | settling s | reached |",
+                  "| estimation | step | time s | from → to | overshoot % | settling s (2 % band) | settled before the next step |",
                   "|---|---|---|---|---|---|---|"]
         for e in results:
             for j, m in enumerate(e.steps, 1):
                 lines.append(f"| {e.index} | {j} | {m.step.time:g} | {m.step.r_from + y_op:g} → "
                              f"{m.step.r_to + y_op:g} | {m.overshoot_pct:.2f} | {m.settling_time_s:.0f} | "
-                             f"{'yes' if m.reached else '**set point not reached**'} |")
+                             f"{'yes' if m.reached else '**not settled in its window**'} |")
     if prep is not None and any(c.note for c in prep.setpoints):
         lines += ["", "Set-point reachability: " + "; ".join(f"{c.value:g}: {c.note}"
                                                             for c in prep.setpoints if c.note)]

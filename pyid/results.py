@@ -49,9 +49,9 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", 
                    "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged",
                    "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
                    "predicted_settling_time_s", "y0", "start_settled_s", "start_method",
-                   "setpoint_reached"]
+                   "steps_settled"]
 STEP_COLUMNS = ["estimation", "step", "time_s", "r_from", "r_to", "overshoot_pct", "settling_time_s",
-                "reached"]
+                "settled"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
                       "loop_gap_rms", "gain", "tau_s", "gain_error_pct", "predicted_overshoot_pct",
                       "predicted_settling_time_s", "achieved_overshoot_pct",
@@ -300,7 +300,7 @@ class ResultWriter:
                len(it), est.identification.converged, fmt_float(est.tail_error), est.converged,
                fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s),
                fmt_float(est.start.y0) if est.start else "", fmt_float(est.start.settled_s) if est.start else "",
-               est.start.how if est.start else "", est.setpoint_reached]
+               est.start.how if est.start else "", est.steps_settled]
         with open(self.dir / "summary.csv", "a", newline="") as f:
             csv.writer(f).writerow(row)
         with open(self.dir / "iterations.csv", "a", newline="") as f:

@@ -156,9 +156,9 @@ def test_unreachable_setpoint_is_refused_then_allowed(tmp_path):
         "setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 300.15}],
         "operating_point.allow_unreachable_setpoint": True})
     res = run_experiment(sc, tmp_path / "ok", progress=False)
-    assert not res[0].setpoint_reached
-    assert "set point not reached" in (tmp_path / "ok" / "report.md").read_text()
-    assert summary(tmp_path / "ok")["setpoint_reached"][0] == False  # noqa: E712
+    assert not res[0].steps_settled and not res[0].converged
+    assert "**set point not reached:** 300.15 needs about" in (tmp_path / "ok" / "report.md").read_text().lower()
+    assert summary(tmp_path / "ok")["steps_settled"][0] == False  # noqa: E712
 
 
 def test_unreachable_setpoint_cli_exit_code(tmp_path):
@@ -249,7 +249,7 @@ def test_two_step_profile_has_finite_metrics_per_step(tmp_path):
     assert len(steps) == 6 and list(steps["r_to"][:2]) == [306.15, 303.15]
     assert np.all(np.isfinite(steps["overshoot_pct"])) and np.all(np.isfinite(steps["settling_time_s"]))
     s = summary(tmp_path / "o")
-    assert np.all(np.isfinite(s["J_delta"])) and s["setpoint_reached"].all()
+    assert np.all(np.isfinite(s["J_delta"])) and s["steps_settled"].all()
     assert "## Set-point steps" in (tmp_path / "o" / "report.md").read_text()
 
 
@@ -272,3 +272,31 @@ def test_steady_state_initialising_reactor(tmp_path, fmu):
         assert abs(rec["y"].iloc[0] - 303.15) <= 1e-3
     ov, st, J = s["overshoot_pct"], s["settling_time_s"], s["J_delta"]
     assert ov[2] <= 1.0 and J[2] <= J[0] and st[2] <= 1.1 * st[1]
+
+
+def test_given_input_that_does_not_hold_the_operating_point(tmp_path):
+    """StateSpace starts at x0 = 0 = y_op whatever u is, so y(0) passes; u = 0.5 holds -1.8."""
+    sc = variant(tmp_path, "state_space.yaml", "ss_badu", **{"operating_point.u": 0.5})
+    with pytest.raises(OperatingPointError) as ei:
+        run_experiment(sc, tmp_path / "o", progress=False)
+    msg = str(ei.value)
+    assert msg.startswith(sc.source) and "\n" not in msg
+    assert "operating_point.u = 0.5 does not hold operating_point.y = 0" in msg and "-1.8" in msg
+    assert not (tmp_path / "o" / "estimation_1").exists()
+
+
+@pytest.mark.parametrize("change,key,text", [
+    ({"plant.input": {"name": "Fc_sett", "scale": 0.06, "range": [0.0, 2.33]}}, "plant.input.name",
+     "close matches: Fc_set"),
+    ({"plant.output": {"name": "Tr", "offset": -273.15}}, "plant.output.name", "'Tr' not found"),
+    ({"plant.monitor": [{"name": "Fcc", "scale": 0.06}]}, "plant.monitor", "close matches: Fc"),
+    ({"plant.start_values": {"k00": 1.0}}, "plant.start_values", "close matches: k0"),
+    ({"plant.fmu": "nope.fmu"}, "plant.fmu", "FMU file not found"),
+])
+def test_mapping_errors_name_the_scenario_and_key(tmp_path, change, key, text):
+    sc = variant(tmp_path, "vendor_reactor.yaml", "map", **change)
+    with pytest.raises(PlantError) as ei:
+        run_experiment(sc, tmp_path / "o", progress=False)
+    msg = str(ei.value)
+    assert msg.startswith(f"{sc.source}: {key}: ") and text in msg and "\n" not in msg
+    assert "steady-state search" not in msg
