@@ -52,20 +52,26 @@ def _versions() -> dict:
             "matplotlib": matplotlib.__version__}
 
 
-def _fig_loop(d: Path, est, y_op: float, u_op: float) -> str:
+def _label(spec, fallback: str) -> str:
+    """Axis label of a mapped signal: its FMU name and the scenario's unit (if given)."""
+    unit = getattr(spec, "unit", None)
+    return f"{spec.name} [{unit}]" if unit else f"{spec.name} ({fallback})"
+
+
+def _fig_loop(d: Path, est, y_op: float, u_op: float, sc=None) -> str:
     df, ml = est.plant, est.model_loop
     fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
     ax1.plot(df["t"], df["y_meas"] + y_op, color="0.75", lw=0.6, label="plant loop, measured")
     ax1.plot(df["t"], df["y"], label="plant loop (FMU), noise-free")
     ax1.plot(ml.t, ml.y + y_op, "--", label="model loop (C with its design model)")
     ax1.plot(df["t"], df["r"] + y_op, ":", color="k", lw=0.8, label="set point")
-    ax1.set_ylabel("reactor temperature [K]")
+    ax1.set_ylabel(_label(sc.plant.output, "output, user units") if sc else "output")
     ax1.legend(fontsize=8)
     ax1.set_title(f"Estimation {est.index}: overshoot {est.overshoot_pct:.1f} %, "
                   f"settling {est.settling_time_s:.0f} s")
     ax2.step(df["t"], df["u"], where="post", label="plant loop")
     ax2.step(ml.t, ml.u + u_op, "--", where="post", label="model loop")
-    ax2.set_ylabel("coolant flow [cm$^3$/s]")
+    ax2.set_ylabel(_label(sc.plant.input, "input, user units") if sc else "input")
     ax2.set_xlabel("time [s]")
     ax2.legend(fontsize=8)
     fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.08, hspace=0.12)
@@ -94,12 +100,12 @@ def _comparison_lines(results) -> list:
         k_sec = e.comparison[0].secant_gain if e.comparison else float("nan")
         lines += ["", f"### Estimation {e.index}", "",
                   f"Secant gain of the step K_s = {_num(k_sec, '.5g')}.", "",
-                  "| method | order | model b/a | K | τ s | gain error % | loop gap K | "
+                  "| method | order | model b/a | K | τ s | gain error % | loop gap (output units) | "
                   "overshoot % pred. / achieved | settling s pred. / achieved | note |",
                   "|---|---|---|---|---|---|---|---|---|---|"]
         for c in e.comparison:
             mtxt = tf_str(c.model.b, c.model.a) if c.model else "–"
-            lines.append(f"| {c.scheme} | {c.order} | {mtxt} | {_num(c.gain, '.4g')} | "
+            lines.append(f"| {c.scheme} | {c.order if c.order >= 0 else '–'} | {mtxt} | {_num(c.gain, '.4g')} | "
                          f"{_num(c.tau, '.4g')} | {_num(c.gain_error_pct, '+.1f')} | "
                          f"{_num(c.loop_gap, '.4f')} | {_num(c.predicted_overshoot_pct, '.2f')} / "
                          f"{_num(c.achieved_overshoot_pct, '.2f')} | {_num(c.predicted_settling_s, '.0f')}"
@@ -110,7 +116,7 @@ def _comparison_lines(results) -> list:
 def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
     d = Path(d)
     y_op = sc.operating_point.y
-    figs = [_fig_loop(d, est, y_op, u_op) for est in results]
+    figs = [_fig_loop(d, est, y_op, u_op, sc) for est in results]
     fig, ax = plt.subplots(figsize=(7, 4))
     for est in results:
         it = est.identification.iterations
