@@ -17,14 +17,30 @@ Examples
 __version__ = "0.2.0"
 
 from .errors import PyidError  # noqa: E402
-from .scenario import Scenario, load_scenario  # noqa: E402
-from .yk import Identification, Model, identify  # noqa: E402
-from .design import Controller, lq_design  # noqa: E402
-from .controller import DiscreteController, discretise  # noqa: E402
-from .plant import FMUPlant, Signal  # noqa: E402
-from .cosim import (Block, ControllerBlock, NoiseBlock, PlantBlock, Recorder,  # noqa: E402
-                    ReferenceBlock, run)
-from .experiment import Estimation, run_experiment  # noqa: E402
+# the public names, imported when first used (PEP 562): ``import pyid`` and ``python -m pyid``
+# stay light until the toolchain is needed, so the CLI can turn a Ctrl-C during the imports
+# into one line and exit code 130
+_API = {"load_scenario": "scenario", "Scenario": "scenario", "identify": "yk", "Model": "yk",
+        "Identification": "yk", "lq_design": "design", "Controller": "design",
+        "discretise": "controller", "DiscreteController": "controller", "FMUPlant": "plant",
+        "Signal": "plant", "Block": "cosim", "ControllerBlock": "cosim", "NoiseBlock": "cosim",
+        "PlantBlock": "cosim", "Recorder": "cosim", "ReferenceBlock": "cosim", "run": "cosim",
+        "Estimation": "experiment", "run_experiment": "experiment"}
+
+
+def __getattr__(name):
+    module = _API.get(name)
+    if module is None:
+        raise AttributeError(f"module 'pyid' has no attribute {name!r}")
+    import importlib
+    value = getattr(importlib.import_module(f".{module}", __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_API))
+
 
 __all__ = [
     "__version__", "PyidError",

@@ -16,9 +16,17 @@ from pathlib import Path
 
 from . import interrupt
 from .errors import GoalNotReachedError, Interrupted, PyidError
-from .experiment import run_experiment
-from .results import ResultWriter, goal_problem
-from .scenario import load_scenario
+
+# the experiment's modules (numpy, scipy, pandas, fmpy) are imported by main(), where a Ctrl-C
+# during the imports is one line and exit 130 instead of a traceback
+run_experiment = ResultWriter = goal_problem = load_scenario = None
+
+
+def _import_toolchain() -> None:
+    global run_experiment, ResultWriter, goal_problem, load_scenario
+    from .experiment import run_experiment
+    from .results import ResultWriter, goal_problem
+    from .scenario import load_scenario
 
 
 def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
@@ -113,6 +121,17 @@ def cmd_export(args) -> int:
 
 
 def main(argv=None) -> int:
+    """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
+    try:
+        _import_toolchain()
+        return _main(argv)
+    except KeyboardInterrupt:            # before the run's own signal handling is in place
+        print("stopped: interrupted (SIGINT) before the run started; nothing was written",
+              file=sys.stderr)
+        return 130
+
+
+def _main(argv=None) -> int:
     ap = argparse.ArgumentParser(prog="pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("run", help="run a scenario end to end")

@@ -31,3 +31,18 @@ def test_missing_fmu_is_one_clear_error(tmp_path):
     out = cli("run", str(bad), "--out", str(tmp_path / "o"))
     assert out.returncode == 2 and "nope.fmu: FMU file not found" in out.stderr
     assert "Traceback" not in out.stderr
+
+
+def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
+    """A SIGINT before the run's own handlers are in place (imports take a second or two) is one
+    line and exit 130, not a traceback."""
+    import signal
+    import time
+    p = subprocess.Popen([sys.executable, "-m", "pyid", "run", str(ROOT / "scenarios" / "short.yaml"),
+                          "--out", str(tmp_path / "o"), "--quiet"], stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(0.1)
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == 130, err
+    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
