@@ -188,7 +188,8 @@ def _main(argv=None) -> int:
         with guard:
             return args.fn(args)
     except PyidError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [type(exc).__name__]:   # several problems: one line each
+            print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
     except Interrupted as exc:
         print(f"stopped: {exc}", file=sys.stderr)

@@ -312,6 +312,9 @@ def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
             lines.append(f"{file}: unknown key '{key}'{hint}")
         elif err["type"] == "missing":
             lines.append(f"{file}: missing required key '{key}'")
+        elif not loc:            # a check across keys: its message names them
+            msg = err["msg"]
+            lines.append(f"{file}: {msg[len('Value error, '):] if msg.startswith('Value error, ') else msg}")
         else:
             got = err.get("input")
             got_s = repr(got) if not isinstance(got, (dict, list)) else type(got).__name__
