@@ -7,7 +7,9 @@ versions. ``make bless S=... REASON="..."`` is the only way to change them.
 
 The comparison follows the spirit of the FMI Cross-Check rules: a value passes when
 |actual - golden| <= abs + rel * |golden| for its signal's band (tests/golden/bands.json).
-A failure names the file and the first divergence: time (or row), signal, values and band.
+Every column of every file is compared: numbers and each coefficient of a polynomial within
+the column's band, flags and text exactly. A failure names the file, the column and the first
+divergent row (with its time or its estimation/iteration/scheme), the values and the band.
 """
 from __future__ import annotations
 
@@ -42,18 +44,20 @@ def golden_dir(golden=None) -> Path:
         return Path(golden)
     g = globals().get("GOLDEN")
     return Path(g) if g is not None else ROOT / "tests" / "golden"
-SERIES_COLUMNS = {"plant_loop.csv": ["r", "y", "y_meas", "u"], "model_loop.csv": ["y", "u"]}
-SUMMARY_COLUMNS = ["overshoot_pct", "settling_time_s", "J_delta", "J_delta_y", "J_delta_du",
-                   "y_loop_gap_rms", "nR_rel_first"]
-ITERATION_COLUMNS = ["nR_rel"]
+SERIES_FILES = ("plant_loop.csv", "model_loop.csv")
+TABLE_FILES = ("summary.csv", "iterations.csv", "comparison.csv")
+# the columns that name a row of a table in a failure message (compared exactly as well)
+ROW_KEYS = {"summary.csv": ["estimation"], "iterations.csv": ["estimation", "iteration"],
+            "comparison.csv": ["estimation", "scheme"]}
+EXACT = "exact"
 
 
 def golden_files(run_dir: Path) -> list[str]:
     """Relative paths of the files that make up a scenario's golden result."""
     run_dir = Path(run_dir)
-    files = ["summary.csv", "iterations.csv"]
+    files = list(TABLE_FILES)
     for est in sorted(run_dir.glob("estimation_*/"), key=lambda p: int(p.name.split("_")[1])):
-        files += [f"{est.name}/{name}" for name in SERIES_COLUMNS]
+        files += [f"{est.name}/{name}" for name in SERIES_FILES]
     return files
 
 
@@ -65,26 +69,102 @@ def _bands(golden: Path) -> dict:
     return json.loads((golden / "bands.json").read_text())
 
 
-def _check(file: str, key_name: str, keys, signal: str, actual, golden, band) -> str | None:
-    a, g = np.asarray(actual, float), np.asarray(golden, float)
-    if a.shape != g.shape:
-        return f"{file}: signal '{signal}' has {a.size} values, golden has {g.size}"
-    both_inf = np.isinf(a) & np.isinf(g) & (np.sign(a) == np.sign(g))
-    with np.errstate(invalid="ignore"):          # inf where both are inf: handled by both_inf
-        tol = band["abs"] + band["rel"] * np.abs(g)
-        bad = ~both_inf & ~(np.abs(a - g) <= tol)
-    if np.any(bad):
-        i = int(np.flatnonzero(bad)[0])
-        return (f"{file}: first divergence at {key_name} = {keys[i]:g}, signal '{signal}': "
-                f"{a[i]:.12g} vs golden {g[i]:.12g} (band {band['abs']:g} + {band['rel']:g}*|golden| "
-                f"= {tol[i]:.3g}); {int(bad.sum())} values outside the band")
+def _band_of(bands: dict, name: str, col: str):
+    """The band of column ``col`` of file ``name``: the file's own table in bands.json
+    (``"columns"``), else, for the series, the per-signal band; None when there is none."""
+    own = bands.get("columns", {}).get(name, {})
+    if col in own:
+        return own[col]
+    if name in SERIES_FILES and col in bands:
+        return bands[col]
     return None
+
+
+def _numbers(cell: str):
+    """A cell as a tuple of floats: a scalar, a polynomial (coefficients separated by blanks,
+    results.fmt_poly) or () for an empty cell; None when it is not numeric."""
+    try:
+        return tuple(float(x) for x in cell.split())
+    except ValueError:
+        return None
+
+
+def _cell_within(a: str, g: str, band) -> tuple[bool, str]:
+    """(passes, tolerance text) of one cell: every coefficient within abs + rel*|golden|
+    (NaN only matches NaN, inf only the same inf), or the same text for an exact column."""
+    if band == EXACT:
+        return a == g, "exact"
+    an, gn = _numbers(a), _numbers(g)
+    txt = f"band {band['abs']:g} + {band['rel']:g}*|golden|"
+    if an is None or gn is None:
+        return a == g, txt + " (not numeric: compared as text)"
+    if len(an) != len(gn):
+        return False, txt + f" ({len(an)} vs {len(gn)} coefficients)"
+    for x, y in zip(an, gn):
+        if np.isnan(x) or np.isnan(y):
+            if not (np.isnan(x) and np.isnan(y)):
+                return False, txt
+        elif np.isinf(x) or np.isinf(y):
+            if x != y:
+                return False, txt
+        elif not abs(x - y) <= band["abs"] + band["rel"] * abs(y):
+            return False, txt
+    return True, txt
+
+
+def _read(path: Path) -> pd.DataFrame:
+    # every cell as its text: polynomials, flags and notes are compared as written
+    return pd.read_csv(path, dtype=str, keep_default_na=False)
+
+
+def _row_name(name: str, gold: pd.DataFrame, i: int) -> str:
+    if name in SERIES_FILES:
+        return f"row {i + 1} (t = {gold['t'].iloc[i]})"
+    keys = ", ".join(f"{k} = {gold[k].iloc[i]}" for k in ROW_KEYS[name] if k in gold)
+    return f"row {i + 1} ({keys})"
+
+
+def _compare_file(path: Path, gpath: Path, name: str, bands: dict) -> list[str]:
+    """Every column of one result file against its golden file: one message per column that
+    diverges (its first divergent row, the values and the band, and how many rows diverge)."""
+    act, gold = _read(path), _read(gpath)
+    if list(act.columns) != list(gold.columns):
+        return [f"{path}: columns {list(act.columns)} differ from golden {list(gold.columns)} "
+                "(a change of columns is a change of results: `make bless` with a reason)"]
+    if len(act) != len(gold):
+        return [f"{path}: {len(act)} rows, golden has {len(gold)}"]
+    problems = []
+    for col in gold.columns:
+        band = _band_of(bands, name, col)
+        if band is None:
+            problems.append(f"{path}: column '{col}' has no band in bands.json (every column of "
+                            f"{name} is compared: give it a band or \"exact\")")
+            continue
+        if name in ROW_KEYS and col in ROW_KEYS[name]:
+            band = EXACT
+        bad, first_txt = [], ""
+        for i, (a, g) in enumerate(zip(act[col], gold[col])):
+            ok, txt = _cell_within(a, g, band)
+            if not ok:
+                if not bad:
+                    first_txt = txt
+                bad.append(i)
+        if bad:
+            i = bad[0]
+            problems.append(f"{path}: first divergence at {_row_name(name, gold, i)}, column "
+                            f"'{col}': {act[col].iloc[i]!r} vs golden {gold[col].iloc[i]!r} "
+                            f"({first_txt}); {len(bad)} rows outside the band")
+    return problems
 
 
 def compare(run_dir: Path, scenario: str, golden=None) -> list[str]:
     """Divergences of run_dir from <golden>/<scenario> (empty list: within the bands).
 
-    ``golden`` is the golden folder (default: :func:`golden_dir`, the repository's tests/golden).
+    Every column of every golden file is compared (summary.csv, iterations.csv,
+    comparison.csv and each estimation's plant-loop and model-loop series): numbers and every
+    coefficient of a polynomial within their column's band (``abs + rel*|golden|``, bands.json),
+    flags and text exactly. A column without a band is itself a divergence, so a new column
+    cannot go unchecked. ``golden`` is the golden folder (default: :func:`golden_dir`).
     """
     root = golden_dir(golden)
     run_dir, gdir = Path(run_dir), _target(root, scenario)
@@ -101,19 +181,10 @@ def compare(run_dir: Path, scenario: str, golden=None) -> list[str]:
         problems.append(f"{run_dir}: files {golden_files(run_dir)} differ from golden {golden_files(gdir)}")
         return problems
     for rel in golden_files(gdir):
-        act, gold = pd.read_csv(run_dir / rel), pd.read_csv(gdir / rel)
-        name = Path(rel).name
-        if name in SERIES_COLUMNS:
-            cols, key_name, keys = SERIES_COLUMNS[name], "t", gold["t"].to_numpy()
-        elif name == "summary.csv":
-            cols, key_name, keys = SUMMARY_COLUMNS, "estimation", gold["estimation"].to_numpy()
-        else:
-            cols, key_name = ITERATION_COLUMNS, "row"
-            keys = np.arange(len(gold))
-        for c in cols:
-            msg = _check(str(run_dir / rel), key_name, keys, c, act[c], gold[c], bands[c])
-            if msg:
-                problems.append(msg)
+        if not (run_dir / rel).is_file():
+            problems.append(f"{run_dir / rel}: missing (golden has it)")
+            continue
+        problems += _compare_file(run_dir / rel, gdir / rel, Path(rel).name, bands)
     return problems
 
 
