@@ -30,7 +30,8 @@ from .design import Controller, DesignError
 from .identifier import OnlineIdentifier
 from .errors import OperatingPointError, PlantError
 from .linearize import first_order, linearise
-from .metrics import PerformanceError, performance_error, setpoint_steps, step_metrics, tail_error
+from .metrics import (PLANT_LOOP_TOL, PerformanceError, noise_free_input, performance_error,
+                      setpoint_steps, step_metrics, tail_error)
 from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
                               check_setpoints,
@@ -70,9 +71,10 @@ class Estimation:
         C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
         ``.frame()`` gives a DataFrame.
     overshoot_pct, settling_time_s : float
-        Of the noise-free plant output, eqs. (24)-(25) [%, s].
+        Of the noise-free plant output, eqs. (24)-(25) [%, s]; settling into the 2 % band.
     J : PerformanceError
-        J^Delta of eq. (15), with its y-term, u̇-term and weights.
+        J^Delta of eq. (15) with this design's weights (mu, phi of C_i), its y-term and u̇-term;
+        y is the noise-free output and u̇ that of the noise-free input (eq. (26)).
     identification : Identification
         The iterations on this record; ``.model`` (also ``Estimation.model``) is model_i.
     y_loop_gap : float
@@ -84,9 +86,18 @@ class Estimation:
     tail_error : float
         max |y - r| over the last fifth of the record [K].
     converged : bool
-        ``tail_error`` < 20 % of the set-point step.
+        ``tail_error`` < 20 % of the set-point step: the run's goal check (a record that misses
+        it ends the run with exit code 3, "set point never reached").
     predicted_overshoot_pct, predicted_settling_s : float
         The redesign rule's prediction on the model loop [%, s].
+    settling_time_5pct_s : float
+        Settling time into the 5 % band (eq. (25) with 0.05) [s].
+    J_common : PerformanceError
+        J^Delta with the weights of the campaign's first design (mu, phi of C_1) for every
+        estimation: one yardstick for the whole campaign (docs/method.md section 9).
+    plant_loop_converged : bool
+        ``tail_error`` < :data:`pyid.metrics.PLANT_LOOP_TOL` (5 %) of the set-point step; what a
+        sweep counts as "stabilised".
 
     Examples
     --------
@@ -116,6 +127,9 @@ class Estimation:
     predicted_settling_s: float
     start: RecordStart = None           # how the record's first sample came about
     steps: tuple = ()                   # StepMetrics of every set-point step (noise-free output)
+    settling_time_5pct_s: float = float("nan")
+    J_common: PerformanceError = None   # J^Delta with the first design's weights
+    plant_loop_converged: bool = False  # tail_error < PLANT_LOOP_TOL of the step
 
     CONVERGED_SHARE = 0.2
 
@@ -388,7 +402,12 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
             writer.model_loop(i, ml)
             y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
-            J = performance_error(y_dev, ml.y, u_dev, ml.u, Ts, ctrl.mu, ctrl.phi)
+            # eq. (15): noise-free y, and the u the controller gives for the noise-free y (26)
+            u_nf = noise_free_input(discretise(ctrl, Ts, *limits), r, y_dev)
+            J = performance_error(y_dev, ml.y, u_nf, ml.u, Ts, ctrl.mu, ctrl.phi)
+            if i == 1:
+                common = (ctrl.mu, ctrl.phi)           # the campaign's yardstick: C_1's weights
+            J_common = performance_error(y_dev, ml.y, u_nf, ml.u, Ts, *common)
             t = df["t"].to_numpy()
             writer.phase(i, "identification")
             ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
@@ -399,13 +418,17 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             sm = tuple(step_metrics(t, y_dev, steps))
             ov = max((m.overshoot_pct for m in sm), default=float("nan"))
             st = max((m.settling_time_s for m in sm), default=float("nan"))
+            st5 = max((m.settling_time_s for m in step_metrics(t, y_dev, steps, band=0.05)),
+                      default=float("nan"))
+            step_size = abs(r1 - r0) or 1.0
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
                              _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev,
                                               i, r_design, (r0, r1, t_step), profile, archive,
                                               compare_designs),
-                             tail, tail < Estimation.CONVERGED_SHARE * (abs(r1 - r0) or 1.0),
-                             choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm)
+                             tail, tail < Estimation.CONVERGED_SHARE * step_size,
+                             choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
+                             st5, J_common, tail < PLANT_LOOP_TOL * step_size)
             writer.estimation(est)
             results.append(est)
             model = ident.model

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["overshoot_pct", "settling_time", "tail_error", "PerformanceError", "performance_error",
+           "noise_free_input", "PLANT_LOOP_TOL",
            "SetpointStep", "setpoint_steps", "StepMetrics", "step_metrics"]
 
 
@@ -53,6 +54,28 @@ def tail_error(y, r, fraction: float = 0.2) -> float:
     return float(np.max(np.abs(y[-n:] - r[-n:])))
 
 
+# plant_loop_converged: the tail error (max |y - r| over the last fifth of the record, noise-free
+# output) is below this share of the set-point step (docs/method.md section 9)
+PLANT_LOOP_TOL = 0.05
+
+
+def noise_free_input(ctrl, r, y) -> np.ndarray:
+    """The input the in-loop discrete controller ``ctrl`` gives for the reference r and the
+    noise-free plant output y (deviations): the record's controller replayed from rest on
+    e = r - y instead of r - y_meas (docs/method.md section 9, eq. (26)).
+
+    While the valve is not saturated the controller is linear, so this is the applied u minus the
+    controller's response to the measurement noise; the plant's response to the noise-driven
+    part of u stays in y. With noise-free measurements it is the applied u (tested). ``ctrl``
+    is reset before and after.
+    """
+    r, y = np.asarray(r, float), np.asarray(y, float)
+    ctrl.reset()
+    u = np.array([ctrl.step(float(rk), float(yk)) for rk, yk in zip(r, y)])
+    ctrl.reset()
+    return u
+
+
 @dataclass(frozen=True)
 class PerformanceError:
     """J^Delta = J_y + J_du of eq. (15), with the weights used."""
@@ -66,8 +89,10 @@ class PerformanceError:
 def performance_error(y, y_c, u, u_c, Ts: float, mu: float, phi: float) -> PerformanceError:
     """J^Delta = int mu (y - y_c)^2 + phi (u' - u'_c)^2 dt   (15).
 
-    u' is the finite difference of the applied staircase, (u_k - u_{k-1}) / Ts, with u_{-1} = u_0
-    (the loop starts at rest); integrals are sums times Ts (exact for the staircase u').
+    u' is the finite difference of the staircase u, (u_k - u_{k-1}) / Ts, with u_{-1} = u_0
+    (the loop starts at rest); integrals are sums times Ts (exact for the staircase u'). The
+    experiment passes the noise-free plant output as y and :func:`noise_free_input` as u, so
+    neither term carries the measurement noise (docs/method.md section 9, eq. (26)).
     """
     y, y_c, u, u_c = (np.asarray(v, float) for v in (y, y_c, u, u_c))
     du = np.diff(u, prepend=u[0]) / Ts

@@ -141,17 +141,22 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
              f"- design: μ = {sc.design.mu}, φ = {sc.design.phi}, observer {sc.design.observer}, "
              f"redesign rule `{sc.design.redesign.rule}`",
              "- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
-             "Overshoot and settling time (2 % band) are measured on the **noise-free** plant output "
-             "(the FMU's temperature before measurement noise is added).", "",
+             "Overshoot and settling time (2 % band; 5 % band in brackets) are measured on the "
+             "**noise-free** plant output (the FMU's temperature before measurement noise is added). "
+             "J^Δ (eq. 15) with each design's own weights and, for a comparison across the campaign, "
+             "with the first design's weights (common); its u̇-term uses the controller's input for "
+             "the noise-free output (docs/method.md section 9).", "",
              "## Summary", "",
-             "| estimation | overshoot % (predicted) | settling s (predicted) | J^Δ | J^Δ y-term | "
-             "J^Δ u̇-term | controller C_i = q/p | identified model |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| estimation | overshoot % (predicted) | settling s (predicted) [5 %] | J^Δ own | "
+             "J^Δ y-term | J^Δ u̇-term | J^Δ common | controller C_i = q/p | identified model |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for e in results:
+        Jc = e.J_common or e.J
         lines.append(f"| {e.index} | {e.overshoot_pct:.2f} ({e.predicted_overshoot_pct:.2f}) | "
-                     f"{e.settling_time_s:.0f} ({e.predicted_settling_s:.0f}) | {e.J.J:.4g} | "
-                     f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {tf_str(e.controller.q, e.controller.p)} | "
-                     f"{tf_str(e.model.b, e.model.a)} |")
+                     f"{e.settling_time_s:.0f} ({e.predicted_settling_s:.0f}) "
+                     f"[{e.settling_time_5pct_s:.0f}] | {e.J.J:.4g} | "
+                     f"{e.J.J_y:.4g} | {e.J.J_du:.4g} | {Jc.J:.4g} | "
+                     f"{tf_str(e.controller.q, e.controller.p)} | {tf_str(e.model.b, e.model.a)} |")
     lines += ["", "## Start of each record", "",
               f"Every record must start within operating_point.tolerance = {sc.operating_point.tolerance:g} "
               "of y_op; the input is set to u_op before and during the FMU's initialisation.", "",

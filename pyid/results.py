@@ -42,10 +42,13 @@ LOCK_NAME = ".lock"
 MARKER_NAME = ".pyid-results"
 _STATUS_WORDS = ("running", "finished", "failed", "interrupted")
 
-SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "J_delta", "J_delta_y",
-                   "J_delta_du", "mu", "phi", "model_num", "model_den", "design_model_num",
+SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "settling_time_5pct_s",
+                   "J_delta", "J_delta_y", "J_delta_du", "mu", "phi",
+                   "J_delta_common", "J_delta_common_y", "J_delta_common_du", "mu_common",
+                   "phi_common", "model_num", "model_den", "design_model_num",
                    "design_model_den", "controller_num", "controller_den", "m1", "m2",
-                   "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "converged",
+                   "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "stopped_early",
+                   "identification_converged",
                    "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
                    "predicted_settling_time_s", "y0", "start_settled_s", "start_method",
                    "setpoint_reached"]
@@ -259,15 +262,21 @@ class ResultWriter:
 
     def _estimation(self, est) -> None:
         it = est.identification.iterations
+        Jc = est.J_common or est.J
         row = [est.index, fmt_float(est.overshoot_pct), fmt_float(est.settling_time_s),
+               fmt_float(est.settling_time_5pct_s),
                fmt_float(est.J.J), fmt_float(est.J.J_y), fmt_float(est.J.J_du),
                fmt_float(est.J.mu), fmt_float(est.J.phi),
+               fmt_float(Jc.J), fmt_float(Jc.J_y), fmt_float(Jc.J_du), fmt_float(Jc.mu),
+               fmt_float(Jc.phi),
                fmt_poly(est.model.b), fmt_poly(est.model.a),
                fmt_poly(est.design_model.b), fmt_poly(est.design_model.a),
                fmt_poly(est.controller.q), fmt_poly(est.controller.p),
                fmt_poly(est.controller.m1), fmt_poly(est.controller.m2),
                fmt_float(est.y_loop_gap), fmt_float(it[0].n_R_rel), fmt_float(it[-1].n_R_rel),
-               len(it), est.identification.converged, fmt_float(est.tail_error), est.converged,
+               len(it), est.identification.stopped_early,
+               est.identification.identification_converged, fmt_float(est.tail_error),
+               est.plant_loop_converged,
                fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s),
                fmt_float(est.start.y0) if est.start else "", fmt_float(est.start.settled_s) if est.start else "",
                est.start.how if est.start else "", est.setpoint_reached]

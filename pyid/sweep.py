@@ -252,9 +252,10 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         with tempfile.TemporaryDirectory(prefix="pyid-variant-") as tmp:
             res = run_experiment(sc, Path(tmp), progress=False)
         last = res[-1]
-        # stable: the plant loop converged to the set point (see Estimation.converged);
+        # stable: the plant loop converged to the set point, tail error below 5 % of the step
+        # (Estimation.plant_loop_converged, metrics.PLANT_LOOP_TOL);
         # settled: inside the 2 % band before the record ends
-        row.update({"status": "ok", "error": "", "stable": bool(last.converged),
+        row.update({"status": "ok", "error": "", "stable": bool(last.plant_loop_converged),
                     "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": last.tail_error,
                     "overshoot_pct": last.overshoot_pct, "settling_time_s": last.settling_time_s,
                     "J_delta": last.J.J, "J_delta_first": res[0].J.J,

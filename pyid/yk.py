@@ -147,6 +147,12 @@ class Iteration:
         return float(np.max(np.abs(self.n_R)) / np.max(np.abs(self.model.coefficients())))
 
 
+# An identification has converged when the last relative correction max|n_R| / max|coefficient|
+# is below this (docs/method.md section 4.3): the model moved by less than one part in a
+# million in the last iteration. Independent of ``tol`` (which only stops early).
+NR_CONVERGED = 1e-6
+
+
 @dataclass(frozen=True)
 class Identification:
     """Full history of the iterations on one record (docs/method.md section 4).
@@ -162,7 +168,12 @@ class Identification:
         One entry per iteration: ``n_R`` (eq. (13)), the updated ``model`` (eq. (14)), ``m3m4``
         (eq. (8)), ``damping`` (1 = undamped update) and ``excitation`` (eq. (16)).
     converged : bool
-        True when the iterations stopped because max|n_R| / max|coefficient| fell below ``tol``.
+        True when the iterations stopped early because max|n_R| / max|coefficient| fell below
+        ``tol`` (also :attr:`stopped_early`; with the default ``tol = 0`` never).
+    identification_converged : bool (property)
+        The last iteration's relative correction max|n_R| / max|coefficient| is below
+        :data:`NR_CONVERGED` (1e-6), whatever ``tol`` was: the iteration reached its fixed
+        point (docs/method.md section 4.3).
 
     Examples
     --------
@@ -181,6 +192,16 @@ class Identification:
     initial: Model
     iterations: list = field(default_factory=list)
     converged: bool = False
+
+    @property
+    def stopped_early(self) -> bool:
+        """The iterations stopped before ``iterations`` because n_R fell below ``tol``."""
+        return bool(self.converged)
+
+    @property
+    def identification_converged(self) -> bool:
+        """Last max|n_R| / max|coefficient| < :data:`NR_CONVERGED`, independent of ``tol``."""
+        return bool(self.iterations) and bool(self.iterations[-1].n_R_rel < NR_CONVERGED)
 
     @property
     def model(self) -> Model:

@@ -88,3 +88,45 @@ def test_paper_is_deterministic(paper_run, tmp_path):
     run_experiment(load_scenario(ROOT / "scenarios" / "paper.yaml"), tmp_path, progress=False)
     assert (tmp_path / "summary.csv").read_bytes() == (paper_run / "summary.csv").read_bytes()
     assert (tmp_path / "iterations.csv").read_bytes() == (paper_run / "iterations.csv").read_bytes()
+
+
+def test_paper_metrics_measure_one_thing_each(paper_run):
+    """Issue 13: 2 % and 5 % settling, J^Delta with the campaign's common weights (C_1's) and
+    each design's own, identification_converged independent of tol, stopped_early, and
+    plant_loop_converged at 5 % of the step."""
+    s = pd.read_csv(paper_run / "summary.csv")
+    assert (s["settling_time_5pct_s"] < s["settling_time_s"]).all()
+    assert (s["mu_common"] == s["mu"][0]).all() and (s["phi_common"] == s["phi"][0]).all()
+    assert s["phi"][2] < s["phi"][0]                  # the third design has other weights ...
+    assert s["J_delta_common"][2] > s["J_delta"][2]   # ... so its own J^Delta is another yardstick
+    assert np.allclose(s["J_delta_common"][:2], s["J_delta"][:2], rtol=1e-12)  # same weights
+    assert np.allclose(s["J_delta_common"], s["J_delta_common_y"] + s["J_delta_common_du"], rtol=1e-9)
+    Jc = s["J_delta_common"]
+    assert Jc[0] > Jc[1] > Jc[2]
+    # the default tol is 0: never stopped early, yet every identification reached its fixed point
+    assert not s["stopped_early"].any()
+    assert s["identification_converged"].all() and (s["nR_rel_last"] < 1e-6).all()
+    tail, step = s["plant_loop_tail_error"], 3.0
+    assert (s["plant_loop_converged"] == (tail < 0.05 * step)).all()
+    assert s["plant_loop_converged"].all()
+
+
+def test_short_record_is_not_converged_by_the_new_criteria(short_run):
+    """The short scenario (5 iterations, 1500 s, never settles in its 2 % band): n_R stays at
+    3.8e-5 relative and the tail error is 12 % of the step, so both flags say no."""
+    s = pd.read_csv(short_run / "summary.csv")
+    assert not s["identification_converged"][0] and s["nR_rel_last"][0] > 1e-6
+    assert not s["plant_loop_converged"][0] and s["plant_loop_tail_error"][0] > 0.05 * 3.0
+
+
+def test_identification_converged_is_independent_of_tol(short_run):
+    from pyid.yk import NR_CONVERGED
+    sc = load_scenario(ROOT / "scenarios" / "paper.yaml")
+    assert NR_CONVERGED == 1e-6
+    sc1 = sc.model_copy(update={"estimations": 1, "identification":
+                                sc.identification.model_copy(update={"tol": 1e-3})})
+    est = run_experiment(sc1, short_run.parent / "tol_run", progress=False)[0]
+    ident = est.identification
+    assert ident.stopped_early and len(ident.iterations) < 10
+    assert ident.iterations[-1].n_R_rel < 1e-3
+    assert ident.identification_converged == (ident.iterations[-1].n_R_rel < 1e-6)

@@ -19,8 +19,20 @@ def client():
         yield c
 
 
+def short2(folder):
+    """short.yaml with a 2500 s record: its 1500 s record ends before the a-priori loop settles
+    (tail error 12 % of the step), so none of its variants would be "stabilised" (tail error
+    below 5 % of the step, Estimation.plant_loop_converged); at 2500 s the loop has settled."""
+    sc = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    sc.update(name="short2500", horizon=2500.0)
+    sc["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    p = Path(folder) / "short2500.yaml"
+    p.write_text(yaml.safe_dump(sc))
+    return p
+
+
 def sweep_file(tmp_path, **extra):
-    d = {"name": "t4", "scenario": str(ROOT / "scenarios" / "short.yaml"), "variants": 4, "seed": 9,
+    d = {"name": "t4", "scenario": str(short2(tmp_path)), "variants": 4, "seed": 9,
          "perturb": {"k": 0.2, "alpha": 0.1}, **extra}
     p = tmp_path / "sweep.yaml"
     p.write_text(yaml.safe_dump(d))

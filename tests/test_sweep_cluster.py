@@ -124,7 +124,14 @@ def cluster(tmp_path_factory):
 def write_sweep(folder: Path, name: str, variants: int, **extra) -> Path:
     folder.mkdir(parents=True, exist_ok=True)
     p = folder / f"{name}.yaml"
-    p.write_text(yaml.safe_dump({"name": name, "scenario": str(ROOT / "scenarios" / "short.yaml"),
+    # short.yaml with a 2500 s record: its 1500 s record ends before the a-priori loop settles,
+    # so no variant would be "stabilised" (tail error below 5 % of the step)
+    sc = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    sc.update(name="short2500", horizon=2500.0)
+    sc["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    (folder / "short2500.yaml").write_text(yaml.safe_dump(sc))
+    scenario = str(folder / "short2500.yaml")
+    p.write_text(yaml.safe_dump({"name": name, "scenario": scenario,
                                  "variants": variants, "seed": 11, "perturb": {"k": 0.2, "alpha": 0.1},
                                  **extra}))
     return p
