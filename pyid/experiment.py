@@ -37,7 +37,7 @@ from .operating_point import (OperatingPoint, PlantStarter, RecordStart, Setpoin
                               check_setpoints,
                               default_settle_time, find_operating_point)
 from .plant import FMUArchive, FMUPlant, Signal, check_communication_step, inspect_fmu
-from .redesign import choose_design
+from .redesign import choose_design, evidence_phi
 from .standard_yk import identify_standard
 from .results import ResultWriter
 from .scenario import Scenario
@@ -375,14 +375,22 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         r_design = np.array([ref.value(k * Ts) for k in range(N)])
         limits = (lo - u_op, hi - u_op)
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
+        phi_failed = 0.0                              # rule evidence: largest phi that failed
         for i in range(1, sc.estimations + 1):
             writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
+            phi_next = None
+            if rd.rule == "evidence" and i >= 3:      # C_2 as zero_overshoot; then the evidence
+                last = results[-1]
+                phi_next, phi_failed, _why = evidence_phi(
+                    last.controller.phi, rd.factor, last.settling_time_s, last.predicted_settling_s,
+                    last.overshoot_pct, rd.max_overshoot_pct, phi_failed)
             try:
                 choice = choose_design(
                     model.a, model.b, mu=sc.design.mu, phi=sc.design.phi,
                     observer=sc.design.observer, rule="fixed" if i == 1 else rd.rule,
                     redesign_index=i - 1, factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct,
-                    Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile)
+                    Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
+                    phi_next=phi_next)
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc

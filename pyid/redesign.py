@@ -16,6 +16,13 @@ Rule ``zero_overshoot`` (the default):
   * if no grid point meets the overshoot bound, phi is raised (the loop slowed) by ``factor``
     until one does, at most 20 times.
 
+Rule ``evidence`` (docs/method.md section 7): as ``zero_overshoot``, but the weight phi of each
+redesign after the first is decided by what the last record showed (:func:`evidence_phi`): when
+the plant loop of the last record did what its design predicted (settling within
+``EVIDENCE_MARGIN`` of the prediction and overshoot within the rule's bound), the next design is
+asked for a faster loop (phi / factor); when it did worse than predicted, the next design backs
+off (phi x factor): the model did not support that bandwidth.
+
 Rule ``fixed``: the scenario's mu, phi and observer every time.
 """
 from __future__ import annotations
@@ -29,7 +36,33 @@ from .design import Controller, DesignError, lq_design
 from .metrics import overshoot_pct, settling_time, step_metrics
 from .model_loop import simulate_loop
 
-__all__ = ["DesignChoice", "choose_design"]
+__all__ = ["DesignChoice", "choose_design", "evidence_phi", "EVIDENCE_MARGIN"]
+
+# the ``evidence`` rule: a record "did what was predicted" when its measured settling time is at
+# most (1 + EVIDENCE_MARGIN) times the predicted one and its overshoot within the rule's bound
+EVIDENCE_MARGIN = 0.05
+
+
+def evidence_phi(phi_last: float, factor: float, measured_settling: float,
+                 predicted_settling: float, measured_overshoot: float,
+                 max_overshoot_pct: float, phi_failed: float = 0.0) -> tuple[float, float, str]:
+    """(phi of the next design, phi_failed, why) under rule ``evidence`` from the last record.
+
+    The last record *met its prediction* when it settled within (1 + EVIDENCE_MARGIN) of the
+    predicted settling time and its overshoot stayed within ``max_overshoot_pct``. Then the next
+    design is faster (phi_last / factor), unless that weight is at or below ``phi_failed`` (the
+    largest phi whose record did worse than predicted: that bandwidth is not tried again), in
+    which case phi is kept. When it did worse, the next design backs off (phi_last * factor) and
+    phi_last becomes ``phi_failed``. A record that never settled (inf) did worse.
+    """
+    met = (np.isfinite(measured_settling) and np.isfinite(predicted_settling)
+           and measured_settling <= (1 + EVIDENCE_MARGIN) * predicted_settling
+           and measured_overshoot <= max_overshoot_pct)
+    if not met:
+        return phi_last * factor, max(phi_failed, phi_last), "worse than predicted: back off"
+    if phi_last / factor <= phi_failed * (1 + 1e-9):
+        return phi_last, phi_failed, "met its prediction; faster failed before: keep"
+    return phi_last / factor, phi_failed, "met its prediction: faster"
 
 
 @dataclass(frozen=True)
@@ -51,7 +84,8 @@ def _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps=None):
 
 def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_index: int,
                   factor: float, max_overshoot_pct: float, Ts: float, limits, r, r0: float,
-                  r1: float, t_step: float, grid: int = 48, steps=None) -> DesignChoice:
+                  r1: float, t_step: float, grid: int = 48, steps=None,
+                  phi_next: float | None = None) -> DesignChoice:
     """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring).
 
     ``steps`` (a list of :class:`pyid.metrics.SetpointStep`) makes the prediction use every step
@@ -61,9 +95,12 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
         ctrl = lq_design(a, b, mu, phi, observer)
         ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
         return DesignChoice(ctrl, ov, st)
-    if rule != "zero_overshoot":
+    if rule not in ("zero_overshoot", "evidence"):
         raise DesignError(f"unknown redesign rule {rule!r}")
-    phi_i = phi / factor ** (redesign_index - 1)
+    if rule == "evidence" and phi_next is not None:
+        phi_i = phi_next                       # decided from the last record (evidence_phi)
+    else:
+        phi_i = phi / factor ** (redesign_index - 1)
     for _ in range(21):
         best = None
         # observer roots from 1/50 to 5x the magnitude of the LQ poles

@@ -128,7 +128,7 @@ class NominalSpec(_Strict):
 
 
 class RedesignSpec(_Strict):
-    rule: Literal["fixed", "zero_overshoot"] = "zero_overshoot"
+    rule: Literal["fixed", "zero_overshoot", "evidence"] = "zero_overshoot"
     factor: float = Field(1.5, ge=1.0)
     max_overshoot_pct: float = Field(0.5, ge=0)
 

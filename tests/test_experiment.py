@@ -130,3 +130,34 @@ def test_identification_converged_is_independent_of_tol(short_run):
     assert ident.stopped_early and len(ident.iterations) < 10
     assert ident.iterations[-1].n_R_rel < 1e-3
     assert ident.identification_converged == (ident.iterations[-1].n_R_rel < 1e-6)
+
+
+def test_evidence_phi_rule():
+    from pyid.redesign import evidence_phi
+    # met its prediction (within the 5 % margin): faster
+    phi, failed, why = evidence_phi(1e6, 1.5, 1040.0, 1000.0, 0.1, 0.5)
+    assert phi == pytest.approx(1e6 / 1.5) and failed == 0.0 and "faster" in why
+    # slower than predicted beyond the 5 % margin, overshoot above the bound, never settled
+    for st, ov in ((1060.0, 0.1), (900.0, 0.6), (float("inf"), 0.0)):
+        phi, failed, why = evidence_phi(1e6, 1.5, st, 1000.0, ov, 0.5)
+        assert phi == pytest.approx(1.5e6) and failed == 1e6 and "back off" in why
+    # a bandwidth that failed is not tried again
+    phi, failed, why = evidence_phi(1.5e6, 1.5, 900.0, 1000.0, 0.0, 0.5, phi_failed=1e6)
+    assert phi == 1.5e6 and failed == 1e6 and "keep" in why
+
+
+def test_evidence_rule_backs_off_after_a_record_worse_than_predicted(tmp_path):
+    """Paper scenario, 8 estimations, rule evidence: the sixth design (phi 1.98e5) settles in
+    1448 s against 880 s predicted; the seventh backs off to the fifth's phi and the eighth
+    keeps it, so the last two settle within 2 % of the best earlier estimation (839 s), where
+    zero_overshoot would go on alternating."""
+    sc = load_scenario(ROOT / "scenarios" / "paper.yaml")
+    rd = sc.design.redesign.model_copy(update={"rule": "evidence"})
+    sc = sc.model_copy(update={"estimations": 8, "design": sc.design.model_copy(update={"redesign": rd})})
+    res = run_experiment(sc, tmp_path, progress=False)
+    phi = [e.controller.phi for e in res]
+    st = [e.settling_time_s for e in res]
+    assert phi[5] == pytest.approx(phi[4] / 1.5) and st[5] > 1.05 * res[5].predicted_settling_s
+    assert phi[6] == pytest.approx(phi[4]) and phi[7] == pytest.approx(phi[4])
+    best = min(st[:6])
+    assert st[6] <= 1.02 * best and st[7] <= 1.02 * best
