@@ -59,4 +59,4 @@ clean:
 
 # Monte Carlo sweep on Dask: make sweep S=scenarios/robustness.yaml
 sweep: $(STAMP)
-	$(PY) -m pyid.sweep $(if $(filter command line,$(origin S)),$(S),scenarios/robustness.yaml)
+	$(PY) -m pyid sweep $(if $(filter command line,$(origin S)),$(S),scenarios/robustness.yaml)
