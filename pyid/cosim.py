@@ -314,6 +314,12 @@ class Recorder:
 def _check_wiring(blocks):
     """Inputs read in ``output`` (feedthrough blocks) must come from earlier blocks; inputs
     read only in ``update`` (``feedthrough = False``, e.g. the plant) from any block."""
+    for b in blocks:                 # the Block protocol, checked before the first step
+        missing = [a for a in ("inputs", "outputs", "output", "update") if not hasattr(b, a)]
+        if missing or not (callable(b.output) and callable(b.update)):
+            raise WiringError(f"block {type(b).__name__} does not follow the Block interface: it "
+                              f"needs inputs, outputs, output(k, t, s) and update(k, t, s)"
+                              f"{' (missing: ' + ', '.join(missing) + ')' if missing else ''}")
     everything = {"k", "t"}.union(*(b.outputs for b in blocks))
     published = {"k", "t"}
     owner = {"k": "the master", "t": "the master"}

@@ -686,6 +686,8 @@ class FMUPlant:
         """Set the mapped inputs (user units)."""
         buf, idx = self._in_buf, self._in_idx
         for i, (v, (sc, off)) in enumerate(zip(values, self._in_scale)):
+            if not math.isfinite(v):
+                self._fail(f"input '{self.inputs[i].name}' is {v} (not set)")
             buf[idx[i]] = v * sc + off
         status = self._set()
         if status > 1:

@@ -1,4 +1,6 @@
 """The master: block order, wiring checks, a user block added without touching the master."""
+from pathlib import Path
+
 import numpy as np
 import pytest
 
@@ -6,6 +8,8 @@ from pyid.controller import discretise
 from pyid.cosim import ControllerBlock, Recorder, ReferenceBlock, RunError, run
 from pyid.design import lq_design
 from pyid.model_loop import plant_ss, simulate_loop
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
 class LinearPlant:
@@ -74,3 +78,22 @@ def test_block_failure_reports_step_and_flushes(tmp_path):
     with pytest.raises(RunError, match=r"stopped at step 42 \(t = 42 s\): sensor died"):
         run([Boom(), rec], 100, 1.0, progress=False)
     assert len((tmp_path / "rec.csv").read_text().splitlines()) == 1 + 42
+
+
+def test_block_without_update_is_a_wiring_error():
+    from pyid.errors import WiringError
+
+    class NoUpdate:
+        inputs, outputs = (), ("u",)
+
+        def output(self, k, t, s):
+            s["u"] = 1.0
+    with pytest.raises(WiringError, match=r"block NoUpdate does not follow the Block interface.*missing: update"):
+        run([NoUpdate()], 3, 1.0, progress=False)
+
+
+def test_nan_input_names_the_input():
+    from pyid.plant import FMUPlant, Signal, StepError
+    with FMUPlant(ROOT / "fmus" / "CSTR.fmu", [Signal("q_CH_cmd", 1e-6)], ["T"]) as p:
+        with pytest.raises(StepError, match=r"input 'q_CH_cmd' is nan \(not set\) at t = 0 s"):
+            p.set_inputs([float("nan")])
