@@ -25,7 +25,6 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 import pyid  # noqa: E402
-from pyid.experiment import nominal_model  # noqa: E402
 from pyid.metrics import overshoot_pct, settling_time  # noqa: E402
 
 REPO = Path(__file__).resolve().parents[1]
@@ -107,7 +106,7 @@ def main(argv=None) -> int:
     out.mkdir(parents=True, exist_ok=True)
 
     sc = pyid.load_scenario(args.scenario).model_copy(update={"estimations": args.estimations})
-    model0, u_op = nominal_model(sc)
+    model0, u_op = pyid.nominal_model(sc)
     Kp, Ti = lambda_tuning(model0, args.lam)
     rows = [(f"PI (lambda {args.lam:g} s: Kp {Kp:.3g} cm³/s/K, Ti {Ti:.0f} s)", run_pi(sc, Kp, Ti, u_op))]
     for est in pyid.run_experiment(sc, out / "lq", progress=False):

@@ -25,7 +25,7 @@ _API = {"load_scenario": "scenario", "Scenario": "scenario", "identify": "yk", "
         "discretise": "controller", "DiscreteController": "controller", "FMUPlant": "plant",
         "Signal": "plant", "Block": "cosim", "ControllerBlock": "cosim", "NoiseBlock": "cosim",
         "PlantBlock": "cosim", "Recorder": "cosim", "ReferenceBlock": "cosim", "run": "cosim",
-        "Estimation": "experiment", "run_experiment": "experiment"}
+        "Estimation": "experiment", "run_experiment": "experiment", "nominal_model": "experiment"}
 
 
 def __getattr__(name):
@@ -45,7 +45,7 @@ def __dir__():
 __all__ = [
     "__version__", "PyidError",
     # scenarios and experiments (record -> identify -> redesign -> next record)
-    "load_scenario", "Scenario", "run_experiment", "Estimation",
+    "load_scenario", "Scenario", "run_experiment", "Estimation", "nominal_model",
     # the method on arrays
     "identify", "Model", "Identification", "lq_design", "Controller", "discretise",
     "DiscreteController",

@@ -291,7 +291,34 @@ def design_steps(steps) -> tuple:
 
 
 def nominal_model(sc: Scenario):
-    """(model_0, u at the operating point of the plant)."""
+    """The nominal model of estimation 1 and the operating-point input, before any record.
+
+    Runs the same preparation as :func:`run_experiment` (docs/method.md section 8): the FMU's
+    steady-state search and the checks of the operating point and the set points, then the
+    nominal model (the scenario's polynomials, or the FMU's first-order linearisation).
+
+    Parameters
+    ----------
+    sc : Scenario
+        From :func:`load_scenario`.
+
+    Returns
+    -------
+    (Model, float)
+        model_0 (deviations, user units) and u at the operating point (user units).
+
+    Raises
+    ------
+    PlantError, OperatingPointError
+        The FMU, its mapping, the operating point or a set point fails its check.
+
+    Examples
+    --------
+    >>> import pyid
+    >>> model0, u_op = pyid.nominal_model(pyid.load_scenario("scenarios/short.yaml"))
+    >>> round(u_op, 3), model0.a.size
+    (1.503, 2)
+    """
     with FMUArchive(sc.fmu_path) as archive:
         prep = prepare(sc, archive)
     return prep.nominal, prep.op.u

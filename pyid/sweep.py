@@ -129,12 +129,17 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
     return vals
 
 
-def _base_values(sc: Scenario, names) -> dict:
+def _base_values(sc: Scenario, names, source=None) -> dict:
     md = read_fmu(sc.fmu_path)
     starts = {v.name: v.start for v in md.modelVariables}
     missing = [n for n in names if n not in starts or starts[n] is None]
     if missing:
-        raise ScenarioError(f"sweep: parameters {missing} have no start value in {sc.fmu_path}")
+        import difflib
+        n = missing[0]
+        close = difflib.get_close_matches(n, [k for k, v in starts.items() if v is not None], n=3)
+        hint = f"; close matches: {', '.join(close)}" if close else ""
+        raise ScenarioError(f"{source or 'sweep'}: key 'perturb' or "
+                            f"'overrides': parameter '{n}' has no start value in {sc.fmu_path}{hint}")
     vals = {n: float(starts[n]) for n in names}
     vals.update({k: v for k, v in sc.plant.start_values.items() if k in names})
     return vals
@@ -494,7 +499,8 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     except OSError as exc:
         raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
     fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
-    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}))
+    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}),
+                        spec.source)
     jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
     if spec.records:
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope

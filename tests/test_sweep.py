@@ -77,6 +77,15 @@ def test_bad_sweep_file(tmp_path):
         load_sweep(p)
 
 
+def test_unknown_perturbed_parameter_names_file_key_and_close_match(tmp_path, client):
+    spec = sweep_file(tmp_path, perturb={"alpah": 0.1})
+    with pytest.raises(ScenarioError) as ei:
+        run_sweep(spec, tmp_path / "o", progress=False, client=client)
+    msg = str(ei.value)
+    assert msg.startswith(f"{spec.source}: key 'perturb'") and "'alpah'" in msg
+    assert "close matches: alpha" in msg and "\n" not in msg
+
+
 def test_killed_worker_loses_only_its_variant(tmp_path, client):
     d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
     d.update({"name": "crash", "horizon": 1000.0, "estimations": 1,
