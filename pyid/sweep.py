@@ -161,8 +161,9 @@ _VERIFIED: set = set()
 
 
 def fmu_cache_dir() -> Path:
-    """The FMU cache of this process: <temporary folder>/pyid-fmu-cache/<sha256>/<name>."""
-    return Path(tempfile.gettempdir()) / "pyid-fmu-cache"
+    """The FMU cache of this process: <temporary folder>/pyid-fmu-cache-<uid>/<sha256>/<name> (one
+    per user, so a worker of another user never finds a folder it cannot write)."""
+    return Path(tempfile.gettempdir()) / f"pyid-fmu-cache-{os.getuid() if hasattr(os, 'getuid') else 'user'}"
 
 
 def _cached_fmu(blob: bytes, sha: str, name: str) -> Path:

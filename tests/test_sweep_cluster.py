@@ -191,9 +191,10 @@ def test_cluster_sweep_matches_local_cluster_and_writes_nothing_on_workers(clust
         assert files_under(cluster.base / w / "cwd") == [], w
         tmp = cluster.base / w / "tmp"
         top = {p.name for p in tmp.iterdir()}
-        assert top <= {"pyid-fmu-cache", "dask-scratch-space"}, (w, top)
-        assert files_under(tmp / "pyid-fmu-cache") == [sha, f"{sha}/CSTR.fmu"]
-        assert hashlib.sha256((tmp / "pyid-fmu-cache" / sha / "CSTR.fmu").read_bytes()).hexdigest() == sha
+        cache = f"pyid-fmu-cache-{os.getuid()}"
+        assert top <= {cache, "dask-scratch-space"}, (w, top)
+        assert files_under(tmp / cache) == [sha, f"{sha}/CSTR.fmu"]
+        assert hashlib.sha256((tmp / cache / sha / "CSTR.fmu").read_bytes()).hexdigest() == sha
     assert files_under(cluster.base / "scheduler" / "cwd") == []
     # the client wrote its results where it was asked to, and only there
     assert {p.split("/")[0] for p in files_under(client_dir)} == {"out"}
