@@ -9,6 +9,7 @@ estimation i, <phase>").
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from contextlib import nullcontext
@@ -128,7 +129,11 @@ def main(argv=None) -> int:
     except KeyboardInterrupt:            # before the run's own signal handling is in place
         print("stopped: interrupted (SIGINT) before the run started; nothing was written",
               file=sys.stderr)
-        return 130
+        sys.stdout.flush()
+        sys.stderr.flush()
+        # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
+        # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
+        os._exit(130)
 
 
 def _main(argv=None) -> int:

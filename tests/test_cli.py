@@ -38,11 +38,12 @@ def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
     line and exit 130, not a traceback."""
     import signal
     import time
-    p = subprocess.Popen([sys.executable, "-m", "pyid", "run", str(ROOT / "scenarios" / "short.yaml"),
-                          "--out", str(tmp_path / "o"), "--quiet"], stderr=subprocess.PIPE, text=True,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
-    time.sleep(0.1)
-    p.send_signal(signal.SIGINT)
-    _, err = p.communicate(timeout=60)
-    assert p.returncode == 130, err
-    assert "Traceback" not in err and len(err.strip().splitlines()) == 1
+    for delay in (0.05, 0.12, 0.2, 0.4):     # CPython once turned some of these into exit -2
+        p = subprocess.Popen([sys.executable, "-m", "pyid", "run", str(ROOT / "scenarios" / "short.yaml"),
+                              "--out", str(tmp_path / f"o{delay}"), "--quiet"], stderr=subprocess.PIPE,
+                             text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+        time.sleep(delay)
+        p.send_signal(signal.SIGINT)
+        _, err = p.communicate(timeout=60)
+        assert p.returncode == 130, (delay, p.returncode, err)
+        assert "Traceback" not in err and len(err.strip().splitlines()) == 1, (delay, err)
