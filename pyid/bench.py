@@ -104,17 +104,25 @@ def closed_loop_step_us(repeats=5):
     return _stats(out)
 
 
-def identification_ms_per_iteration(repeats=5):
+def _linear_record():
+    """A 3000-sample noisy closed-loop record of a linear first-order plant, with the nominal
+    model and the in-loop controller it was taken with (identification benchmarks)."""
     from .controller import discretise
     from .design import lq_design
     from .model_loop import simulate_loop
-    from .yk import Model, identify
+    from .yk import Model
     true = Model.of([1, 1 / 300], [-2 / 300])
     nom = Model.of([1, 1 / 450], [-1.2 / 450])
     ctrl = lq_design(nom.a, nom.b, 1.0, 200.0, -0.01)
     r = np.where(np.arange(N_STEPS) >= 100, 3.0, 0.0)
     rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0), r, 1.0,
                         np.random.default_rng(0).normal(0, 0.02, N_STEPS))
+    return nom, ctrl, rec
+
+
+def identification_ms_per_iteration(repeats=5):
+    from .yk import identify
+    nom, ctrl, rec = _linear_record()
     out = []
     for _ in range(repeats):
         t0 = time.perf_counter()
@@ -127,16 +135,7 @@ def baselines_ms_per_record(repeats=5):
     """The baselines of the comparison table (pyid.baselines: ARX, output error, N4SID orders 1
     and selected) on one 3000-sample closed-loop record, per record."""
     from .baselines import identify_baselines
-    from .controller import discretise
-    from .design import lq_design
-    from .model_loop import simulate_loop
-    from .yk import Model
-    true = Model.of([1, 1 / 300], [-2 / 300])
-    nom = Model.of([1, 1 / 450], [-1.2 / 450])
-    ctrl = lq_design(nom.a, nom.b, 1.0, 200.0, -0.01)
-    r = np.where(np.arange(N_STEPS) >= 100, 3.0, 0.0)
-    rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0), r, 1.0,
-                        np.random.default_rng(0).normal(0, 0.02, N_STEPS))
+    _, _, rec = _linear_record()
     identify_baselines(rec.u, rec.y_meas, 1.0)          # imports (nfoursid, pandas) outside the timing
     out = []
     for _ in range(repeats):

@@ -160,12 +160,10 @@ def linearise(fmu, inp, out, y_op: float, start_values: dict | None = None,
         h = relative_step * max(abs(u_ss), 1e-9)
         fp, yp = me.eval(x_ss, u_ss + h); fm, ym = me.eval(x_ss, u_ss - h)
         B[:, 0] = (fp - fm) / (2 * h); D[0, 0] = (yp - ym) / (2 * h)
-        # one-sided differences tell a limit apart from a genuinely weak input
-        fp1, _ = me.eval(x_ss, u_ss + h)
+        # one-sided differences tell a limit apart from a genuinely weak input: on a limit the
+        # model's saturation makes f exactly insensitive to u on one side
         f0, _ = me.eval(x_ss, u_ss)
-        fm1, _ = me.eval(x_ss, u_ss - h)
-        on_limit = (not np.any(np.abs(B) > 0)) or np.allclose(fp1, f0, rtol=0, atol=0) \
-            or np.allclose(fm1, f0, rtol=0, atol=0)
+        on_limit = (not np.any(np.abs(B) > 0)) or np.array_equal(fp, f0) or np.array_equal(fm, f0)
         if u_range is not None:
             lo, hi = u_range
             tol = 1e-9 * max(1.0, abs(hi - lo))

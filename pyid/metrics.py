@@ -115,17 +115,15 @@ def setpoint_steps(profile, y_op: float, horizon: float) -> list[SetpointStep]:
     """The steps of a piecewise-constant set point given as (time, value) pairs in absolute
     units, in deviations from y_op. A first value other than y_op is a step at t = 0 from the
     operating point; repeated values are no step."""
-    steps, prev = [], 0.0
-    times = [float(t) for t, _ in profile]
-    for j, (t, v) in enumerate(profile):
+    changes, prev = [], 0.0
+    for t, v in profile:
         r = float(v) - y_op
         if r != prev:
-            end = next((tt for tt in times[j + 1:] if tt > t), horizon)
-            steps.append(SetpointStep(float(t), prev, r, float(end)))
+            changes.append((float(t), prev, r))
         prev = r
-    # the window of a step ends where the next real step starts
-    return [SetpointStep(s.time, s.r_from, s.r_to, steps[k + 1].time if k + 1 < len(steps) else float(horizon))
-            for k, s in enumerate(steps)]
+    # the window of a step ends where the next real step starts (a repeated value is no step)
+    ends = [t for t, _, _ in changes[1:]] + [float(horizon)]
+    return [SetpointStep(t, r_from, r_to, end) for (t, r_from, r_to), end in zip(changes, ends)]
 
 
 @dataclass(frozen=True)

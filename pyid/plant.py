@@ -509,15 +509,7 @@ class FMUPlant:
         return order, idx, total
 
     def _input_start(self) -> list:
-        vals = []
-        for v, size in self._in_vars:
-            if v.name in self.start_values:
-                vals += _flat(self.start_values[v.name])
-            elif v.dimensions:
-                vals += _array_start(v, size)
-            else:
-                vals.append(float(v.start) if v.start is not None else 0.0)
-        return vals
+        return [x for v, size in self._in_vars for x in _input_buffer(v, size, self.start_values)]
 
     def _check_start_values(self) -> None:
         check_start_values(self.md, self.path, self.start_values)
@@ -769,7 +761,7 @@ class ModelExchange:
         self._setr = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
         self.vr_u, self.vr_y = [vin.valueReference], [vout.valueReference]
         self._nu, self._ny = nin, nout
-        self._ubuf = (_input_buffer(vin, nin, sv))
+        self._ubuf = _input_buffer(vin, nin, sv)
         try:
             self.fmu.instantiate()
             structural = [(n, x) for n, x in sv.items() if vars_[n].causality == "structuralParameter"]
@@ -837,6 +829,8 @@ def _free_instance(fmu) -> None:
 
 
 def _input_buffer(v, size, start_values) -> list:
+    """Values of input variable v before the loop sets it: the scenario's start value, else the
+    FMU's (a whole array for an FMI 3 array variable)."""
     if v.name in start_values:
         return _flat(start_values[v.name])
     if v.dimensions:
