@@ -46,7 +46,7 @@ def golden_dir(golden=None) -> Path:
     if g is not None:
         return Path(g)
     from .repo import repository
-    return repository("the golden results", "pass --golden DIR") / "tests" / "golden"
+    return repository("pyid check and bless (the golden results)", "pass --golden DIR") / "tests" / "golden"
 SERIES_FILES = ("plant_loop.csv", "model_loop.csv")
 TABLE_FILES = ("summary.csv", "iterations.csv", "comparison.csv")
 # the columns that name a row of a table in a failure message (compared exactly as well)
@@ -247,7 +247,7 @@ def bless(run_dir: Path, scenario: str, reason: str, golden=None) -> Path:
     mpath = root / "MANIFEST.json"
     man = json.loads(mpath.read_text()) if mpath.exists() else {}
     from .repo import repository
-    fmu_man = json.loads((repository("bless (the FMU manifest)") / "fmus" / "MANIFEST.json").read_text())
+    fmu_man = json.loads((repository("pyid bless (the FMU manifest)") / "fmus" / "MANIFEST.json").read_text())
     man[scenario] = {"reason": reason.strip(), "blessed": datetime.date.today().isoformat(),
                      "versions": _versions(),
                      "fmus": {k: v["sha256"] for k, v in fmu_man["fmus"].items()},

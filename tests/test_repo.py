@@ -18,3 +18,19 @@ def test_ci_runs_the_readme_test_command():
     first_block = readme.split("```")[1]
     assert "make scenario" in first_block and "make test" in first_block
     assert "\nmake test\n" in ci and "make fmu-verify" in ci
+
+
+def test_commands_that_need_the_repository_refuse_an_installed_copy(tmp_path, monkeypatch):
+    """Installed from a wheel (no fmus/, scenarios/, tests/golden/ beside the package), check,
+    bless and bench stop with one line instead of reading or writing inside site-packages."""
+    import pytest
+    from pyid import bench, golden, repo
+    assert repo.repository("x") == ROOT
+    monkeypatch.setattr(repo, "ROOT", tmp_path)
+    with pytest.raises(repo.RepositoryError, match=r"^pyid check and bless \(the golden results\) needs "
+                                                   r"the project's repository .*pass --golden DIR$"):
+        golden.golden_dir()
+    assert golden.golden_dir(tmp_path / "g") == tmp_path / "g"
+    with pytest.raises(repo.RepositoryError, match=r"^pyid bench .* needs the project's repository"):
+        bench.main()
+    assert list(tmp_path.iterdir()) == []
