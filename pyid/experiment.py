@@ -38,9 +38,11 @@ from .operating_point import (OperatingPoint, PlantStarter, RecordStart, Setpoin
                               default_settle_time, find_operating_point)
 from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, check_mapping,
                     check_start_values, inspect_fmu)
-from .redesign import choose_design, evidence_phi
+from .campaign import stop_reason
+from .redesign import Outcome, choose_design, evidence_phi
 from .standard_yk import identify_standard
 from .results import ResultWriter
+from .validation import ValidationModel, validation_model
 from .scenario import Scenario
 from .yk import Identification, Model, identify
 
@@ -99,6 +101,12 @@ class Estimation:
     plant_loop_converged : bool
         ``tail_error`` < :data:`pyid.metrics.PLANT_LOOP_TOL` (5 %) of the set-point step; what a
         sweep counts as "stabilised".
+    design : DesignChoice
+        The redesign rule's choice of C_i with its predictions and reason (rule ``model_aware``:
+        also on the validation model of the record before).
+    validation : ValidationModel or None
+        Rule ``model_aware``: V of this record (:mod:`pyid.validation`), against which the next
+        design's candidates are checked.
 
     Examples
     --------
@@ -131,6 +139,17 @@ class Estimation:
     settling_time_5pct_s: float = float("nan")
     J_common: PerformanceError = None   # J^Delta with the first design's weights
     plant_loop_converged: bool = False  # tail_error < PLANT_LOOP_TOL of the step
+    design: "object" = None             # DesignChoice of C_i
+    validation: ValidationModel = None  # rule model_aware: V of this record
+
+    @property
+    def outcome(self) -> Outcome:
+        """What this record showed, as the redesign rule ``model_aware`` reads it."""
+        Jc = self.J_common or self.J
+        d = self.design
+        return Outcome(self.controller, self.design_model, float(self.settling_time_s),
+                       float(self.overshoot_pct), float(Jc.J),
+                       float(d.validated_settling_s) if d is not None and not d.kept_from else float("nan"))
 
     CONVERGED_SHARE = 0.2
 
@@ -326,7 +345,7 @@ def nominal_model(sc: Scenario):
 
 def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=None, r_design=None,
                      step=(0.0, 0.0, 0.0), profile=None, archive=None,
-                     compare_designs=False) -> list:
+                     compare_designs=False, rule_inputs=None) -> list:
     """All schemes and the baselines (:mod:`pyid.baselines`) on the same record, as the rows of
     :func:`pyid.comparison.evaluate`: gain error against the FMU's secant gain of the first
     set-point step (r0, r1, t_step = ``step``), loop gap with the in-loop controller (rms of y),
@@ -356,7 +375,8 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=Non
         return choose_design(m.a, m.b, mu=sc.design.mu, phi=sc.design.phi,
                              observer=sc.design.observer, rule=rd.rule, redesign_index=index,
                              factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct, Ts=Ts,
-                             limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile)
+                             limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
+                             **(rule_inputs or {}))
     design = next_design if compare_designs else None
     return evaluate(rows, ctrl, spec, y_dev, K_sec, design, sec_note)
 
@@ -444,7 +464,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         limits = (lo - u_op, hi - u_op)
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
         phi_failed = 0.0                              # rule evidence: largest phi that failed
-        for i in range(1, sc.estimations + 1):
+        stopped = None
+        for i in range(1, sc.max_records + 1):
             writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
             phi_next = None
             if rd.rule == "evidence" and i >= 3:      # C_2 as zero_overshoot; then the evidence
@@ -458,11 +479,15 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                     observer=sc.design.observer, rule="fixed" if i == 1 else rd.rule,
                     redesign_index=i - 1, factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct,
                     Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
-                    phi_next=phi_next)
+                    phi_next=phi_next, history=[e.outcome for e in results],
+                    validation=results[-1].validation.model if results and results[-1].validation else None,
+                    common=common if i > 1 else None)
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc
             ctrl = choice.controller
+            if choice.kept_from:               # a kept controller runs with the model it was designed for
+                model = choice.design_model
             dc = discretise(ctrl, Ts, *limits)
             start = starter.start()
             rec = Recorder(cols, writer.plant_loop_path(i), sc.output.flush_every)
@@ -472,13 +497,28 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                       ControllerBlock(dc, u_op), online, rec]
             writer.phase(i, "co-simulation")
             run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
-            writer.phase(i, "model loop")
             df = rec.frame()
+            ref_df = df
+            if sc.noise.sigma > 0:
+                # the reference response: the same controller on the same plant without
+                # measurement noise; every performance figure of the estimation is measured on
+                # it (docs/method.md section 9), the identification uses the noisy record
+                writer.phase(i, "noise-free twin")
+                starter.start()
+                twin = Recorder(cols, writer.reference_path(i), sc.output.flush_every)
+                run([ref, PlantBlock(plant, Ts, "u", ["y", *monitors]),
+                     NoiseBlock(0.0, 0, N, sc.operating_point.y),
+                     ControllerBlock(discretise(ctrl, Ts, *limits), u_op), twin],
+                    N, Ts, progress=False)
+                ref_df = twin.frame()
+            writer.phase(i, "model loop")
             r = df["r"].to_numpy()
             ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
             writer.model_loop(i, ml)
-            y_dev, u_dev = df["y_dev"].to_numpy(), df["u_dev"].to_numpy()
-            # eq. (15): noise-free y, and the u the controller gives for the noise-free y (26)
+            u_dev = df["u_dev"].to_numpy()
+            y_dev = ref_df["y_dev"].to_numpy()
+            # eq. (15) on the reference response: noise-free y, and the u the controller gives
+            # for it (26); with sigma = 0 the record is its own reference response
             u_nf = noise_free_input(discretise(ctrl, Ts, *limits), r, y_dev)
             J = performance_error(y_dev, ml.y, u_nf, ml.u, Ts, ctrl.mu, ctrl.phi)
             if i == 1:
@@ -497,17 +537,34 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             st5 = max((m.settling_time_s for m in step_metrics(t, y_dev, steps, band=0.05)),
                       default=float("nan"))
             step_size = abs(r1 - r0) or 1.0
+            V = None
+            if rd.rule == "model_aware":
+                writer.phase(i, "validation model")
+                V = validation_model(u_dev, df["y_meas"].to_numpy(), Ts, ident.model)
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
                              _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev,
                                               i, r_design, (r0, r1, t_step), profile, archive,
-                                              compare_designs),
+                                              compare_designs,
+                                              {"history": [e.outcome for e in results]
+                                               + [Outcome(ctrl, model, st, ov, J_common.J,
+                                                         choice.validated_settling_s
+                                                         if not choice.kept_from else float("nan"))],
+                                               "validation": V.model, "common": common}
+                                              if V is not None else None),
                              tail, tail < Estimation.CONVERGED_SHARE * step_size,
                              choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
-                             st5, J_common, tail < PLANT_LOOP_TOL * step_size)
+                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V)
             writer.estimation(est)
             results.append(est)
             model = ident.model
+            if sc.estimations == "auto":
+                stopped = stop_reason(results)
+                if stopped:
+                    break
+        if sc.estimations == "auto":
+            stopped = stopped or f"max_estimations = {sc.max_estimations} reached"
+        writer.stopped = stopped
     except Exception as exc:
         where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
                  if isinstance(exc, RunError) else "")

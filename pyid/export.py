@@ -140,7 +140,16 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
         "estimations": [{"index": e.index, "controller": _controller_dict(e.controller),
                          "design_model": _model_dict(e.design_model), "model": _model_dict(e.model),
                          "predicted_overshoot_pct": float(e.predicted_overshoot_pct),
-                         "predicted_settling_s": float(e.predicted_settling_s)} for e in results],
+                         "predicted_settling_s": float(e.predicted_settling_s),
+                         # what rule model_aware reads of this record for the next redesign
+                         "outcome": {"settling_s": float(e.settling_time_s),
+                                     "overshoot_pct": float(e.overshoot_pct),
+                                     "J_common": float(e.outcome.J_common),
+                                     "validated_settling_s": float(e.outcome.validated_settling_s)},
+                         "J_common_weights": [float(x) for x in ((e.J_common or e.J).mu,
+                                                                 (e.J_common or e.J).phi)],
+                         "validation_model": _model_dict(e.validation.model) if e.validation else None}
+                        for e in results],
         "versions": _versions(),
     }
     path = Path(out_dir) / RECORD
@@ -233,9 +242,22 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
                 "predicted_settling_s": e["predicted_settling_s"]}
     from .errors import DesignError
     from .metrics import SetpointStep
-    from .redesign import choose_design
+    from .redesign import Outcome, choose_design
+    from .yk import Model
     model = ests[-1]["model"]
     d, st = rec["design"], rec["step"]
+    extra = {}
+    if d["rule"] == "model_aware":
+        if any("outcome" not in e for e in ests) or ests[-1].get("validation_model") is None:
+            raise ExportError("the record has no outcomes or validation model of its estimations "
+                              "(written by an older pyid): rule model_aware cannot redesign from it")
+        extra = {"history": [Outcome(_controller(e["controller"]),
+                                     Model.of(e["design_model"]["a"], e["design_model"]["b"]),
+                                     e["outcome"]["settling_s"], e["outcome"]["overshoot_pct"],
+                                     e["outcome"]["J_common"], e["outcome"]["validated_settling_s"])
+                             for e in ests],
+                 "validation": Model.of(ests[-1]["validation_model"]["a"], ests[-1]["validation_model"]["b"]),
+                 "common": tuple(ests[0]["J_common_weights"])}
     try:
         # the call estimation n of pyid.experiment.run_experiment would make
         choice = choose_design(
@@ -243,12 +265,19 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
             observer=d["observer"], rule="fixed" if n == 1 else d["rule"], redesign_index=n - 1,
             factor=d["factor"], max_overshoot_pct=d["max_overshoot_pct"], Ts=rec["Ts"],
             limits=_limits(rec), r=_reference(rec), r0=st["r0"], r1=st["r1"], t_step=st["t_step"],
-            steps=None if not rec.get("profile") else [SetpointStep(*x) for x in rec["profile"]])
+            steps=None if not rec.get("profile") else [SetpointStep(*x) for x in rec["profile"]],
+            **extra)
     except DesignError as exc:
         raise ExportError(f"estimation {n}: redesign from the model of estimation {E} failed: {exc}") from exc
+    if choice.kept_from:
+        model = _model_dict(choice.design_model)
     return {"estimation": n, "controller": choice.controller,
-            "role": f"next controller: the one estimation {n} would apply (not yet run on the plant)",
-            "design_model": model, "designed_from": f"the model identified in estimation {E}",
+            "role": (f"next controller: the one estimation {n} would apply (not yet run on the plant)"
+                     + (f"; the redesign rule keeps the controller of estimation {choice.kept_from}"
+                        if choice.kept_from else "")),
+            "design_model": model, "designed_from": (f"the model identified in estimation {choice.kept_from - 1}"
+                                                     if choice.kept_from > 1 else
+                                                     f"the model identified in estimation {E}"),
             "predicted_overshoot_pct": float(choice.predicted_overshoot_pct),
             "predicted_settling_s": float(choice.predicted_settling_s)}
 

@@ -48,6 +48,9 @@ def golden_dir(golden=None) -> Path:
     from .repo import repository
     return repository("pyid check and bless (the golden results)", "pass --golden DIR") / "tests" / "golden"
 SERIES_FILES = ("plant_loop.csv", "model_loop.csv")
+# written only when the record is noisy (sigma > 0): the noise-free twin the metrics are taken on
+OPTIONAL_SERIES_FILES = ("reference_response.csv",)
+_SERIES = SERIES_FILES + OPTIONAL_SERIES_FILES
 TABLE_FILES = ("summary.csv", "iterations.csv", "comparison.csv")
 # the columns that name a row of a table in a failure message (compared exactly as well)
 ROW_KEYS = {"summary.csv": ["estimation"], "iterations.csv": ["estimation", "iteration"],
@@ -61,6 +64,7 @@ def golden_files(run_dir: Path) -> list[str]:
     files = list(TABLE_FILES)
     for est in sorted(run_dir.glob("estimation_*/"), key=lambda p: int(p.name.split("_")[1])):
         files += [f"{est.name}/{name}" for name in SERIES_FILES]
+        files += [f"{est.name}/{name}" for name in OPTIONAL_SERIES_FILES if (est / name).is_file()]
     return files
 
 
@@ -78,7 +82,7 @@ def _band_of(bands: dict, name: str, col: str):
     own = bands.get("columns", {}).get(name, {})
     if col in own:
         return own[col]
-    if name in SERIES_FILES and col in bands:
+    if name in _SERIES and col in bands:
         return bands[col]
     return None
 
@@ -121,7 +125,7 @@ def _read(path: Path) -> pd.DataFrame:
 
 
 def _row_name(name: str, gold: pd.DataFrame, i: int) -> str:
-    if name in SERIES_FILES:
+    if name in _SERIES:
         return f"row {i + 1} (t = {gold['t'].iloc[i]})"
     keys = ", ".join(f"{k} = {gold[k].iloc[i]}" for k in ROW_KEYS[name] if k in gold)
     return f"row {i + 1} ({keys})"

@@ -16,7 +16,7 @@ from .controller import DiscreteController
 from .errors import PolynomialError
 from .sampled import simulate_states
 
-__all__ = ["LoopRecord", "simulate_loop", "plant_ss"]
+__all__ = ["LoopRecord", "simulate_loop", "plant_ss", "loop_matrix", "loop_is_stable"]
 
 
 @dataclass(frozen=True)
@@ -35,14 +35,47 @@ class LoopRecord:
                              "u": self.u})
 
 
+_PLANT_CACHE: dict = {}
+_PLANT_CACHE_SIZE = 64
+
+
 def plant_ss(a, b, Ts: float):
-    """ZOH-exact discrete state space of the strictly proper plant b/a (time-scaled realisation)."""
+    """ZOH-exact discrete state space of the strictly proper plant b/a (time-scaled realisation).
+
+    The redesign rule simulates many controllers with the same plant model, so the last
+    ``_PLANT_CACHE_SIZE`` discretisations are kept (keyed by the exact coefficients and Ts); the
+    returned arrays are read-only."""
     a, b = poly.as_poly(a), poly.as_poly(b)
+    key = (a.tobytes(), b.tobytes(), float(Ts))
+    hit = _PLANT_CACHE.get(key)
+    if hit is not None:
+        return hit
     if poly.degree(b) >= poly.degree(a):
         raise PolynomialError(f"plant {b}/{a} must be strictly proper")
     A, B, C, D = scipy.signal.tf2ss(b, a)
     Phi, Gam, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, D), Ts, method="zoh")
-    return Phi, Gam[:, 0], Cd[0], float(Dd[0, 0])
+    out = (Phi, Gam[:, 0].copy(), Cd[0].copy(), float(Dd[0, 0]))
+    for x in out[:3]:
+        x.setflags(write=False)
+    if len(_PLANT_CACHE) >= _PLANT_CACHE_SIZE:
+        _PLANT_CACHE.pop(next(iter(_PLANT_CACHE)))
+    _PLANT_CACHE[key] = out
+    return out
+
+
+def loop_matrix(Phi, Gam, C, ctrl: DiscreteController):
+    """(A, B) of the unsaturated sampled loop, state [plant; controller], input r - noise."""
+    n_p = Phi.shape[0]
+    Pc, Ge, Gv, Cc = (np.array(ctrl.Phi), np.array(ctrl.Ge), np.array(ctrl.Gv), np.array(ctrl.C))
+    A = np.block([[Phi, np.outer(Gam, Cc)], [-np.outer(Ge, C), Pc + np.outer(Gv, Cc)]])
+    return A, np.r_[np.zeros(n_p), Ge]
+
+
+def loop_is_stable(a, b, ctrl: DiscreteController, Ts: float) -> bool:
+    """Every eigenvalue of the unsaturated sampled loop of b/a with ``ctrl`` inside the unit
+    circle (spectral radius < 1)."""
+    A, _ = loop_matrix(*plant_ss(a, b, Ts)[:3], ctrl)
+    return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1.0)
 
 
 def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> LoopRecord:
@@ -59,9 +92,8 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     noise = np.zeros(N) if noise is None else np.asarray(noise, float)
     ctrl.reset()
     n_p = Phi.shape[0]
-    Pc, Ge, Gv, Cc = (np.array(ctrl.Phi), np.array(ctrl.Ge), np.array(ctrl.Gv), np.array(ctrl.C))
-    A = np.block([[Phi, np.outer(Gam, Cc)], [-np.outer(Ge, C), Pc + np.outer(Gv, Cc)]])
-    B = np.r_[np.zeros(n_p), Ge]
+    Cc = np.array(ctrl.C)
+    A, B = loop_matrix(Phi, Gam, C, ctrl)
     X = simulate_states(A, B, r - noise)
     y = X[:, :n_p] @ C
     u = X[:, n_p:] @ Cc

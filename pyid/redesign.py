@@ -23,6 +23,27 @@ the plant loop of the last record did what its design predicted (settling within
 asked for a faster loop (phi / factor); when it did worse than predicted, the next design backs
 off (phi x factor): the model did not support that bandwidth.
 
+Rule ``model_aware`` (docs/method.md section 7, eqs. (22a)-(22c)): the bandwidth (phi) of
+each redesign is decided by what the records showed and by a check of each candidate against the
+model error that the last record reveals (:mod:`pyid.validation`):
+
+  * the first redesign (C_2) keeps the scenario's phi: the a-priori model is replaced by one
+    identified in closed loop before any speed-up is asked for (the windsurfer's first step);
+  * from C_3 on, the last record is judged against the best earlier one (:func:`judge`): when its
+    settling time exceeds the best earlier one by more than ``SETTLING_TOL`` or its J^Delta
+    (common weights) exceeds the smallest earlier one by more than ``J_TOL``, or its overshoot
+    broke the bound, the faster design did worse: the next design backs off to phi_last x
+    factor, and no phi at or below phi_last is tried again;
+  * otherwise two candidates are designed from the identified model, the same bandwidth
+    (phi_last) and the next faster one (phi_last / factor), each with its observer root chosen
+    as under ``zero_overshoot``. Each is checked on the validation model V of the last record:
+    the loop with V must be stable, its overshoot within the bound, and the predicted J^Delta
+    between the loop with V and the loop with the model (common weights) at most
+    (1 + ``J_PREDICTED_TOL``) times the smallest measured J^Delta so far. The faster candidate is
+    taken when it passes and its settling on V is shorter than the same bandwidth's by at least
+    ``GAIN``; else the same bandwidth when it passes; else the design backs off (phi x factor,
+    checked again, at most 20 times).
+
 Rule ``fixed``: the scenario's mu, phi and observer every time.
 """
 from __future__ import annotations
@@ -33,10 +54,24 @@ import numpy as np
 
 from .controller import discretise
 from .design import Controller, DesignError, lq_design
-from .metrics import overshoot_pct, settling_time, step_metrics
-from .model_loop import simulate_loop
+from .metrics import overshoot_pct, performance_error, settling_time, step_metrics
+from .model_loop import loop_is_stable, simulate_loop
 
-__all__ = ["DesignChoice", "choose_design", "evidence_phi", "EVIDENCE_MARGIN"]
+__all__ = ["DesignChoice", "choose_design", "robustness", "evidence_phi", "EVIDENCE_MARGIN", "Outcome", "judge",
+           "SETTLING_TOL", "J_TOL", "J_PREDICTED_TOL", "GAIN", "OVERSHOOT_TOL_PCT"]
+
+# rule model_aware (docs/method.md section 7): a record did worse than the best earlier one when
+# its settling time is more than SETTLING_TOL longer or its J^Delta (common weights) more than
+# J_TOL larger; a candidate passes when its predicted J^Delta on the validation model is at most
+# (1 + J_PREDICTED_TOL) times the smallest measured one; a faster candidate is taken when its
+# predicted settling time on the validation model is shorter by at least GAIN
+SETTLING_TOL = 0.02
+J_TOL = 0.10
+# the overshoot bound of the rule is on predictions; a measured record keeps it when its
+# overshoot is at most max_overshoot_pct + OVERSHOOT_TOL_PCT (the prediction's error budget)
+OVERSHOOT_TOL_PCT = 0.5
+J_PREDICTED_TOL = 0.05
+GAIN = 0.02
 
 # the ``evidence`` rule: a record "did what was predicted" when its measured settling time is at
 # most (1 + EVIDENCE_MARGIN) times the predicted one and its overshoot within the rule's bound
@@ -67,30 +102,215 @@ def evidence_phi(phi_last: float, factor: float, measured_settling: float,
 
 @dataclass(frozen=True)
 class DesignChoice:
+    """A redesign: the controller and its predictions on the model loop; under rule
+    ``model_aware`` also on the validation model V (overshoot, settling, and J^Delta between the
+    loop with V and the loop with the design model, common weights), why it was chosen, and
+    ``kept_from`` = j > 0 when it is the controller of estimation j kept unchanged (then
+    ``design_model`` is the model it was designed for)."""
     controller: Controller
     predicted_overshoot_pct: float
     predicted_settling_s: float
+    validated_overshoot_pct: float = float("nan")
+    validated_settling_s: float = float("nan")
+    predicted_J_common: float = float("nan")
+    reason: str = ""
+    kept_from: int = 0
+    design_model: object = None
+    robustness: float = float("nan")     # max over w of |Delta(jw) T(jw)| (< 1: robustly stable)
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """What one record showed, as rule ``model_aware`` reads it: the controller that ran and the
+    model it was designed for, and the measured settling time [s] (2 % band), overshoot [%]
+    and J^Delta with the campaign's common weights."""
+    controller: Controller
+    design_model: object
+    settling_s: float
+    overshoot_pct: float
+    J_common: float
+    validated_settling_s: float = float("nan")   # its design's prediction on V (model_aware)
+
+    @property
+    def phi(self) -> float:
+        return float(self.controller.phi)
+
+
+def judge(history, max_overshoot_pct: float) -> tuple[bool, str]:
+    """(worse, why): did the last record of ``history`` (a list of :class:`Outcome`, oldest
+    first, at least two) do worse than the best earlier one? See the module docstring."""
+    last, earlier = history[-1], history[:-1]
+    best_st = min(o.settling_s for o in earlier)
+    best_J = min(o.J_common for o in earlier)
+    if not np.isfinite(last.settling_s) or last.settling_s > (1 + SETTLING_TOL) * best_st:
+        return True, (f"settling {last.settling_s:.0f} s > {1 + SETTLING_TOL:g} x best earlier "
+                      f"{best_st:.0f} s")
+    if not last.J_common <= (1 + J_TOL) * best_J:
+        return True, f"J^Delta {last.J_common:.4g} > {1 + J_TOL:g} x best earlier {best_J:.4g}"
+    if not last.overshoot_pct <= max_overshoot_pct + OVERSHOOT_TOL_PCT:
+        return True, (f"overshoot {last.overshoot_pct:.2f} % > {max_overshoot_pct:g} + "
+                      f"{OVERSHOOT_TOL_PCT:g} %")
+    return False, "no worse than the best earlier record"
 
 
 def _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps=None):
-    ml = simulate_loop(a, b, discretise(ctrl, Ts, *limits), r, Ts)
-    t = ml.t
+    return _metrics(simulate_loop(a, b, discretise(ctrl, Ts, *limits), r, Ts), r0, r1, t_step, steps)
+
+
+def _metrics(loop, r0, r1, t_step, steps):
+    """(overshoot, settling) of a loop record: the single step, or the worst step of a profile."""
     if steps is None:
-        return overshoot_pct(t, ml.y, r0, r1, t_step), settling_time(t, ml.y, r0, r1, t_step)
-    # a set-point profile: the worst step decides
-    m = step_metrics(t, ml.y, steps)
+        return (overshoot_pct(loop.t, loop.y, r0, r1, t_step),
+                settling_time(loop.t, loop.y, r0, r1, t_step))
+    m = step_metrics(loop.t, loop.y, steps)
     return max(x.overshoot_pct for x in m), max(x.settling_time_s for x in m)
+
+
+class _Checker:
+    """Predictions of candidate controllers on the validation model V and on their design model:
+    overshoot and settling on both, and J^Delta between the two loops (common weights)."""
+
+    def __init__(self, V, Ts, limits, r, r0, r1, t_step, steps, common):
+        self.V, self.Ts, self.limits, self.r = V, Ts, limits, r
+        self.step, self.steps, self.common = (r0, r1, t_step), steps, common
+
+    def check(self, ctrl, design_model, reason="", kept_from=0) -> DesignChoice:
+        dm = design_model
+        dc = discretise(ctrl, self.Ts, *self.limits)
+        lm = simulate_loop(dm.a, dm.b, dc, self.r, self.Ts)       # dc is reset by each loop
+        ov_m, st_m = _metrics(lm, *self.step, self.steps)
+        rob = robustness(dm, self.V, ctrl, self.Ts)
+        if not loop_is_stable(self.V.a, self.V.b, dc, self.Ts):
+            inf = float("inf")
+            return DesignChoice(ctrl, ov_m, st_m, inf, inf, inf, reason, kept_from, dm, rob)
+        lv = simulate_loop(self.V.a, self.V.b, dc, self.r, self.Ts)
+        ov, st = _metrics(lv, *self.step, self.steps)
+        J = performance_error(lv.y, lm.y, lv.u, lm.u, self.Ts, *self.common).J
+        return DesignChoice(ctrl, ov_m, st_m, ov, st, J, reason, kept_from, dm, rob)
+
+
+def robustness(M, V, ctrl: Controller, Ts: float, points: int = 400) -> float:
+    """max over w of |Delta(jw) T(jw)|, the small-gain test of the loop of C = q/p with M
+    against the multiplicative model error Delta = V/M - 1 that the validation model reveals
+    (docs/method.md eq. (22d)); T = b q / (a p + b q) is the complementary sensitivity of the
+    loop with M. Below 1, every plant M (1 + s Delta), 0 <= s <= 1, between M and V is
+    stabilised. Continuous-time frequency responses on a log grid from 1e-4 of the Nyquist
+    frequency pi / Ts up to it: the loop bandwidths here are far below pi / Ts."""
+    w = np.geomspace(1e-4 * np.pi / Ts, np.pi / Ts, points)
+    s = 1j * w
+    pv = np.polyval
+    Mv, Vv = pv(M.b, s) / pv(M.a, s), pv(V.b, s) / pv(V.a, s)
+    L = Mv * pv(ctrl.q, s) / pv(ctrl.p, s)
+    with np.errstate(all="ignore"):
+        val = np.abs((Vv / Mv - 1.0) * L / (1.0 + L))
+    return float(np.max(val)) if np.all(np.isfinite(val)) else float("inf")
+
+
+def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limits, r, r0, r1,
+                 t_step, grid, steps, history, validation, common) -> DesignChoice:
+    from .yk import Model
+    M = Model.of(a, b)
+    if not history:
+        raise DesignError("rule model_aware needs the outcome of at least one record")
+    if len(history) == 1:
+        c = choose_design(a, b, mu=mu, phi=phi, observer=observer, rule="zero_overshoot",
+                          redesign_index=1, factor=factor, max_overshoot_pct=max_overshoot_pct,
+                          Ts=Ts, limits=limits, r=r, r0=r0, r1=r1, t_step=t_step, grid=grid,
+                          steps=steps)
+        chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
+        return _with_reason(chk.check(c.controller, M), "first redesign: the scenario's phi with "
+                                                         "the identified model")
+    chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
+    J_ref = min(o.J_common for o in history)
+    J_max = (1 + J_PREDICTED_TOL) * J_ref
+    # the best record from the second on (estimation 1 ran the a-priori design): shortest settling
+    kept_bound = [j for j in range(1, len(history))
+                  if history[j].overshoot_pct <= max_overshoot_pct + OVERSHOOT_TOL_PCT]
+    best = (min(kept_bound, key=lambda j: (history[j].settling_s, history[j].J_common))
+            if kept_bound else None)
+    if best is None:                      # no record kept its overshoot bound: only new designs
+        hb = history[-1]
+        keep = None
+    else:
+        hb = history[best]
+        keep = chk.check(hb.controller, hb.design_model, "", best + 1)
+    # a new design (from the third record on) whose record did worse than the best earlier one
+    # (judge) made the measured loop worse: the next design goes back to the best record's
+    # controller (keep), and that bandwidth and faster ones are not tried again
+    phi_failed = max((history[j].phi for j in range(2, len(history))
+                      if np.isfinite(history[j].validated_settling_s)
+                      and judge(history[:j + 1], max_overshoot_pct)[0]), default=0.0)
+    candidates = []
+    for phi_i in (hb.phi, hb.phi / factor):
+        for o in _observer_grid(a, b, mu, phi_i, grid):
+            try:
+                ctrl = lq_design(a, b, mu, phi_i, -o)
+            except DesignError:
+                continue
+            c = chk.check(ctrl, M)
+            if (np.isfinite(c.validated_settling_s) and c.robustness < 1.0
+                    and c.predicted_overshoot_pct <= max_overshoot_pct
+                    and c.validated_overshoot_pct <= max_overshoot_pct and c.predicted_J_common <= J_max
+                    and not c.controller.phi <= phi_failed * (1 + 1e-9)):
+                candidates.append(c)
+    if not candidates and keep is None:
+        raise DesignError("rule model_aware: no record so far kept its overshoot bound and no new "
+                          "design passes the checks on the validation model (stable, overshoot <= "
+                          f"{max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
+    if keep is None:
+        top = min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+        return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): no earlier record kept "
+                                 f"its overshoot bound; settles in {top.validated_settling_s:.0f} s "
+                                 "on the validation model")
+    if not candidates:
+        return _with_reason(keep, f"keep the controller of estimation {best + 1} (best record): no "
+                                  "new design passes the checks on the validation model (stable, "
+                                  f"overshoot <= {max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
+    top = min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+    if top.validated_settling_s <= (1 - GAIN) * keep.validated_settling_s:
+        return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): settles in "
+                                 f"{top.validated_settling_s:.0f} s on the validation model against "
+                                 f"{keep.validated_settling_s:.0f} s for the controller of "
+                                 f"estimation {best + 1}, J^Delta predicted "
+                                 f"{top.predicted_J_common:.4g} <= {J_max:.4g}")
+    return _with_reason(keep, f"keep the controller of estimation {best + 1} (best record): the best "
+                              f"new design settles in {top.validated_settling_s:.0f} s on the "
+                              f"validation model against {keep.validated_settling_s:.0f} s, a gain "
+                              f"below {GAIN:.0%}")
+
+
+def _observer_grid(a, b, mu, phi_i, grid):
+    """Observer roots from 1/50 to 5x the magnitude of the LQ poles (log grid)."""
+    probe = lq_design(a, b, mu, phi_i, -1.0)
+    w = float(np.max(np.abs(np.roots(probe.m2))))
+    return np.geomspace(w / 50, 5 * w, grid)
+
+
+def _with_reason(c: DesignChoice, reason: str) -> DesignChoice:
+    return DesignChoice(c.controller, c.predicted_overshoot_pct, c.predicted_settling_s,
+                        c.validated_overshoot_pct, c.validated_settling_s, c.predicted_J_common,
+                        reason, c.kept_from, c.design_model, c.robustness)
 
 
 def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_index: int,
                   factor: float, max_overshoot_pct: float, Ts: float, limits, r, r0: float,
                   r1: float, t_step: float, grid: int = 48, steps=None,
-                  phi_next: float | None = None) -> DesignChoice:
+                  phi_next: float | None = None, history=None, validation=None,
+                  common=None) -> DesignChoice:
     """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring).
 
     ``steps`` (a list of :class:`pyid.metrics.SetpointStep`) makes the prediction use every step
     of a set-point profile (the worst overshoot and settling time); without it the single step
-    r0 -> r1 at t_step is used."""
+    r0 -> r1 at t_step is used. Rule ``model_aware`` also needs ``history`` (the
+    :class:`Outcome` of every record so far), ``validation`` (the validation model V of the last
+    record, a :class:`pyid.yk.Model`) and ``common`` (the campaign's (mu, phi) of J^Delta)."""
+    if rule == "model_aware":
+        if validation is None or common is None:
+            raise DesignError("rule model_aware needs the validation model and the common weights")
+        return _model_aware(a, b, mu=mu, phi=phi, observer=observer, factor=factor,
+                            max_overshoot_pct=max_overshoot_pct, Ts=Ts, limits=limits, r=r, r0=r0,
+                            r1=r1, t_step=t_step, grid=grid, steps=steps, history=list(history or []),
+                            validation=validation, common=common)
     if rule == "fixed":
         ctrl = lq_design(a, b, mu, phi, observer)
         ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)

@@ -113,7 +113,52 @@ def _comparison_lines(results) -> list:
     return lines
 
 
-def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
+def _fig_campaign(d: Path, rows) -> str:
+    """The campaign figure: settling (2 % and 5 %), overshoot, J^Delta (common weights) and the
+    identified model's gain per estimation."""
+    idx = [r.index for r in rows]
+    fig, axs = plt.subplots(4, 1, figsize=(6, 7), sharex=True)
+    axs[0].plot(idx, [r.settling_s for r in rows], "o-", label="2 % band")
+    axs[0].plot(idx, [r.settling_5pct_s for r in rows], "s--", label="5 % band")
+    axs[0].set_ylabel("settling [s]"); axs[0].legend(fontsize=8)
+    axs[1].plot(idx, [r.overshoot_pct for r in rows], "o-")
+    axs[1].set_ylabel("overshoot [%]")
+    axs[2].semilogy(idx, [r.J_common for r in rows], "o-")
+    axs[2].set_ylabel("J^Δ (common)")
+    axs[3].plot(idx, [r.gain for r in rows], "o-")
+    axs[3].set_ylabel("model gain")
+    for j, r in enumerate(rows):
+        if r.kept_from:
+            axs[0].annotate(f"kept {r.kept_from}", (r.index, r.settling_s), fontsize=7,
+                            textcoords="offset points", xytext=(0, 6), ha="center")
+    for ax in axs:
+        ax.grid(True, which="both", alpha=0.3)
+    axs[-1].set_xticks(idx); axs[-1].set_xlabel("estimation")
+    fig.subplots_adjust(left=0.16, right=0.97, top=0.98, bottom=0.08, hspace=0.1)
+    fig.savefig(d / "campaign.png", dpi=110); plt.close(fig)
+    return "campaign.png"
+
+
+def _campaign_lines(d: Path, sc, results, stopped) -> list:
+    from .campaign import campaign_rows
+    rows = campaign_rows(results)
+    rd = sc.design.redesign
+    n = sc.estimations
+    head = (f"`estimations: auto` (at most {sc.max_estimations}): stopped after estimation "
+            f"{len(results)}: {stopped}." if n == "auto" else f"{n} estimations (fixed number).")
+    lines = ["", "## Campaign", "", head + f" Redesign rule `{rd.rule}` (docs/method.md section 7).",
+             "", "| estimation | φ | controller | overshoot % | settling s (2 %) | settling s (5 %) | "
+             "J^Δ common | model gain | why this design |", "|---|---|---|---|---|---|---|---|---|"]
+    for r in rows:
+        who = "a-priori" if r.index == 1 else (f"kept from {r.kept_from}" if r.kept_from else "new")
+        lines.append(f"| {r.index} | {r.phi:.4g} | {who} | {r.overshoot_pct:.2f} | {r.settling_s:.0f} | "
+                     f"{r.settling_5pct_s:.0f} | {r.J_common:.4g} | {r.gain:.4g} | "
+                     f"{(r.reason or '–').replace('|', '/')} |")
+    lines += ["", f"![campaign]({_fig_campaign(d, rows)})"]
+    return lines
+
+
+def write_report(d: Path, sc, results, nominal, u_op: float, prep=None, stopped=None) -> None:
     d = Path(d)
     y_op = sc.operating_point.y
     figs = [_fig_loop(d, est, y_op, u_op, sc) for est in results]
@@ -147,11 +192,12 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
              f"- design: μ = {sc.design.mu}, φ = {sc.design.phi}, observer {sc.design.observer}, "
              f"redesign rule `{sc.design.redesign.rule}`",
              "- versions: " + ", ".join(f"{k} {v}" for k, v in _versions().items()), "",
-             "Overshoot and settling time (2 % band; 5 % band in brackets) are measured on the "
-             "**noise-free** plant output (the FMU's temperature before measurement noise is added). "
-             "J^Δ (eq. 15) with each design's own weights and, for a comparison across the campaign, "
-             "with the first design's weights (common); its u̇-term uses the controller's input for "
-             "the noise-free output (docs/method.md section 9).", "",
+             "Overshoot, settling time (2 % band; 5 % band in brackets) and J^Δ are measured on the "
+             "**reference response** of each estimation: the same controller on the same plant FMU "
+             "without measurement noise (`estimation_<i>/reference_response.csv`; with σ = 0 the "
+             "record itself). The identification uses the noisy record. J^Δ (eq. 15) with each "
+             "design's own weights and, for a comparison across the campaign, with the first "
+             "design's weights (common) (docs/method.md section 9).", "",
              "## Summary", "",
              "| estimation | overshoot % (predicted) | settling s (predicted) [5 %] | J^Δ own | "
              "J^Δ y-term | J^Δ u̇-term | J^Δ common | controller C_i = q/p | identified model |",
@@ -191,6 +237,7 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
             + " — the run was allowed by operating_point.allow_unreachable_setpoint."]
     lines += ["", "Predicted: the model loop of C_i with the model it was designed for. "
               f"J^Δ weights: μ and φ of each design (φ = {', '.join(f'{e.J.phi:g}' for e in results)})."]
+    lines += _campaign_lines(d, sc, results, stopped)
     lines += _comparison_lines(results)
     lines += ["", "Tables: `summary.csv`, `iterations.csv`, `comparison.csv`; time series: "
               "`estimation_<i>/*.csv`.", "",

@@ -52,7 +52,10 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "settling_t
                    "identification_converged",
                    "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
                    "predicted_settling_time_s", "y0", "start_settled_s", "start_method",
-                   "steps_settled"]
+                   "steps_settled", "validated_overshoot_pct", "validated_settling_time_s",
+                   "predicted_J_delta_common", "robustness", "kept_from", "redesign_reason",
+                   "validation_model_num", "validation_model_den", "validation_rms",
+                   "model_open_loop_rms"]
 STEP_COLUMNS = ["estimation", "step", "time_s", "r_from", "r_to", "overshoot_pct", "settling_time_s",
                 "settled"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
@@ -133,6 +136,7 @@ class ResultWriter:
         self._opened_by_start = False
         self.final = None              # the last terminal status written (finished/failed/...)
         self.notes: list[str] = []
+        self.stopped = None            # estimations: auto -- why the campaign stopped
 
     # -- ownership -------------------------------------------------------------------------------
     def open(self) -> "ResultWriter":
@@ -280,6 +284,10 @@ class ResultWriter:
     def plant_loop_path(self, i: int) -> Path:
         return self.dir / f"estimation_{i}" / "plant_loop.csv"
 
+    def reference_path(self, i: int) -> Path:
+        """The noise-free twin of record i (the reference response the metrics are taken on)."""
+        return self.dir / f"estimation_{i}" / "reference_response.csv"
+
     def model_loop(self, i: int, ml) -> None:
         y_op = self.scenario.operating_point.y
         pd.DataFrame({"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
@@ -310,6 +318,14 @@ class ResultWriter:
                fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s),
                fmt_float(est.start.y0) if est.start else "", fmt_float(est.start.settled_s) if est.start else "",
                est.start.how if est.start else "", est.steps_settled]
+        d, V = est.design, est.validation
+        row += [fmt_float(d.validated_overshoot_pct) if d else "",
+                fmt_float(d.validated_settling_s) if d else "",
+                fmt_float(d.predicted_J_common) if d else "",
+                fmt_float(d.robustness) if d else "", d.kept_from if d else 0,
+                d.reason if d else "",
+                fmt_poly(V.model.b) if V else "", fmt_poly(V.model.a) if V else "",
+                fmt_float(V.rms) if V else "", fmt_float(V.rms_design) if V else ""]
         with open(self.dir / "summary.csv", "a", newline="") as f:
             csv.writer(f).writerow(row)
         with open(self.dir / "iterations.csv", "a", newline="") as f:
@@ -349,9 +365,11 @@ class ResultWriter:
         if self.scenario.output.figures:
             self.phase(len(results), "report")
             write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
-                         getattr(self, "prep", None))
+                         getattr(self, "prep", None), self.stopped)
         missed = [e for e in results if not e.converged]
         text = f"finished: scenario {self.scenario.name}, {len(results)} estimations"
+        if self.stopped:
+            text += f" (estimations: auto; stopped: {self.stopped})"
         if missed:
             text += "; " + goal_problem(missed, self.scenario)
         self.final = text

@@ -128,7 +128,7 @@ class NominalSpec(_Strict):
 
 
 class RedesignSpec(_Strict):
-    rule: Literal["fixed", "zero_overshoot", "evidence"] = "zero_overshoot"
+    rule: Literal["fixed", "zero_overshoot", "evidence", "model_aware"] = "model_aware"
     factor: float = Field(1.5, ge=1.0)
     max_overshoot_pct: float = Field(0.5, ge=0)
 
@@ -184,8 +184,12 @@ class Scenario(_Strict):
         T_s of controller, identifier and communication step [s].
     horizon : float
         Length of one record [s], a whole number of ``sampling_time``.
-    estimations : int
-        Number of records / estimations.
+    estimations : int or "auto"
+        Number of records / estimations; ``auto``: run until an estimation improves neither
+        the settling time nor J^Delta by more than the margins of :mod:`pyid.campaign`, at most
+        ``max_estimations``.
+    max_estimations : int
+        The most estimations of an ``auto`` campaign (default 8; ignored for a number).
 
     Examples
     --------
@@ -206,7 +210,8 @@ class Scenario(_Strict):
     noise: NoiseSpec = Field(default_factory=NoiseSpec)
     nominal: NominalSpec
     design: DesignSpec
-    estimations: int = Field(3, ge=1, le=100)
+    estimations: Union[Literal["auto"], int] = Field(3)
+    max_estimations: int = Field(8, ge=2, le=100)
     identification: IdentificationSpec = Field(default_factory=IdentificationSpec)
     output: OutputSpec = Field(default_factory=OutputSpec)
     limits: LimitsSpec = Field(default_factory=LimitsSpec)
@@ -225,6 +230,23 @@ class Scenario(_Strict):
                                  "increasing")
         return v
 
+    @field_validator("estimations", mode="before")
+    @classmethod
+    def _estimations(cls, v):
+        if v == "auto":
+            return v
+        if isinstance(v, float) and v.is_integer():
+            v = int(v)
+        if isinstance(v, bool) or not isinstance(v, int) or not 1 <= v <= 100:
+            raise ValueError("estimations must be a whole number in 1..100 or 'auto'")
+        return v
+
+    @property
+    def max_records(self) -> int:
+        """The most records this scenario runs: ``estimations``, or ``max_estimations`` for
+        ``auto``."""
+        return self.max_estimations if self.estimations == "auto" else int(self.estimations)
+
     @model_validator(mode="after")
     def _steps(self):
         n = self.horizon / self.sampling_time
@@ -238,8 +260,8 @@ class Scenario(_Strict):
         if steps > lim.max_steps:
             raise ValueError(f"horizon/sampling_time = {steps} steps per record exceeds "
                              f"limits.max_steps = {lim.max_steps} (raise it on purpose)")
-        if steps * self.estimations > lim.max_total_steps:
-            raise ValueError(f"{self.estimations} estimations x {steps} steps = {steps * self.estimations} "
+        if steps * self.max_records > lim.max_total_steps:
+            raise ValueError(f"{self.max_records} estimations x {steps} steps = {steps * self.max_records} "
                              f"steps exceeds limits.max_total_steps = {lim.max_total_steps} "
                              "(raise it on purpose)")
         mb = self.estimated_memory_mb
@@ -252,7 +274,7 @@ class Scenario(_Strict):
     def estimated_memory_mb(self) -> float:
         """Rough memory of the records: every estimation keeps its record (k, t, 6 signals and
         the monitors per step) and the model loop (6 signals)."""
-        values_per_step = (2 + 6 + len(self.plant.monitor) + 6) * self.estimations
+        values_per_step = (2 + 6 + len(self.plant.monitor) + 6) * self.max_records
         return self.steps * values_per_step * BYTES_PER_VALUE / 1e6
 
     # -- derived paths ---------------------------------------------------------------------------

@@ -48,8 +48,8 @@ def run_study(sc, seeds: int = 50, sigmas=(0.02, 0.2), estimations: int = 1,
         raise StudyError(f"seeds must be >= 1, got {seeds}")
     if not sigmas or any(not (s > 0 and np.isfinite(s)) for s in sigmas):
         raise StudyError(f"sigma values must be positive and finite, got {list(sigmas)}")
-    if not 1 <= estimations <= sc.estimations:
-        raise StudyError(f"estimations must be in 1..{sc.estimations}, got {estimations}")
+    if not 1 <= estimations <= sc.max_records:
+        raise StudyError(f"estimations must be in 1..{sc.max_records}, got {estimations}")
     rows = []
     t0 = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="pyid-study-") as tmp:

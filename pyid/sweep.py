@@ -265,6 +265,12 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
                     "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": last.tail_error,
                     "overshoot_pct": last.overshoot_pct, "settling_time_s": last.settling_time_s,
                     "J_delta": last.J.J, "J_delta_first": res[0].J.J,
+                    "estimations": len(res),
+                    "overshoot_first": res[0].overshoot_pct,
+                    "settling_time_first": res[0].settling_time_s,
+                    "J_common_first": res[0].J_common.J, "J_common_last": last.J_common.J,
+                    "overshoot_later_max": max((e.overshoot_pct for e in res[1:]), default=float("nan")),
+                    "paper_shape": paper_shape(res),
                     "model_num": " ".join(f"{c:.10g}" for c in last.model.b),
                     "model_den": " ".join(f"{c:.10g}" for c in last.model.a),
                     "controller_num": " ".join(f"{c:.10g}" for c in last.controller.q),
@@ -272,15 +278,28 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         if records:
             record = _pack_record(last.plant, record_points)
     except Exception as exc:           # reported per variant; the sweep goes on
-        row.update({"status": "failed", "stable": False, "settled": False, "error": error_line(exc),
+        row.update({"status": "failed", "stable": False, "settled": False, "paper_shape": False,
+                    "error": error_line(exc),
                     "traceback": traceback.format_exc()})
     row["wall_s"] = time.perf_counter() - t0
     row["worker"] = _worker_address()
     return {"row": row, "record": record}
 
 
+def paper_shape(res) -> bool:
+    """The paper's shape of a campaign (docs/method.md section 7): the first estimation
+    overshoots by at least 10 %, every later one by at most 1 %, and the last settles sooner and
+    has a smaller J^Delta (common weights) than the first. False for a single estimation."""
+    if len(res) < 2:
+        return False
+    first, last = res[0], res[-1]
+    return bool(first.overshoot_pct >= 10.0 and all(e.overshoot_pct <= 1.0 for e in res[1:])
+                and last.settling_time_s < first.settling_time_s
+                and last.J_common.J < first.J_common.J)
+
+
 COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "overshoot_pct", "settling_time_s", "J_delta",
-                 "J_delta_first", "model_num", "model_den", "controller_num", "controller_den",
+                 "J_delta_first", "paper_shape", "estimations", "model_num", "model_den", "controller_num", "controller_den",
                  "noise_seed", "error"]
 # in the JSON, not compared between runs: where and how long, and how many attempts
 VOLATILE = ("wall_s", "worker", "attempts")

@@ -151,9 +151,13 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
                                           or "none"), "",
               f"- stabilised: **{k_stable} of {n}** ({100 * frac:.1f} %, 95 % interval "
               f"{100 * lo:.1f}–{100 * hi:.1f} %, Clopper–Pearson; failed variants count as not "
-              "stabilised): error in the last fifth of the record below 20 % of the step",
+              "stabilised): error in the last fifth of the record below 5 % of the step "
+              "(`plant_loop_converged`)",
               f"- settled in the 2 % band within the record: "
               f"{int(table['settled'].astype(bool).sum()) if n else 0} of {n}",
+              f"- the paper's shape (estimation 1 overshoot >= 10 %, every later one <= 1 %, the last "
+              f"settling sooner and with a smaller J^Δ common than the first): "
+              f"{int(table['paper_shape'].astype(bool).sum()) if n and 'paper_shape' in table else 0} of {n}",
               f"- failed: {n_failed}",
               f"- overshoot of the last estimation: {spread('overshoot_pct')} %",
               f"- settling time of the last estimation: {spread('settling_time_s')} s",

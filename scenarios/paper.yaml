@@ -5,7 +5,7 @@ description: |
   iterations of the modified dual-YK identification. Estimation 1 runs the a-priori LQ
   controller designed from the linearisation of the Modelica model with mismatched kinetics
   (k x 1.5, E = 10 kJ/mol instead of 40 kJ/mol); estimations 2 and 3 run controllers redesigned
-  from the models identified on the previous record (rule zero_overshoot, see pyid/redesign.py).
+  from the models identified on the previous record (rule model_aware, see pyid/redesign.py).
 plant:
   fmu: ../fmus/CSTR.fmu
   input: {name: q_CH_cmd, scale: 1.0e-6, range: [0.0, 2.33], unit: cm3/s}   # user units cm^3/s
@@ -30,6 +30,6 @@ design:
   mu: 1.0
   phi: 1.0e6
   observer: -0.003
-  redesign: {rule: zero_overshoot, factor: 1.5, max_overshoot_pct: 0.5}
+  redesign: {rule: model_aware, factor: 1.5, max_overshoot_pct: 0.5}
 estimations: 3
 identification: {iterations: 10, standard_order: 3}

@@ -29,6 +29,6 @@ design:
   mu: 1.0
   phi: 1.0e6
   observer: -0.003
-  redesign: {rule: zero_overshoot, factor: 1.5, max_overshoot_pct: 0.5}
+  redesign: {rule: model_aware, factor: 1.5, max_overshoot_pct: 0.5}
 estimations: 2
 identification: {iterations: 10, standard_order: 3}

@@ -38,7 +38,14 @@ def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
     line and exit 130, not a traceback."""
     import signal
     import time
+    # the interpreter's own start-up (before pyid's first line) cannot be covered: measure it on
+    # this machine, under its current load, and signal after it
+    t0 = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import importlib.util; importlib.util.find_spec('pyid')"],
+                   check=True)
+    startup = time.perf_counter() - t0
     for delay in (0.05, 0.12, 0.2, 0.4):     # CPython once turned some of these into exit -2
+        delay += startup
         p = subprocess.Popen([sys.executable, "-m", "pyid", "run", str(ROOT / "scenarios" / "short.yaml"),
                               "--out", str(tmp_path / f"o{delay}"), "--quiet"], stderr=subprocess.PIPE,
                              text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))

@@ -30,3 +30,33 @@ def test_pi_block_example_compares_pi_with_the_iterated_lq_design(tmp_path):
     pi_settling = float(rows[0].split("|")[3])
     assert 0 < pi_settling < 1450
     assert (tmp_path / "ex" / "comparison.png").stat().st_size > 0
+
+
+def test_campaign_acceptance_example_checks_a_campaign(tmp_path):
+    out = _run("campaign_acceptance.py", "--scenario", ROOT / "scenarios" / "paper.yaml",
+               "--estimations", 4, cwd=tmp_path)
+    lines = out.splitlines()
+    assert lines[0].startswith("## paper, sigma 0.02, seed 20021") and lines[-1] == "OK", out
+    assert [ln.split()[0] for ln in lines[1:5]] == ["1", "2", "3", "4"]
+    assert "kept 3" in lines[4]
+
+
+def test_campaign_acceptance_violations_are_found():
+    sys.path.insert(0, str(ROOT / "examples"))
+    try:
+        from campaign_acceptance import violations
+    finally:
+        sys.path.pop(0)
+
+    class J:
+        def __init__(self, J):
+            self.J = J
+
+    class E:
+        def __init__(self, i, ov, st, J_):
+            self.index, self.overshoot_pct, self.settling_time_s, self.J_common = i, ov, st, J(J_)
+    good = [E(1, 12, 1800, 1000), E(2, 0.1, 1200, 7), E(3, 0.0, 1210, 7.6)]
+    assert violations(good) == []
+    assert "settling" in violations(good[:2] + [E(3, 0, 1230, 7)])[0]
+    assert "J^Delta" in violations(good[:2] + [E(3, 0, 1200, 7.8)])[0]
+    assert "overshoot" in violations(good[:1] + [E(2, 1.2, 1200, 7)])[0]

@@ -28,7 +28,8 @@ def test_short_scenario_end_to_end(short_run):
     assert list(it["iteration"]) == [1, 2, 3, 4, 5]
     assert (tmp_path / "status.txt").read_text().startswith("finished")
     report = (tmp_path / "report.md").read_text()
-    assert "sha256" in report and "noise-free" in report
+    assert "sha256" in report and "reference response" in report and "## Campaign" in report
+    assert (tmp_path / "campaign.png").is_file()
 
 
 def test_failure_mid_run_keeps_partial_record(tmp_path, monkeypatch):

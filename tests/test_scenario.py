@@ -59,7 +59,7 @@ def test_wrong_type(tmp_path):
     with pytest.raises(ScenarioError, match=r"s\.yaml: key 'design\.mu': .*valid number.*\(got 'large'\)"):
         load_scenario(write(tmp_path, d))
     d = paper(); d["estimations"] = 0
-    with pytest.raises(ScenarioError, match=r"key 'estimations': .*greater than or equal to 1"):
+    with pytest.raises(ScenarioError, match=r"key 'estimations': .*whole number in 1..100 or 'auto'"):
         load_scenario(write(tmp_path, d))
 
 

@@ -208,7 +208,7 @@ def test_killed_worker_variant_is_resubmitted_and_late_worker_gets_work(cluster,
     client_dir.mkdir(parents=True)
     # longer variants (3 estimations) so that the kill lands in the middle of one
     sc = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
-    sc.update(name="short3", estimations=3)
+    sc.update(name="short3", estimations=3, horizon=2500.0)   # 2500 s: the loop settles (see above)
     sc["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
     (tmp_path / "sweeps").mkdir()
     (tmp_path / "sweeps" / "short3.yaml").write_text(yaml.safe_dump(sc))

@@ -1,0 +1,173 @@
+"""The validation model: what the last record says the identified model misses (docs/method.md 7).
+
+The identified model M = b/a keeps the nominal model's order n (first order for the CSTR), and
+the modified dual-YK scheme fits it to the closed loop it was identified in. A faster controller
+excites the plant where M is least accurate. The redesign rule (:mod:`pyid.redesign`, rule
+``model_aware``) therefore checks each candidate controller against a second model of the same
+record, one that can show the error of M: a model V of order n + 1 with n zeros,
+
+    V(s) = (c_n s^n + ... + c_0) / prod_j (s^2 + 2 zeta_j w_j s + w_j^2) [ (s + p) ]      (22b)
+
+with w_j, zeta_j, p > 0, so V is stable by construction, and with free numerator coefficients,
+so right-half-plane zeros are allowed. It is fitted to the record by output error: the
+open-loop simulation of V, driven by the applied input u from rest and ZOH-exact, is fitted
+to the measured output y. In closed loop the direct output-error fit is consistent when the
+noise is white measurement noise, because then its noise structure (H = 1) is the true one. It
+starts from M times an extra pole at 2 and at 10 times M's slowest pole, and keeps the better fit.
+V is never used for the design: the controller is always designed from M. V is only used for
+three checks of a candidate controller: closed-loop stability, the predicted overshoot and
+settling, and the predicted performance error J^Delta between V and M in the loop.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.optimize
+import scipy.signal
+
+from . import poly
+from .model_loop import plant_ss
+from .yk import Model
+
+__all__ = ["ValidationModel", "validation_model", "open_loop_output"]
+
+
+@dataclass(frozen=True)
+class ValidationModel:
+    """V of eq. (22b), fitted to one record.
+
+    Parameters
+    ----------
+    model : Model
+        V in deviation variables (order n + 1 with n zeros), or M itself when no V of that
+        form fits the record better (see ``note``).
+    rms, rms_design : float
+        The rms open-loop output error of V and of M on the record [output units].
+    note : str
+        Empty, or why V is M.
+    """
+    model: Model
+    rms: float
+    rms_design: float
+    note: str = ""
+
+
+def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
+    """Output of ``model`` driven from rest by the staircase u (ZOH-exact, deviations).
+
+    With well separated poles p_i (residues r_i) the ZOH equivalent is the sum of first-order
+    terms r_i (e^{p_i Ts} - 1) / p_i / (z - e^{p_i Ts}), one complex recursion each; near-repeated
+    poles use the discretised state space (:func:`pyid.model_loop.plant_ss`)."""
+    u = np.asarray(u, float)
+    poles = np.roots(model.a)
+    gaps = np.where(np.eye(poles.size, dtype=bool), np.inf, np.abs(poles[:, None] - poles[None, :]))
+    if poles.size and np.all(poles != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(poles)):
+        p = poles
+        res = np.polyval(model.b, p) / np.polyval(np.polyder(model.a), p)   # simple poles
+        z = np.exp(p * Ts)
+        c = res * (z - 1.0) / p
+        den = np.poly(z)
+        num = np.zeros(z.size + 1, complex)
+        for i in range(z.size):
+            num[1:] += c[i] * np.poly(np.delete(z, i))
+        return scipy.signal.lfilter(num.real, den.real, u)
+    Phi, Gam, C, D = plant_ss(model.a, model.b, Ts)
+    num, den = scipy.signal.ss2tf(Phi, Gam.reshape(-1, 1), C.reshape(1, -1), [[D]])
+    return scipy.signal.lfilter(np.ravel(num), den, np.asarray(u, float))
+
+
+def _factors(roots) -> tuple[list, list]:
+    """The stable roots as quadratic factors (log w, log zeta) and at most one real (log p)."""
+    roots = sorted(roots, key=lambda z: (abs(z), z.imag))
+    cplx = [z for z in roots if z.imag > 1e-12 * abs(z)]
+    real = [z.real for z in roots if abs(z.imag) <= 1e-12 * abs(z)]
+    quads = [(np.log(abs(z)), np.log(-z.real / abs(z))) for z in cplx]
+    while len(real) >= 2:
+        r1, r2 = real.pop(0), real.pop(0)
+        w = np.sqrt(r1 * r2)
+        quads.append((np.log(w), np.log(-(r1 + r2) / (2 * w))))
+    return quads, [np.log(-r) for r in real]
+
+
+def _denominator(quads, reals) -> np.ndarray:
+    a = np.array([1.0])
+    for lw, lz in quads:
+        w, z = np.exp(lw), np.exp(lz)
+        a = poly.mul(a, [1.0, 2 * z * w, w * w])
+    for lp in reals:
+        a = poly.mul(a, [1.0, np.exp(lp)])
+    return a
+
+
+def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
+    """Fit V of eq. (22b), order n + 1 with n zeros, to one closed-loop record by output error.
+
+    Parameters
+    ----------
+    u, y : array_like, shape (N,)
+        Applied input and measured output of the record, deviations from the operating point.
+    Ts : float
+        Sampling time [s].
+    model : Model
+        M, the identified model of this record (stable, strictly proper, order n).
+
+    Returns
+    -------
+    ValidationModel
+        V and its fit; V = M (with a ``note``) when no V fits the record better than M.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from pyid.yk import Model
+    >>> from pyid.validation import open_loop_output, validation_model
+    >>> M = Model.of([300.0, 1.0], [-3.6])
+    >>> truth = Model.of(np.polymul([200.0, 1.0], [60.0, 1.0]), [-3.6 * 150.0, -3.6])
+    >>> u = np.where(np.arange(3000) >= 100, -0.8, 0.0) + 0.1 * np.sin(np.arange(3000) / 40)
+    >>> v = validation_model(u, open_loop_output(truth, u, 1.0), 1.0, M)
+    >>> np.round(np.sort(-np.roots(v.model.a)) ** -1, 3), np.round(-1 / np.roots(v.model.b), 3)
+    (array([200.,  60.]), array([150.]))
+    """
+    u, y = np.asarray(u, float), np.asarray(y, float)
+    n = poly.degree(model.a)
+    rms_m = float(np.sqrt(np.mean((open_loop_output(model, u, Ts) - y) ** 2)))
+    roots = np.roots(model.a)
+    if np.any(roots.real >= 0):
+        return ValidationModel(model, rms_m, rms_m, "M is not stable: V = M")
+    slow = float(np.min(np.abs(roots)))
+    scale = float(np.max(np.abs(model.b)))
+
+    best = None
+    for extra in (2 * slow, 10 * slow):
+        quads, reals = _factors(list(roots) + [complex(-extra)])
+        nq = len(quads)
+        # numerator: M's numerator times the extra pole (DC gain of M), padded to degree n
+        c0 = np.zeros(n + 1)
+        bm = poly.mul(model.b, [extra])
+        c0[n + 1 - bm.size:] = bm
+        theta0 = np.r_[np.ravel(quads), reals, c0 / scale]
+
+        def build(theta, nq=nq):
+            q = theta[:2 * nq].reshape(nq, 2)
+            nr = len(theta) - 2 * nq - (n + 1)
+            a = _denominator(q, theta[2 * nq:2 * nq + nr])
+            return Model(a, theta[-(n + 1):] * scale)
+
+        def resid(theta, build=build):
+            return open_loop_output(build(theta), u, Ts) - y
+        try:
+            with np.errstate(all="ignore"):
+                res = scipy.optimize.least_squares(resid, theta0, method="lm", x_scale="jac",
+                                                   xtol=1e-10, ftol=1e-12, max_nfev=600)
+        except (ValueError, np.linalg.LinAlgError):
+            continue
+        if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
+            best = (res, build)
+    if best is None:
+        return ValidationModel(model, rms_m, rms_m, "no V could be fitted: V = M")
+    res, build = best
+    rms_v = float(np.sqrt(2.0 * res.cost / y.size))
+    if not rms_v < rms_m:
+        return ValidationModel(model, rms_m, rms_m, "no V fits the record better than M: V = M")
+    return ValidationModel(build(res.x), rms_v, rms_m)

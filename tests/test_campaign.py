@@ -1,0 +1,228 @@
+"""Rule model_aware, the validation model and campaigns (docs/method.md section 7, issue 13)."""
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from pyid.campaign import STOP_J, STOP_SETTLING, stop_reason
+from pyid.controller import discretise
+from pyid.design import lq_design
+from pyid.errors import DesignError
+from pyid.model_loop import simulate_loop
+from pyid.redesign import (GAIN, J_TOL, OVERSHOOT_TOL_PCT, SETTLING_TOL, Outcome, choose_design,
+                           judge, robustness)
+from pyid.validation import open_loop_output, validation_model
+from pyid.yk import Model
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def _outcome(st, J, ov=0.0, phi=1e6, validated=float("nan")):
+    c = lq_design([1, 1 / 300], [-2 / 300], 1.0, phi, -0.003)
+    return Outcome(c, Model.of([1, 1 / 300], [-2 / 300]), st, ov, J, validated)
+
+
+# -- judge: the thresholds are what the docs say --------------------------------------------------
+@pytest.mark.parametrize("st, J, ov, worse", [
+    (1000 * (1 + SETTLING_TOL) * 0.999, 7.0, 0.0, False),
+    (1000 * (1 + SETTLING_TOL) * 1.001, 7.0, 0.0, True),
+    (1000.0, 7.0 * (1 + J_TOL) * 0.999, 0.0, False),
+    (1000.0, 7.0 * (1 + J_TOL) * 1.001, 0.0, True),
+    (1000.0, 7.0, 0.5 + OVERSHOOT_TOL_PCT - 1e-6, False),
+    (1000.0, 7.0, 0.5 + OVERSHOOT_TOL_PCT + 1e-6, True),
+    (float("inf"), 7.0, 0.0, True),
+])
+def test_judge_thresholds(st, J, ov, worse):
+    hist = [_outcome(2000.0, 900.0), _outcome(1000.0, 7.0), _outcome(st, J, ov)]
+    assert judge(hist, 0.5)[0] is worse
+
+
+def test_stop_reason_margins():
+    class E:
+        def __init__(self, i, st, J):
+            self.index, self.settling_time_s, self.J_common, self.J = i, st, None, type("J", (), {"J": J})
+    base = [E(1, 1800.0, 1000.0), E(2, 1200.0, 7.0)]
+    assert stop_reason(base[:1]) is None
+    assert stop_reason(base) is None                                      # 2 improved on 1
+    assert stop_reason(base + [E(3, 1200 * (1 - STOP_SETTLING) * 0.999, 7.0)]) is None
+    assert stop_reason(base + [E(3, 1200.0, 7.0 * (1 - STOP_J) * 0.999)]) is None
+    why = stop_reason(base + [E(3, 1200 * (1 - STOP_SETTLING) * 1.001, 7.0 * (1 - STOP_J) * 1.001)])
+    assert why and "estimation 3 improved neither" in why
+
+
+# -- the validation model ---------------------------------------------------------------------------
+def test_validation_model_recovers_a_second_order_plant_from_a_noisy_closed_loop_record():
+    """Closed loop, white measurement noise: the direct output-error fit of V is consistent, so V
+    finds the true poles and zero of a plant one order above the first-order model."""
+    truth = Model.of(np.polymul([200.0, 1.0], [60.0, 1.0]), [-3.6 * 150.0, -3.6])
+    M = Model.of([300.0, 1.0], [-3.6])                       # the first-order model of the loop
+    ctrl = lq_design(M.a, M.b, 1.0, 2e5, -0.005)
+    N = 4000
+    r = np.where(np.arange(N) >= 100, 3.0, 0.0) + np.where(np.arange(N) >= 2000, -2.0, 0.0)
+    rec = simulate_loop(truth.a, truth.b, discretise(ctrl, 1.0), r, 1.0,
+                        np.random.default_rng(1).normal(0, 0.02, N))
+    v = validation_model(rec.u, rec.y_meas, 1.0, M)
+    tau = np.sort(-1 / np.roots(v.model.a).real)
+    assert tau == pytest.approx([60.0, 200.0], rel=0.05)
+    assert -1 / np.roots(v.model.b)[0].real == pytest.approx(150.0, rel=0.05)
+    assert v.model.b[-1] / v.model.a[-1] == pytest.approx(-3.6, rel=0.005)
+    assert v.rms == pytest.approx(0.02, rel=0.05) and v.rms < v.rms_design
+
+
+def test_validation_model_of_an_exact_model_is_no_worse_than_it():
+    M = Model.of([300.0, 1.0], [-3.6])
+    u = np.where(np.arange(3000) >= 100, -0.8, 0.0)
+    y = open_loop_output(M, u, 1.0) + np.random.default_rng(0).normal(0, 0.02, 3000)
+    v = validation_model(u, y, 1.0, M)
+    assert v.rms <= v.rms_design
+    assert v.model.b[-1] / v.model.a[-1] == pytest.approx(-3.6, rel=0.01)
+
+
+def test_open_loop_output_matches_the_state_space_path_for_repeated_poles():
+    """Near-repeated poles take the state-space path; both paths give the same output."""
+    u = np.random.default_rng(2).normal(size=500)
+    a = Model.of(np.polymul([100.0, 1.0], [100.0 * (1 + 1e-9), 1.0]), [-1.0])
+    b = Model.of(np.polymul([100.0, 1.0], [100.0 * 1.01, 1.0]), [-1.0])
+    ya, yb = open_loop_output(a, u, 1.0), open_loop_output(b, u, 1.0)
+    assert np.max(np.abs(ya - yb)) < 0.02 * np.max(np.abs(ya))
+
+
+# -- robustness (22d) ---------------------------------------------------------------------------
+def test_robustness_small_gain_value():
+    M = Model.of([1, 1 / 300], [-2 / 300])
+    c = lq_design(M.a, M.b, 1.0, 1e6, -0.003)
+    assert robustness(M, M, c, 1.0) < 1e-12
+    # V = 2 M: Delta = 1 at every frequency, so the value is max |T| >= |T(0)| = 1 (integral action)
+    assert robustness(M, Model.of(M.a, 2 * M.b), c, 1.0) >= 0.95
+    # a lag that M misses, with a fast loop: a large relative error where |T| is near 1
+    V = Model.of(np.polymul([1, 1 / 300], [1.0, 0.002]), [-2 / 300 * 0.002])
+    fast = lq_design(M.a, M.b, 1.0, 1e2, -0.05)
+    assert robustness(M, V, fast, 1.0) > 1.0 > robustness(M, V, c, 1.0)
+
+
+# -- the rule itself on a linear plant ------------------------------------------------------------
+def _linear_setup():
+    M = Model.of([1, 1 / 300], [-2 / 300])
+    r = np.where(np.arange(3000) >= 100, 3.0, 0.0)
+    kw = dict(mu=1.0, phi=1e6, observer=-0.003, rule="model_aware", redesign_index=2, factor=1.5,
+              max_overshoot_pct=0.5, Ts=1.0, limits=(-50.0, 50.0), r=r, r0=0.0, r1=3.0,
+              t_step=100.0, common=(1.0, 1e6))
+    return M, kw
+
+
+def test_model_aware_exact_model_speeds_up_and_keeps_when_the_gain_is_small():
+    """V = M (nothing unmodelled): every candidate has predicted J^Delta 0, so the faster one is
+    taken while it settles at least GAIN sooner; a record that did as predicted is kept."""
+    M, kw = _linear_setup()
+    first = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=M, **kw)
+    assert first.controller.phi == 1e6 and "first redesign" in first.reason
+    hist = [_outcome(3000.0, 100.0),
+            Outcome(first.controller, M, first.validated_settling_s, 0.0, 0.0, first.validated_settling_s)]
+    nxt = choose_design(M.a, M.b, history=hist, validation=M, **kw)
+    assert nxt.kept_from == 0 and nxt.controller.phi == pytest.approx(1e6 / 1.5)
+    assert nxt.validated_settling_s <= (1 - GAIN) * first.validated_settling_s
+    assert nxt.predicted_J_common == pytest.approx(0.0, abs=1e-20)
+
+
+def test_model_aware_keeps_the_best_record_when_the_candidates_fail_the_J_check():
+    """V with a lag that M misses: the faster designs drift from their model loop, J^Delta
+    predicted above the measured best, so the best record's controller is kept unchanged."""
+    M, kw = _linear_setup()
+    V = Model.of(np.polymul([1, 1 / 300], [1.0, 1 / 80]), [-2 / 300 / 80])
+    c2 = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=V, **kw)
+    hist = [_outcome(3000.0, 100.0), Outcome(c2.controller, M, 1200.0, 0.0, 1e-6, float("nan"))]
+    keep = choose_design(M.a, M.b, history=hist, validation=V, **kw)
+    assert keep.kept_from == 2 and keep.controller is c2.controller and keep.design_model is M
+    assert "keep the controller of estimation 2" in keep.reason
+
+
+def test_model_aware_never_retries_a_bandwidth_that_made_the_loop_worse():
+    M, kw = _linear_setup()
+    c2 = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=M, **kw)
+    o2 = Outcome(c2.controller, M, 1200.0, 0.0, 7.0, float("nan"))
+    fast = lq_design(M.a, M.b, 1.0, 1e6 / 1.5, -0.003)
+    o3 = Outcome(fast, M, 1400.0, 0.0, 7.0, 1000.0)                 # predicted 1000, did 1400
+    c4 = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0), o2, o3], validation=M, **kw)
+    assert c4.kept_from == 2 or c4.controller.phi > 1e6 / 1.5 * (1 + 1e-9)
+
+
+def test_model_aware_needs_its_inputs():
+    M, kw = _linear_setup()
+    with pytest.raises(DesignError, match="validation model"):
+        choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=None, **kw)
+
+
+# -- the acceptance of issue 13 on the FMU --------------------------------------------------------
+def _campaign(tmp_path, **update):
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    sc = load_scenario(ROOT / "scenarios" / "paper.yaml")
+    sc = sc.model_copy(update=update)
+    return run_experiment(sc, tmp_path, progress=False)
+
+
+def _check_acceptance(res):
+    for e in res[2:]:
+        earlier = res[:e.index - 1]
+        assert e.settling_time_s <= 1.02 * min(x.settling_time_s for x in earlier), e.index
+        assert e.J_common.J <= 1.1 * min(x.J_common.J for x in earlier), e.index
+    assert all(e.overshoot_pct <= 1.0 for e in res[1:])
+    # the paper's shape
+    assert res[0].overshoot_pct >= 10.0
+    assert res[-1].settling_time_s < res[0].settling_time_s and res[-1].J_common.J < res[0].J_common.J
+
+
+def test_eight_estimations_never_get_worse_than_the_best_earlier(tmp_path):
+    res = _campaign(tmp_path, estimations=8)
+    assert len(res) == 8
+    _check_acceptance(res)
+    summary = pd.read_csv(tmp_path / "summary.csv")
+    assert (summary["kept_from"] >= 0).all() and summary["redesign_reason"].iloc[1].startswith("first")
+    # a kept controller is the earlier one, coefficient for coefficient
+    for e in res:
+        if e.design.kept_from:
+            assert np.array_equal(e.controller.q, res[e.design.kept_from - 1].controller.q)
+
+
+def test_auto_campaign_stops_by_itself_and_says_why(tmp_path):
+    res = _campaign(tmp_path, estimations="auto")
+    assert 2 <= len(res) <= 8
+    status = (tmp_path / "status.txt").read_text()
+    assert "stopped: estimation" in status and "improved neither" in status, status
+    report = (tmp_path / "report.md").read_text()
+    assert "## Campaign" in report and "improved neither" in report
+    assert (tmp_path / "campaign.png").is_file()
+    _check_acceptance(res)
+
+
+def test_export_next_controller_is_the_next_estimations_controller(tmp_path):
+    """The controller `pyid export` designs as 'next' after E estimations is the one the run with
+    E + 1 estimations applies in record E + 1 (same call, rebuilt from controllers.json)."""
+    from pyid.export import load_record, select_controller
+    a, b = tmp_path / "a", tmp_path / "b"
+    _campaign(a, estimations=3)
+    res4 = _campaign(b, estimations=4)
+    nxt = select_controller(load_record(a))
+    assert np.array_equal(nxt["controller"].q, res4[3].controller.q)
+    assert np.array_equal(nxt["controller"].p, res4[3].controller.p)
+
+
+def test_metrics_are_taken_on_the_noise_free_reference_response(paper_run):
+    """summary.csv's overshoot, settling and J^Delta come from reference_response.csv (the same
+    controller without measurement noise), recomputed here independently of the run."""
+    from pyid.metrics import overshoot_pct, performance_error, settling_time
+    summary = pd.read_csv(paper_run / "summary.csv")
+    for i in summary["estimation"]:
+        ref = pd.read_csv(paper_run / f"estimation_{i}" / "reference_response.csv")
+        rec = pd.read_csv(paper_run / f"estimation_{i}" / "plant_loop.csv")
+        ml = pd.read_csv(paper_run / f"estimation_{i}" / "model_loop.csv")
+        row = summary[summary["estimation"] == i].iloc[0]
+        assert (ref["y_meas"] == ref["y_dev"]).all()                 # no noise in the twin
+        assert not np.allclose(rec["y_meas"], rec["y_dev"])          # the record is noisy
+        t, y = ref["t"].to_numpy(), ref["y_dev"].to_numpy()
+        assert overshoot_pct(t, y, 0.0, 3.0, 100.0) == pytest.approx(row["overshoot_pct"], abs=1e-6)
+        assert settling_time(t, y, 0.0, 3.0, 100.0) == row["settling_time_s"]
+        J = performance_error(y, ml["y_dev"], ref["u_dev"], ml["u_dev"], 1.0, row["mu_common"],
+                              row["phi_common"])
+        assert J.J == pytest.approx(row["J_delta_common"], rel=1e-8)
