@@ -465,6 +465,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
         phi_failed = 0.0                              # rule evidence: largest phi that failed
         stopped = None
+        common = None                                 # C_1's (mu, phi): J^Delta's one yardstick
         for i in range(1, sc.max_records + 1):
             writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
             phi_next = None
@@ -481,7 +482,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                     Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
                     phi_next=phi_next, history=[e.outcome for e in results],
                     validation=results[-1].validation.model if results and results[-1].validation else None,
-                    common=common if i > 1 else None)
+                    common=common)
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc

@@ -299,7 +299,9 @@ def paper_shape(res) -> bool:
 
 
 COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "overshoot_pct", "settling_time_s", "J_delta",
-                 "J_delta_first", "paper_shape", "estimations", "model_num", "model_den", "controller_num", "controller_den",
+                 "J_delta_first", "paper_shape", "estimations", "overshoot_first",
+                 "overshoot_later_max", "settling_time_first", "J_common_first", "J_common_last",
+                 "model_num", "model_den", "controller_num", "controller_den",
                  "noise_seed", "error"]
 # in the JSON, not compared between runs: where and how long, and how many attempts
 VOLATILE = ("wall_s", "worker", "attempts")
