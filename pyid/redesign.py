@@ -58,7 +58,8 @@ from .metrics import overshoot_pct, performance_error, settling_time, step_metri
 from .model_loop import loop_is_stable, simulate_loop
 
 __all__ = ["DesignChoice", "choose_design", "robustness", "evidence_phi", "EVIDENCE_MARGIN", "Outcome", "judge",
-           "SETTLING_TOL", "J_TOL", "J_PREDICTED_TOL", "GAIN", "OVERSHOOT_TOL_PCT"]
+           "SETTLING_TOL", "J_TOL", "J_PREDICTED_TOL", "GAIN", "OVERSHOOT_TOL_PCT", "J_FLOOR_SHARE",
+           "J_floor"]
 
 # rule model_aware (docs/method.md section 7): a record did worse than the best earlier one when
 # its settling time is more than SETTLING_TOL longer or its J^Delta (common weights) more than
@@ -70,6 +71,15 @@ J_TOL = 0.10
 # the overshoot bound of the rule is on predictions; a measured record keeps it when its
 # overshoot is at most max_overshoot_pct + OVERSHOOT_TOL_PCT (the prediction's error budget)
 OVERSHOOT_TOL_PCT = 0.5
+# J^Delta below mu * (J_FLOOR_SHARE * |step|)^2 * record length -- an rms gap of 0.1 % of the
+# step over the whole record -- is noise level: the J^Delta bounds never go below it (a model
+# that is exact, J^Delta ~ 0, must not forbid every new design)
+J_FLOOR_SHARE = 1e-3
+
+
+def J_floor(mu: float, step: float, duration: float) -> float:
+    """The noise-level J^Delta: mu (J_FLOOR_SHARE |step|)^2 duration."""
+    return float(mu * (J_FLOOR_SHARE * abs(step)) ** 2 * duration)
 J_PREDICTED_TOL = 0.05
 GAIN = 0.02
 
@@ -136,17 +146,19 @@ class Outcome:
         return float(self.controller.phi)
 
 
-def judge(history, max_overshoot_pct: float) -> tuple[bool, str]:
+def judge(history, max_overshoot_pct: float, floor: float = 0.0) -> tuple[bool, str]:
     """(worse, why): did the last record of ``history`` (a list of :class:`Outcome`, oldest
-    first, at least two) do worse than the best earlier one? See the module docstring."""
+    first, at least two) do worse than the best earlier one? ``floor``: the noise-level J^Delta
+    (:func:`J_floor`). See the module docstring."""
     last, earlier = history[-1], history[:-1]
     best_st = min(o.settling_s for o in earlier)
     best_J = min(o.J_common for o in earlier)
     if not np.isfinite(last.settling_s) or last.settling_s > (1 + SETTLING_TOL) * best_st:
         return True, (f"settling {last.settling_s:.0f} s > {1 + SETTLING_TOL:g} x best earlier "
                       f"{best_st:.0f} s")
-    if not last.J_common <= (1 + J_TOL) * best_J:
-        return True, f"J^Delta {last.J_common:.4g} > {1 + J_TOL:g} x best earlier {best_J:.4g}"
+    if not last.J_common <= (1 + J_TOL) * best_J + floor:
+        return True, f"J^Delta {last.J_common:.4g} > {1 + J_TOL:g} x best earlier {best_J:.4g}" + (
+            f" + {floor:.3g}" if floor else "")
     if not last.overshoot_pct <= max_overshoot_pct + OVERSHOOT_TOL_PCT:
         return True, (f"overshoot {last.overshoot_pct:.2f} % > {max_overshoot_pct:g} + "
                       f"{OVERSHOOT_TOL_PCT:g} %")
@@ -222,7 +234,8 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                                                          "the identified model")
     chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
     J_ref = min(o.J_common for o in history)
-    J_max = (1 + J_PREDICTED_TOL) * J_ref
+    floor = J_floor(common[0], r1 - r0, len(r) * Ts)
+    J_max = (1 + J_PREDICTED_TOL) * J_ref + floor
     # the best record from the second on (estimation 1 ran the a-priori design): shortest settling
     kept_bound = [j for j in range(1, len(history))
                   if history[j].overshoot_pct <= max_overshoot_pct + OVERSHOOT_TOL_PCT]
@@ -239,7 +252,7 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     # controller (keep), and that bandwidth and faster ones are not tried again
     phi_failed = max((history[j].phi for j in range(2, len(history))
                       if np.isfinite(history[j].validated_settling_s)
-                      and judge(history[:j + 1], max_overshoot_pct)[0]), default=0.0)
+                      and judge(history[:j + 1], max_overshoot_pct, floor)[0]), default=0.0)
     candidates = []
     for phi_i in (hb.phi, hb.phi / factor):
         for o in _observer_grid(a, b, mu, phi_i, grid):

@@ -226,3 +226,20 @@ def test_metrics_are_taken_on_the_noise_free_reference_response(paper_run):
         J = performance_error(y, ml["y_dev"], ref["u_dev"], ml["u_dev"], 1.0, row["mu_common"],
                               row["phi_common"])
         assert J.J == pytest.approx(row["J_delta_common"], rel=1e-8)
+
+
+def test_exact_model_speeds_up_every_estimation_as_predicted(tmp_path):
+    """On the linear FMU (vendor/StateSpace.fmu, first order: the identified model is exact,
+    J^Delta ~ 1e-10) the rule asks for a faster loop at every redesign, and the FMU settles
+    exactly when the validation model predicted: the rule's predictions checked against an
+    independent loop (the FMU, not the model)."""
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    sc = load_scenario(ROOT / "scenarios" / "state_space.yaml").model_copy(update={"estimations": 4})
+    res = run_experiment(sc, tmp_path, progress=False)
+    st = [e.settling_time_s for e in res]
+    assert st[1] > st[2] > st[3], st
+    for e in res[2:]:
+        assert e.design.kept_from == 0 and e.controller.phi < res[e.index - 2].controller.phi
+        assert abs(e.settling_time_s - e.design.validated_settling_s) <= 1.0
+        assert e.J_common.J < 1e-8
