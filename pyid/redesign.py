@@ -186,11 +186,16 @@ class _Checker:
         self.V, self.Ts, self.limits, self.r = V, Ts, limits, r
         self.step, self.steps, self.common = (r0, r1, t_step), steps, common
 
-    def check(self, ctrl, design_model, reason="", kept_from=0) -> DesignChoice:
+    def check(self, ctrl, design_model, reason="", kept_from=0, max_overshoot=None) -> DesignChoice:
+        """The predictions of ``ctrl``; with ``max_overshoot``, a candidate whose overshoot on
+        its design model exceeds it is not simulated on V (it fails anyway: V fields inf)."""
         dm = design_model
         dc = discretise(ctrl, self.Ts, *self.limits)
         lm = simulate_loop(dm.a, dm.b, dc, self.r, self.Ts)       # dc is reset by each loop
         ov_m, st_m = _metrics(lm, *self.step, self.steps)
+        if max_overshoot is not None and not ov_m <= max_overshoot:
+            inf = float("inf")
+            return DesignChoice(ctrl, ov_m, st_m, inf, inf, inf, reason, kept_from, dm, inf)
         rob = robustness(dm, self.V, ctrl, self.Ts)
         if not loop_is_stable(self.V.a, self.V.b, dc, self.Ts):
             inf = float("inf")
@@ -260,7 +265,7 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                 ctrl = lq_design(a, b, mu, phi_i, -o)
             except DesignError:
                 continue
-            c = chk.check(ctrl, M)
+            c = chk.check(ctrl, M, max_overshoot=max_overshoot_pct)
             if (np.isfinite(c.validated_settling_s) and c.robustness < 1.0
                     and c.predicted_overshoot_pct <= max_overshoot_pct
                     and c.validated_overshoot_pct <= max_overshoot_pct and c.predicted_J_common <= J_max

@@ -159,7 +159,7 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, method="lm", x_scale="jac",
-                                                   xtol=1e-10, ftol=1e-12, max_nfev=600)
+                                                   xtol=1e-8, ftol=1e-10, max_nfev=600)
         except (ValueError, np.linalg.LinAlgError):
             continue
         if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
