@@ -1,18 +1,21 @@
 """Estimations: run the loop on the plant FMU -> identify -> design -> next record (docs/method.md 7).
 
-Estimation i (i = 1..E):
-  1. C_i is designed from model_{i-1} (model_0 = the nominal model of the scenario): C_1 is the
-     a-priori LQ design with the scenario's mu, phi and observer; C_2, C_3, ... follow the
-     redesign rule of :mod:`pyid.redesign`;
+Estimation i (i = 1..E, or until the campaign stops under ``estimations: auto``):
+  1. C_i is chosen by the redesign rule of :mod:`pyid.redesign`: C_1 is the a-priori LQ design
+     from model_0 (the nominal model) with the scenario's mu, phi and observer; C_2, C_3, ... are
+     designed from model_{i-1} or, under rule ``model_aware``, an earlier controller is kept
+     unchanged (then its design model is the model it was designed for);
   2. one closed-loop record is taken on the plant FMU with C_i in the loop (the **in-loop**
-     controller of this record);
-  3. the model loop (C_i with model_{i-1}, the model C_i was designed for) is simulated on the
-     same reference: y_c, u_c of J^Delta (15);
+     controller of this record) and, with measurement noise, its noise-free twin (the
+     reference response, on which every performance figure is measured);
+  3. the model loop (C_i with its design model) is simulated on the same reference: y_c, u_c of
+     J^Delta (15);
   4. during the record the online identifier block (:mod:`pyid.identifier`) advances the
      filters every step and updates n_R by recursive least squares; after it, the iterations of
      :func:`pyid.yk.identify` start from that estimate and run on the record with C_i as the
-     in-loop controller for every iteration; the last model is model_i;
-  5. model_i is used to design C_{i+1}, which is applied to the plant for the next record.
+     in-loop controller for every iteration; the last model is model_i; under rule
+     ``model_aware`` the validation model of the record (:mod:`pyid.validation`) is fitted;
+  5. model_i is used to choose C_{i+1}, which is applied to the plant for the next record.
 
 Results are written as the run goes (see :mod:`pyid.results`); a failure says where it stopped.
 """
