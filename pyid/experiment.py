@@ -67,7 +67,8 @@ class Estimation:
     index : int
         i = 1, 2, ...
     design_model : Model
-        model_{i-1}, the model C_i was designed for (model_0: the nominal model).
+        The model C_i was designed for: model_{i-1} (model_0: the nominal model), or an earlier
+        model when the redesign rule kept an earlier controller.
     controller : Controller
         C_i, the controller in the loop for this record (``.to_tf()`` for python-control).
     plant : pandas.DataFrame
@@ -77,10 +78,11 @@ class Estimation:
         C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
         ``.frame()`` gives a DataFrame.
     overshoot_pct, settling_time_s : float
-        Of the noise-free plant output, eqs. (24)-(25) [%, s]; settling into the 2 % band.
+        Of the reference response (the noise-free twin of the record; the record itself when
+        sigma = 0), eqs. (24)-(25) [%, s]; settling into the 2 % band.
     J : PerformanceError
-        J^Delta of eq. (15) with this design's weights (mu, phi of C_i), its y-term and u̇-term;
-        y is the noise-free output and u̇ that of the noise-free input (eq. (26)).
+        J^Delta of eq. (15) with this design's weights (mu, phi of C_i), its y-term and u̇-term,
+        on the reference response.
     identification : Identification
         The iterations on this record; ``.model`` (also ``Estimation.model``) is model_i.
     y_loop_gap : float
@@ -110,6 +112,10 @@ class Estimation:
     validation : ValidationModel or None
         Rule ``model_aware``: V of this record (:mod:`pyid.validation`), against which the next
         design's candidates are checked.
+    reference : pandas.DataFrame
+        The reference response: the same columns as ``plant`` for the same controller on the
+        same FMU without measurement noise (``plant`` itself when sigma = 0); every metric above
+        is measured on it.
 
     Examples
     --------
@@ -144,6 +150,7 @@ class Estimation:
     plant_loop_converged: bool = False  # tail_error < PLANT_LOOP_TOL of the step
     design: "object" = None             # DesignChoice of C_i
     validation: ValidationModel = None  # rule model_aware: V of this record
+    reference: "object" = None          # the noise-free twin (DataFrame), the metrics' record
 
     @property
     def outcome(self) -> Outcome:
@@ -558,7 +565,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                                               if V is not None else None),
                              tail, tail < Estimation.CONVERGED_SHARE * step_size,
                              choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
-                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V)
+                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V, ref_df)
             writer.estimation(est)
             results.append(est)
             model = ident.model
