@@ -35,3 +35,46 @@ def test_online_equals_batch_least_squares():
     a = yk.identify(rec.u, rec.y_meas, 1.0, CTRL, NOMINAL, iterations=4)
     b = yk.identify(rec.u, rec.y_meas, 1.0, CTRL, NOMINAL, iterations=4, initial_nR=online.n_R)
     assert np.allclose(a.model.coefficients(), b.model.coefficients(), rtol=1e-8)
+
+
+def rel(a, b):
+    """Norm-wise relative difference of two estimates: max |a - b| / max |b|."""
+    return float(np.max(np.abs(a - b)) / np.max(np.abs(b)))
+
+
+class Probe:
+    """Reads n_R of both identifiers at the end of every block of the batched one."""
+    inputs, outputs = (), ()
+
+    def __init__(self, batched, per_step, block):
+        self.batched, self.per_step, self.block, self.worst, self.checked = batched, per_step, block, 0.0, 0
+
+    def output(self, k, t, s):
+        if (k + 1) % self.block == 0 or k == 1999:
+            a, b = self.batched.n_R, self.per_step.n_R
+            self.worst = max(self.worst, rel(a, b))
+            self.checked += 1
+
+    def update(self, k, t, s):
+        pass
+
+
+def test_batched_identifier_equals_per_step_at_every_block_end():
+    """The batched filter update gives the per-step estimate to 1e-12 (norm-wise, relative) at
+    every block end and at the end of the record, in the middle of a block."""
+    rec = record(1.0, noise_sigma=0.1, seed=5)
+    n = 2000
+    batched = OnlineIdentifier(1.0, CTRL, NOMINAL, block=300)
+    per_step = OnlineIdentifier(1.0, CTRL, NOMINAL, block=1)
+    probe = Probe(batched, per_step, 300)
+    run([Replay(rec), per_step, batched, probe], n, 1.0, progress=False)
+    assert probe.checked == n // 300 + 1
+    assert probe.worst < 1e-12
+    Rb, fb = batched.normal_equations()
+    Rs, fs = per_step.normal_equations()
+    assert rel(Rb, Rs) < 1e-11 and rel(fb, fs) < 1e-11
+    # a block size that is not a divisor, and the default, read only at the end
+    for block in (7, None):
+        other = OnlineIdentifier(1.0, CTRL, NOMINAL, **({} if block is None else {"block": block}))
+        run([Replay(rec), other], n, 1.0, progress=False)
+        assert rel(other.n_R, per_step.n_R) < 1e-12
