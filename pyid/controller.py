@@ -114,12 +114,16 @@ class DiscreteController:
 
     def step(self, r: float, y: float) -> float:
         """Return the saturated u_k for the sample (r_k, y_k) and advance the state to k+1."""
-        e = r - y
         _, v = self.output()
+        self.advance(r - y, v)
+        return v
+
+    def advance(self, e: float, v: float) -> None:
+        """Advance the state to k+1 with the error e_k = r_k - y_k and the applied v_k = sat(u_k)
+        (the second value of :meth:`output`); :meth:`step` is output, then advance."""
         x = self.x
         self.x = [sum(map(mul, row, x)) + ge * e + gv * v
                   for row, ge, gv in zip(self.Phi, self.Ge, self.Gv)]
-        return v
 
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,

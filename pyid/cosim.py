@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import csv
 import operator
+import pickle
 import sys
 from pathlib import Path
 from typing import Protocol, Sequence
@@ -48,6 +49,8 @@ class Block(Protocol):
     feedthrough : bool, optional
         False when the inputs are read only in ``update`` (the plant): then they may come from
         later blocks. Default True.
+    updates : bool, optional
+        False when ``update`` does nothing: the master then does not call it. Default True.
 
     Methods
     -------
@@ -77,6 +80,7 @@ class Block(Protocol):
     inputs: tuple          # signals read
     outputs: tuple         # signals published in output()
     # feedthrough: bool = True  (optional) False when inputs are read in update() only
+    # updates: bool = True      (optional) False when update() does nothing (it is skipped)
 
     def output(self, k: int, t: float, s: dict) -> None: ...
 
@@ -152,10 +156,12 @@ class ReferenceBlock:
     """
     inputs = ()
     outputs = ("r",)
+    updates = False
 
     def __init__(self, steps, y_op: float):
         self.times = [st[0] for st in steps]
         self.values = [st[1] - y_op for st in steps]
+        self._span = (float("inf"), float("-inf"), 0.0)    # (lo, hi, value): none yet
 
     def value(self, t: float) -> float:
         v = self.values[0]
@@ -165,7 +171,19 @@ class ReferenceBlock:
         return v
 
     def output(self, k, t, s):
-        s["r"] = self.value(t) if len(self.times) > 1 else self.values[0]
+        if len(self.times) <= 1:
+            s["r"] = self.values[0]
+            return
+        lo, hi, v = self._span
+        x = t + 1e-9
+        if not (x >= lo and x < hi):
+            # value(t) is the same for every t whose x = t + 1e-9 passes the same steps:
+            # lo (the last step passed) <= x < hi (the first step not passed)
+            v = self.value(t)
+            lo = max((ti for ti in self.times if x >= ti), default=float("-inf"))
+            hi = min((ti for ti in self.times if not x >= ti), default=float("inf"))
+            self._span = (lo, hi, v)
+        s["r"] = v
 
     def update(self, k, t, s):
         pass
@@ -194,6 +212,7 @@ class NoiseBlock:
     """
     inputs = ("y",)
     outputs = ("y_dev", "y_meas")
+    updates = False
 
     def __init__(self, sigma: float, seed: int, n: int, y_op: float):
         self.noise = (np.random.default_rng(seed).normal(0.0, sigma, n) if sigma > 0
@@ -235,11 +254,12 @@ class ControllerBlock:
 
     def output(self, k, t, s):
         _, v = self.ctrl.output()
+        self._v = v
         s["u_dev"] = v
         s["u"] = v + self.u_op
 
     def update(self, k, t, s):
-        self.ctrl.step(s["r"], s["y_meas"])
+        self.ctrl.advance(s["r"] - s["y_meas"], self._v)     # = ctrl.step(r, y_meas)
 
 
 class Recorder:
@@ -253,6 +273,11 @@ class Recorder:
         CSV file to stream to (floats as repr: an exact round trip); none: memory only.
     flush_every : int, optional
         Rows between flushes (default 200).
+    writer : {"process", "inline"}, optional
+        Who formats and writes the rows: "process" (default) the writer child process of
+        :mod:`pyid.rowwriter`, off the loop's core (in-process when it cannot be started);
+        "inline": this process, at every flush (the per-step mode). The file is the same, and
+        complete when :meth:`close` returns.
 
     Examples
     --------
@@ -267,8 +292,12 @@ class Recorder:
     {'k': [0, 1, 2], 't': [0.0, 0.5, 1.0], 'n': [0, 2, 4]}
     """
     outputs = ()
+    updates = False        # update() does nothing: the master may skip it
 
-    def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200):
+    def __init__(self, columns: Sequence[str], path: Path | None = None, flush_every: int = 200,
+                 writer: str = "process"):
+        if writer not in ("process", "inline"):
+            raise ValueError(f"Recorder: writer must be 'process' or 'inline', got {writer!r}")
         self.inputs = tuple(columns)
         self.columns = ["k", "t", *columns]
         get = operator.itemgetter(*columns) if columns else (lambda s: ())
@@ -276,8 +305,10 @@ class Recorder:
         self.rows: list = []
         self.path = Path(path) if path else None
         self.flush_every = flush_every
+        self.writer = writer
         self._written = 0
         self._file = None
+        self._child = None             # (RowWriter, file id) while the child writes the file
         if self.path:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self._file = open(self.path, "w", newline="")
@@ -293,19 +324,64 @@ class Recorder:
     def update(self, k, t, s):
         pass
 
+    def _start_child(self) -> None:
+        """Hand the file to the writer child (at the first flush: a short record never starts
+        one); stays in-process when there is none."""
+        from .rowwriter import writer
+        w = writer()
+        if w is None:
+            self.writer = "inline"
+            return
+        try:
+            fid = w.open_file(self.path)
+        except (OSError, ValueError):
+            self.writer = "inline"
+            return
+        self._file.close()
+        self._file = True              # open, written by the child
+        self._child = (w, fid)
+
     def flush(self):
         if self._file is not None and len(self.rows) > self._written:
             with deferred():          # a signal here would write these rows twice on close
                 n = len(self.rows)
-                self._csv.writerows(self.rows[self._written:n])   # floats as repr: exact round trip
-                self._file.flush()
+                if self.writer == "process" and self._child is None:
+                    self._start_child()
+                if self._child is not None:
+                    w, fid = self._child
+                    try:
+                        w.rows(fid, self.rows[self._written:n])
+                    except (OSError, ValueError):
+                        pass           # checked and repaired on close
+                else:
+                    self._csv.writerows(self.rows[self._written:n])   # floats as repr: exact
+                    self._file.flush()
                 self._written = n
 
     def close(self):
+        if self._file is None:
+            return
         self.flush()
-        if self._file is not None:
+        if self._child is None:
             self._file.close()
-            self._file = None
+        else:
+            w, fid = self._child
+            self._child = None
+            with deferred():          # the file is complete when close returns
+                try:
+                    n = w.close_file(fid)
+                except (OSError, ValueError, EOFError, pickle.UnpicklingError):
+                    n = -1
+                if n != len(self.rows):
+                    self._rewrite()
+        self._file = None
+
+    def _rewrite(self) -> None:
+        """Write the whole file in-process (the child could not finish it)."""
+        with open(self.path, "w", newline="") as f:
+            out = csv.writer(f)
+            out.writerow(self.columns)
+            out.writerows(self.rows)
 
     def frame(self) -> pd.DataFrame:
         return pd.DataFrame(self.rows, columns=self.columns)
@@ -398,7 +474,7 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
         # appears only once the run has taken 2 s: short runs stay quiet
         bar = tqdm(total=n_steps, desc=label, unit="step", mininterval=0.5, delay=2.0)
     outs = [b.output for b in blocks]
-    ups = [b.update for b in blocks]
+    ups = [b.update for b in blocks if getattr(b, "updates", True)]
     k, t = 0, 0.0
     try:
         for k in range(n_steps):
