@@ -15,6 +15,13 @@ import time
 from contextlib import nullcontext
 from pathlib import Path
 
+# One BLAS thread unless the user asks for more: the matrices of a run are small (at most a few
+# thousand rows), and on a machine with few cores a second BLAS thread spinning for them costs
+# several times the work itself (the sweep's workers do the same, pyid.sweep.WORKER_ENV). Set
+# before numpy is imported; the figure and writer child processes inherit it.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 from . import interrupt
 from .errors import GoalNotReachedError, Interrupted, PyidError
 

@@ -41,6 +41,8 @@ continuous equivalent (negative real, or outside the unit circle) is an error, n
 """
 from __future__ import annotations
 
+import sys
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -189,7 +191,42 @@ def select_order(singular_values, max_order: int) -> int:
     return int(np.argmax(ratios)) + 1
 
 
+class _NotImported(types.ModuleType):
+    """Stand-in for matplotlib while nfoursid is imported: every attribute is another stand-in,
+    and using one says why."""
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        return _NotImported(f"{self.__name__}.{name}")
+
+    def __call__(self, *args, **kwargs):
+        raise RuntimeError(f"{self.__name__}: nfoursid's plotting is not available in pyid "
+                           "(matplotlib was not imported for it)")
+
+
+_MPL = ("matplotlib", "matplotlib.pyplot", "matplotlib.figure")
+
+
+def _import_nfoursid():
+    """nfoursid's modules import matplotlib.pyplot (about 0.5 s) for plotting methods that the
+    baselines never call; unless matplotlib is loaded already, they are imported with stand-ins
+    for it, which are removed again at once (a later ``import matplotlib`` is the real one)."""
+    if "nfoursid.nfoursid" in sys.modules or any(m in sys.modules for m in _MPL):
+        import nfoursid.nfoursid  # noqa: F401
+        return
+    stand_ins = {m: _NotImported(m) for m in _MPL}
+    sys.modules.update(stand_ins)
+    try:
+        import nfoursid.nfoursid  # noqa: F401
+    finally:
+        for m, mod in stand_ins.items():
+            if sys.modules.get(m) is mod:
+                del sys.modules[m]
+
+
 def _economy_nfoursid():
+    _import_nfoursid()
     from nfoursid.nfoursid import NFourSID
     from nfoursid.utils import Decomposition, Utils
 

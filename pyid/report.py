@@ -1,15 +1,16 @@
-"""Figures (the paper's Figs. 3-9) and report.md of an experiment."""
+"""Figures (the paper's Figs. 3-9) and report.md of an experiment.
+
+matplotlib is imported by the figure functions only (object-oriented API on the Agg canvas, no
+pyplot): a run renders them in the worker process of :mod:`pyid.figures`, so the run's own
+process never imports it.
+"""
 from __future__ import annotations
 
 import hashlib
 import platform
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
+import numpy as np
 
 __all__ = ["write_report"]
 
@@ -43,13 +44,25 @@ def _sha256(path: Path) -> str:
 
 
 def _versions() -> dict:
-    import control
-    import fmpy
-    import pandas
-    import scipy
-    return {"python": platform.python_version(), "numpy": np.__version__, "scipy": scipy.__version__,
-            "control": control.__version__, "fmpy": fmpy.__version__, "pandas": pandas.__version__,
-            "matplotlib": matplotlib.__version__}
+    from importlib.metadata import PackageNotFoundError, version
+
+    def v(name):                    # the installed version, without importing the package
+        try:
+            return version(name)
+        except PackageNotFoundError:
+            return "not installed"
+    return {"python": platform.python_version(), "numpy": np.__version__, "scipy": v("scipy"),
+            "control": v("control"), "fmpy": v("fmpy"), "pandas": v("pandas"),
+            "matplotlib": v("matplotlib")}
+
+
+def _figure(figsize, rows: int = 1, sharex: bool = False):
+    """(figure, axes) on an Agg canvas, without pyplot (no figure manager, nothing to close)."""
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, 1, sharex=sharex)
 
 
 def _label(spec, fallback: str) -> str:
@@ -60,7 +73,7 @@ def _label(spec, fallback: str) -> str:
 
 def _fig_loop(d: Path, est, y_op: float, u_op: float, sc=None) -> str:
     df, ml = est.plant, est.model_loop
-    fig, (ax1, ax2) = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    fig, (ax1, ax2) = _figure((8, 6), 2, sharex=True)
     ax1.plot(df["t"], df["y_meas"] + y_op, color="0.75", lw=0.6, label="plant loop, measured")
     ax1.plot(df["t"], df["y"], label="plant loop (FMU), noise-free")
     ax1.plot(ml.t, ml.y + y_op, "--", label="model loop (C with its design model)")
@@ -77,7 +90,6 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float, sc=None) -> str:
     fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.08, hspace=0.12)
     name = f"estimation_{est.index}_loops.png"
     fig.savefig(d / name, dpi=110)
-    plt.close(fig)
     return name
 
 
@@ -113,11 +125,9 @@ def _comparison_lines(results) -> list:
     return lines
 
 
-def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
-    d = Path(d)
-    y_op = sc.operating_point.y
-    figs = [_fig_loop(d, est, y_op, u_op, sc) for est in results]
-    fig, ax = plt.subplots(figsize=(7, 4))
+def _fig_summary(d: Path, results) -> list:
+    """nR_iterations.png (n_R per iteration) and J_delta.png (Fig. 9)."""
+    fig, ax = _figure((7, 4))
     for est in results:
         it = est.identification.iterations
         ax.semilogy([x.index for x in it], [max(x.n_R_rel, 1e-17) for x in it], "o-",
@@ -125,8 +135,8 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
     ax.set_xlabel("iteration"); ax.set_ylabel("max |n_R| / max |model coefficient|")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.14, right=0.97, top=0.96, bottom=0.12)
-    fig.savefig(d / "nR_iterations.png", dpi=110); plt.close(fig)
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig.savefig(d / "nR_iterations.png", dpi=110)
+    fig, ax = _figure((6, 4))
     idx = [e.index for e in results]
     ax.semilogy(idx, [e.J.J for e in results], "o-", label="J^Δ")
     ax.semilogy(idx, [e.J.J_y for e in results], "s--", label="y-term")
@@ -134,7 +144,20 @@ def write_report(d: Path, sc, results, nominal, u_op: float, prep=None) -> None:
     ax.set_xticks(idx); ax.set_xlabel("estimation"); ax.set_ylabel("performance error (15)")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.15, right=0.97, top=0.96, bottom=0.13)
-    fig.savefig(d / "J_delta.png", dpi=110); plt.close(fig)
+    fig.savefig(d / "J_delta.png", dpi=110)
+    return ["nR_iterations.png", "J_delta.png"]
+
+
+def write_report(d: Path, sc, results, nominal, u_op: float, prep=None, figures=None) -> None:
+    """Figures and report.md; ``figures``: a :class:`pyid.figures.FigureWorker` that has been
+    rendering the loop figures during the run (default: all are rendered here)."""
+    d = Path(d)
+    y_op = sc.operating_point.y
+    if figures is not None:
+        figs = figures.finish(d, sc, results, u_op)       # every figure on disk, or an error
+    else:
+        figs = [_fig_loop(d, est, y_op, u_op, sc) for est in results]
+        _fig_summary(d, results)
 
     fmu = sc.fmu_path
     lines = [f"# Scenario `{sc.name}`", "", sc.description.strip(), "",

@@ -133,6 +133,7 @@ class ResultWriter:
         self._opened_by_start = False
         self.final = None              # the last terminal status written (finished/failed/...)
         self.notes: list[str] = []
+        self._figures = None           # pyid.figures.FigureWorker while the run writes figures
 
     # -- ownership -------------------------------------------------------------------------------
     def open(self) -> "ResultWriter":
@@ -233,7 +234,14 @@ class ResultWriter:
 
     def close(self) -> None:
         """Give the folder up (remove the lock file). Idempotent."""
+        self._stop_figures()
         self._unlock()
+
+    def _stop_figures(self) -> None:
+        """Stop the figure worker of a run that ends without its report (failed, interrupted)."""
+        if self._figures is not None:
+            self._figures.kill()
+            self._figures = None
 
     def __enter__(self):
         return self.open()
@@ -261,6 +269,7 @@ class ResultWriter:
 
     def interrupted(self, exc) -> None:
         """Status 'interrupted at estimation i, <phase> (SIGTERM)'."""
+        self._stop_figures()
         self.final = f"interrupted at {exc.where} ({exc.signame})"
         self._status(self.final)
 
@@ -275,6 +284,9 @@ class ResultWriter:
                 csv.writer(f).writerow(cols)
         self.u_op = u_op
         self.nominal = nominal
+        if self.scenario.output.figures and self._figures is None:
+            from .figures import FigureWorker     # imports matplotlib while the records run
+            self._figures = FigureWorker.start(self.scenario.operating_point.y)
         self._status(f"running: scenario {self.scenario.name}")
 
     def plant_loop_path(self, i: int) -> Path:
@@ -289,6 +301,8 @@ class ResultWriter:
     def estimation(self, est) -> None:
         with interrupt.deferred():    # an estimation's rows land in all three files or in none
             self._estimation(est)
+        if self._figures is not None:
+            self._figures.loop(self.dir, est, self.u_op, self.scenario)
 
     def _estimation(self, est) -> None:
         it = est.identification.iterations
@@ -339,6 +353,7 @@ class ResultWriter:
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
+        self._stop_figures()
         self.final = f"failed: {message}"
         self._status(self.final)
         if self._opened_by_start:
@@ -348,8 +363,13 @@ class ResultWriter:
         from .report import write_report
         if self.scenario.output.figures:
             self.phase(len(results), "report")
-            write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
-                         getattr(self, "prep", None))
+            figures, self._figures = self._figures, None
+            try:
+                write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
+                             getattr(self, "prep", None), figures=figures)
+            finally:
+                if figures is not None:
+                    figures.kill()        # no-op after finish; stops it if the report failed
         missed = [e for e in results if not e.converged]
         text = f"finished: scenario {self.scenario.name}, {len(results)} estimations"
         if missed:

@@ -9,22 +9,24 @@ On the same record and with the same in-loop controller:
   3. the plant model is rebuilt from (9), G = (B_N + P R)/(A_N - Q R), i.e.
         G = (b_N m2 alpha + p m1 beta) / (a_N m2 alpha - q m1 beta),
      whose order is deg a_N + deg m2 + deg alpha: **the order grows** with every identification;
-  4. it is reduced back to the fixed order by balanced truncation with matched DC gain
-     (python-control ``balred(..., method="truncate")``, slycot), the model-reduction step that the
-     modified scheme avoids.
+  4. it is reduced back to the fixed order by balanced truncation (:func:`balanced_truncation`,
+     the square-root method, which python-control's ``balred(..., method="truncate")`` runs in
+     slycot; written here on scipy.linalg so that a run does not import python-control and
+     matplotlib), the model-reduction step that the modified scheme avoids.
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from . import poly
 from .design import Controller, closed_loop_poly
 from .sampled import FilterBank
 from .yk import IdentificationError, Model, split_m1m2
 
-__all__ = ["StandardResult", "identify_standard"]
+__all__ = ["StandardResult", "identify_standard", "balanced_truncation"]
 
 
 @dataclass(frozen=True)
@@ -37,6 +39,80 @@ class StandardResult:
     @property
     def full_order(self) -> int:
         return poly.degree(self.full.a)
+
+
+def _companion(den, num):
+    """Controllable canonical (A, B, C) of the strictly proper num/den (den monic)."""
+    n = den.size - 1
+    A = np.zeros((n, n))
+    A[0, :] = -den[1:]
+    A[1:, :-1] = np.eye(n - 1)
+    B = np.zeros((n, 1)); B[0, 0] = 1.0
+    C = np.zeros((1, n)); C[0, n - num.size:] = num
+    return A, B, C
+
+
+def _psd_factor(X):
+    """L with X = L L' for a symmetric positive semi-definite X (eigenvalues below 0 clipped)."""
+    w, V = np.linalg.eigh((X + X.T) / 2)
+    return V * np.sqrt(np.clip(w, 0.0, None))
+
+
+def balanced_truncation(num, den, order: int):
+    """Balanced truncation of the stable, strictly proper num(s)/den(s) to ``order`` states.
+
+    The square-root method (Laub; Tombs and Postlethwaite): with the Gramians P = Lc Lc' and
+    Q = Lo Lo' of (A, B, C), the SVD Lo' Lc = U S V' gives the balancing projection onto the
+    ``order`` largest Hankel singular values. It is applied on the time-scaled model
+    num(s~/T0)/den(s~/T0) (roots of order one: the companion form of the physical polynomials
+    spans many decades); Hankel singular values and the truncated transfer function are
+    invariant under that scaling, so the result is unscaled afterwards.
+
+    Parameters
+    ----------
+    num, den : array_like
+        Numerator and denominator in s, highest power first (deg num < deg den, den Hurwitz).
+    order : int
+        States kept (1 <= order <= deg den).
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        Numerator and monic denominator of the reduced model, highest power first.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> num, den = balanced_truncation([100.0], np.polymul([1, 1], [1, 100]), 1)
+    >>> np.round(den, 4), np.round(num, 4)            # near the slow pole s = -1
+    (array([1.    , 0.9619]), array([0.9712]))
+    """
+    from .sampled import time_scale
+    num, den = poly.as_poly(num), poly.as_poly(den)
+    den, num = den / den[0], num / den[0]
+    n = den.size - 1
+    T0 = time_scale(den)
+    k = np.arange(n + 1)
+    dt = den * T0 ** -(n - k)                     # D(s~/T0) up to the factor T0^-n
+    nt = np.concatenate([np.zeros(n + 1 - num.size), num]) * T0 ** -(n - k)
+    nt, dt = nt / dt[0], dt / dt[0]
+    A, B, C = _companion(dt, poly.as_poly(nt[1:]))
+    P = scipy.linalg.solve_continuous_lyapunov(A, -B @ B.T)
+    Q = scipy.linalg.solve_continuous_lyapunov(A.T, -C.T @ C)
+    Lc, Lo = _psd_factor(P), _psd_factor(Q)
+    U, sv, Vt = np.linalg.svd(Lo.T @ Lc)
+    r = int(order)
+    S = 1.0 / np.sqrt(sv[:r])
+    T = Lc @ Vt[:r].T * S                         # n x r
+    Ti = (U[:, :r] * S).T @ Lo.T                  # r x n, Ti T = I
+    Ar, Br, Cr = Ti @ A @ T, Ti @ B, C @ T
+    den_r = np.real(np.poly(Ar))
+    num_r = np.real(np.poly(Ar - Br @ Cr)) - den_r          # SISO, D = 0 (scipy's ss2tf)
+    kr = np.arange(r + 1)
+    den_r = den_r * T0 ** (r - kr)                # back to s = s~ T0 ... of the physical model
+    num_r = num_r * T0 ** (r - kr)
+    num_r, den_r = num_r / den_r[0], den_r / den_r[0]
+    return num_r[1:], den_r
 
 
 def _sm_regression(u, y, Ts, ctrl, model, m1, m2, L, n):
@@ -81,10 +157,7 @@ def identify_standard(u, y, Ts: float, in_loop: Controller, model0: Model, order
         raise IdentificationError(f"standard scheme: the rebuilt model of order {poly.degree(full.a)} "
                                   "is not stable, balanced truncation needs a stable model")
     n = poly.degree(model0.a)
-    import control          # here, not at import time: it imports matplotlib
-    sys = control.balred(control.ss(control.tf(full.b, full.a)), n, method="truncate")
-    tf = control.ss2tf(sys)
-    den_r, num_r = np.ravel(tf.den[0][0]), np.ravel(tf.num[0][0])
+    num_r, den_r = balanced_truncation(full.b, full.a, n)
     # truncation of a strictly proper model is strictly proper: drop rounding-level leading terms
     while num_r.size > den_r.size - 1 and abs(num_r[0]) <= 1e-9 * np.max(np.abs(num_r)):
         num_r = num_r[1:]

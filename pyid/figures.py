@@ -1,0 +1,184 @@
+"""The report's figures rendered by a worker process while the run goes on.
+
+matplotlib's import (about 0.5 s) and the figures (about 0.1 s each) used to come after the
+last estimation, in the run's own process. A :class:`FigureWorker` is started when a run that
+writes figures begins (:meth:`pyid.results.ResultWriter.start`): a child process that imports
+matplotlib while the first record is taken, renders the loop figure of each estimation when it
+is written (:meth:`FigureWorker.loop`) and the summary figures at the end
+(:meth:`FigureWorker.finish`), with the same functions of :mod:`pyid.report` as an in-process
+report.
+
+Every figure the report lists exists when :meth:`FigureWorker.finish` returns: a figure the
+child could not render (or all of them, when the child died) is rendered in-process then. The
+child ignores SIGINT (the run decides how a Ctrl-C ends) and ends at the end of its input; a
+run that fails or is interrupted ends it with :meth:`FigureWorker.close`, so it never outlives
+the run.
+"""
+from __future__ import annotations
+
+import os
+import pickle
+import struct
+import subprocess
+import sys
+from pathlib import Path
+from types import SimpleNamespace
+
+__all__ = ["FigureWorker", "estimation_data", "scenario_data"]
+
+_CHILD = r'''
+import pickle, queue, signal, struct, sys, threading
+signal.signal(signal.SIGINT, signal.SIG_IGN)
+inp, out = sys.stdin.buffer, sys.stdout.buffer
+jobs = queue.Queue()
+def reader():                 # drain the pipe at once: the parent never waits for the imports
+    while True:
+        head = inp.read(8)
+        if len(head) < 8:
+            jobs.put(None)
+            return
+        n, = struct.unpack("<Q", head)
+        jobs.put(inp.read(n))
+threading.Thread(target=reader, daemon=True).start()
+import matplotlib
+matplotlib.use("Agg")
+from pyid import report
+errors = []
+while True:
+    data = jobs.get()
+    if data is None:
+        break
+    msg = pickle.loads(data)
+    if msg[0] == "sync":
+        out.write(pickle.dumps(errors) + b"\n"); out.flush()
+        errors = []
+        continue
+    try:
+        if msg[0] == "loop":
+            report._fig_loop(*msg[1:])
+        elif msg[0] == "summary":
+            report._fig_summary(*msg[1:])
+    except Exception as exc:
+        errors.append((msg[0], msg[2].index if msg[0] == "loop" else None, repr(exc)))
+'''
+
+
+def estimation_data(est) -> SimpleNamespace:
+    """What :func:`pyid.report._fig_loop` and ``_fig_summary`` read of an Estimation (small to
+    send: the plotted columns only)."""
+    df = est.plant[["t", "y_meas", "y", "r", "u"]]
+    ml = est.model_loop
+    return SimpleNamespace(
+        index=est.index, overshoot_pct=est.overshoot_pct, settling_time_s=est.settling_time_s,
+        plant=df, model_loop=SimpleNamespace(t=ml.t, y=ml.y, u=ml.u),
+        identification=SimpleNamespace(iterations=[SimpleNamespace(index=x.index, n_R_rel=x.n_R_rel)
+                                                   for x in est.identification.iterations]),
+        J=SimpleNamespace(J=est.J.J, J_y=est.J.J_y, J_du=est.J.J_du))
+
+
+def scenario_data(sc) -> SimpleNamespace:
+    """The scenario's axis labels (what the figures read of it)."""
+    def sig(s):
+        return SimpleNamespace(name=s.name, unit=getattr(s, "unit", None))
+    return SimpleNamespace(plant=SimpleNamespace(output=sig(sc.plant.output), input=sig(sc.plant.input)))
+
+
+class FigureWorker:
+    """The figure child process of one run (see the module docstring).
+
+    Parameters
+    ----------
+    y_op : float
+        The operating-point output (the figures show absolute values).
+    """
+
+    def __init__(self, y_op: float):
+        self.y_op = float(y_op)
+        self.sent: dict = {}              # estimation index -> (estimation data, dir, u_op, sc)
+        root = str(Path(__file__).resolve().parents[1])
+        env = dict(os.environ)
+        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+        env.setdefault("MPLBACKEND", "Agg")
+        self.proc = subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
+                                     stdout=subprocess.PIPE, env=env, close_fds=True)
+        self.broken = False
+
+    @classmethod
+    def start(cls, y_op: float):
+        """A worker, or None when no child process can be started (figures in-process then)."""
+        try:
+            return cls(y_op)
+        except OSError:
+            return None
+
+    def _send(self, msg) -> None:
+        if self.broken:
+            return
+        data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+        try:
+            self.proc.stdin.write(struct.pack("<Q", len(data)) + data)
+            self.proc.stdin.flush()
+        except (OSError, ValueError):
+            self.broken = True
+
+    def loop(self, d: Path, est, u_op: float, sc) -> None:
+        """Render estimation ``est``'s loop figure (estimation_<i>_loops.png) in the child."""
+        e, s = estimation_data(est), scenario_data(sc)
+        self.sent[est.index] = (e, Path(d), u_op, s)
+        self._send(("loop", Path(d), e, self.y_op, u_op, s))
+
+    def finish(self, d: Path, sc, results, u_op: float) -> list:
+        """Render the summary figures, wait for every figure and return the loop figures'
+        names; whatever the child did not render is rendered here."""
+        from . import report
+        d = Path(d)
+        lite = [estimation_data(e) for e in results]
+        self._send(("summary", d, lite))
+        self._send(("sync",))
+        failed = None
+        if not self.broken:
+            try:
+                failed = pickle.loads(self.proc.stdout.readline())
+            except (OSError, EOFError, pickle.UnpicklingError, ValueError):
+                failed = None
+        self.close()
+        names = []
+        redo = failed is None
+        bad = {(kind, i) for kind, i, _ in failed or []}
+        s = scenario_data(sc)
+        for e in lite:
+            name = f"estimation_{e.index}_loops.png"
+            if redo or ("loop", e.index) in bad or e.index not in self.sent \
+                    or not (d / name).is_file():
+                report._fig_loop(d, e, self.y_op, u_op, s)
+            names.append(name)
+        if redo or any(kind == "summary" for kind, _ in bad) or \
+                not all((d / n).is_file() for n in ("nR_iterations.png", "J_delta.png")):
+            report._fig_summary(d, lite)
+        return names
+
+    def close(self) -> None:
+        """End the child: end of its input, then wait (killed when it does not end at once)."""
+        proc, self.broken = self.proc, True
+        if proc.poll() is None:
+            try:
+                proc.stdin.close()
+            except OSError:
+                pass
+            try:
+                proc.wait(timeout=10)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+        for f in (proc.stdin, proc.stdout):
+            try:
+                f.close()
+            except (OSError, ValueError):
+                pass
+
+    def kill(self) -> None:
+        """Stop the child now (a failed or interrupted run): no figure is finished after this."""
+        self.broken = True
+        if self.proc.poll() is None:
+            self.proc.kill()
+        self.close()
