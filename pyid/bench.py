@@ -7,12 +7,18 @@ asserted in tests.
 from __future__ import annotations
 
 import json
+import os
 import platform
 import statistics
+import subprocess
 import sys
 import tempfile
 import time
 from pathlib import Path
+
+# one BLAS thread, as a run of the command line (pyid.__main__) and the sweep's workers
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
 
 import numpy as np
 
@@ -21,8 +27,26 @@ FMU = ROOT / "fmus" / "CSTR.fmu"
 PAPER = ROOT / "scenarios" / "paper.yaml"
 N_STEPS = 3000
 
-GOALS = {"closed_loop_ratio": ("<=", 1.5), "identification_ms_per_iteration": ("<=", 5.0),
-         "default_scenario_s": ("<=", 3.0), "sweep_speedup_2_workers": (">=", 1.8)}
+# the goals of issue 16 (``make bench``; never asserted in tests)
+GOALS = {"scenario_process_s": ("<=", 1.5), "variant_s": ("<=", 0.4),
+         "closed_loop_ratio": ("<=", 1.5), "closed_loop_vs_simulate_fmu": ("<=", 0.8),
+         "identification_ms_per_iteration": ("<=", 2.0), "sweep_speedup_2_workers": (">=", 1.9),
+         "variant_cost_doubling_ratio": ("<=", 2.2)}
+DESCRIPTION = {
+    "scenario_process_s": "`python -m pyid run scenarios/paper.yaml` as a subprocess, figures included [s]",
+    "variant_s": "one variant of scenarios/robustness.yaml in a warm worker (no figures) [s]",
+    "closed_loop_ratio": "closed-loop step (batched identifier, writer process) / bare fmpy step, same FMU, same repeat",
+    "closed_loop_per_step_ratio": "closed-loop step in per-step mode (identifier block=1, recorder inline) / bare step",
+    "closed_loop_vs_simulate_fmu": "closed-loop step (batched) / fmpy.simulate_fmu step (open loop)",
+    "bare_step_us": "fmpy FMU2Slave loop: setReal + doStep + getReal [us/step]",
+    "simulate_fmu_step_us": "fmpy.simulate_fmu, open loop, same input [us/step]",
+    "closed_loop_step_us": "co-simulation step: FMU, noise, controller, identifier (batched), recorder (writer process) [us/step]",
+    "closed_loop_per_step_us": "the same in per-step mode: identifier block=1, recorder writer='inline' [us/step]",
+    "identification_ms_per_iteration": "pyid.yk.identify on a 3000-sample record [ms/iteration]",
+    "baselines_ms_per_record": "ARX, output error, N4SID on a 3000-sample record [ms/record]",
+    "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (10 variants)",
+    "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: 2)",
+}
 
 
 def _stats(samples):
@@ -35,19 +59,17 @@ def _inputs(n=N_STEPS):
     return (1.5029e-6 - 0.8e-6 * (t >= 100) + 0.3e-6 * np.sin(t / 50.0)).tolist()
 
 
-def bare_step_us(repeats=5):
-    """fmpy FMU2Slave loop: setReal + doStep + getReal, per step."""
+def _bare_once(qs) -> float:
+    """One bare fmpy loop on a fresh instance (freed afterwards: a second live instance of the
+    same FMU slows the other one down), per step [us]."""
     from fmpy import extract, read_model_description
     from fmpy.fmi2 import FMU2Slave
     md = read_model_description(str(FMU))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     d = extract(str(FMU))
     fmu = FMU2Slave(guid=md.guid, unzipDirectory=d, modelIdentifier=md.coSimulation.modelIdentifier)
-    fmu.instantiate()
-    qs = _inputs()
-    out = []
-    for _ in range(repeats):
-        fmu.reset()
+    try:
+        fmu.instantiate()
         fmu.setupExperiment(tolerance=1e-8, startTime=0.0)
         fmu.enterInitializationMode(); fmu.exitInitializationMode()
         t0 = time.perf_counter()
@@ -57,9 +79,54 @@ def bare_step_us(repeats=5):
             fmu.doStep(t, 1.0)
             fmu.getReal([vr["T"]])
             t += 1.0
-        out.append((time.perf_counter() - t0) / len(qs) * 1e6)
-    fmu.terminate(); fmu.freeInstance()
-    return _stats(out)
+        dt = (time.perf_counter() - t0) / len(qs) * 1e6
+        fmu.terminate(); fmu.freeInstance()
+    finally:
+        import shutil
+        shutil.rmtree(d, ignore_errors=True)
+    return dt
+
+
+def _closed_loop_once(rep: int, batched: bool, tmp: Path) -> float:
+    """The full co-simulation step of the experiment: FMU, noise, controller, online identifier,
+    streaming recorder; batched (identifier blocks, writer process) or per step [us]."""
+    from .controller import discretise
+    from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, run
+    from .design import lq_design
+    from .identifier import OnlineIdentifier
+    from .plant import FMUPlant, Signal
+    from .yk import Model
+    model = Model.of([1, 0.0032], [-0.0117])
+    ctrl = lq_design(model.a, model.b, 1.0, 1e6, -0.003)
+    with FMUPlant(FMU, [Signal("q_CH_cmd", 1e-6)], ["T", Signal("q_CH", 1e-6)], tolerance=1e-8) as plant:
+        blocks = [ReferenceBlock([(0.0, 303.15), (100.0, 306.15)], 303.15),
+                  PlantBlock(plant, 1.0, "u", ["y", "q_CH"]),
+                  NoiseBlock(0.02, rep, N_STEPS, 303.15),
+                  ControllerBlock(discretise(ctrl, 1.0, -1.503, 0.827), 1.503),
+                  OnlineIdentifier(1.0, ctrl, model, **({} if batched else {"block": 1})),
+                  Recorder(["r", "y", "y_dev", "y_meas", "u", "u_dev", "q_CH"],
+                           tmp / f"rec{rep}{batched}.csv", writer="process" if batched else "inline")]
+        t0 = time.perf_counter()
+        run(blocks, N_STEPS, 1.0, progress=False)          # close() included: the file complete
+        return (time.perf_counter() - t0) / N_STEPS * 1e6
+
+
+def closed_loop(repeats=7) -> dict:
+    """Bare fmpy step, closed-loop step batched and per step, interleaved in every repeat (each
+    ratio is taken within one repeat, then the median over the repeats)."""
+    qs = _inputs()
+    bare, cl, ps = [], [], []
+    with tempfile.TemporaryDirectory() as tmp:
+        _closed_loop_once(99, True, Path(tmp))             # starts the writer process
+        for rep in range(repeats):
+            bare.append(_bare_once(qs))
+            cl.append(_closed_loop_once(rep, True, Path(tmp)))
+            ps.append(_closed_loop_once(rep, False, Path(tmp)))
+    r = [c / b for c, b in zip(cl, bare)]
+    rp = [c / b for c, b in zip(ps, bare)]
+    return {"bare_step_us": _stats(bare), "closed_loop_step_us": _stats(cl),
+            "closed_loop_per_step_us": _stats(ps), "closed_loop_ratio": _stats(r),
+            "closed_loop_per_step_ratio": _stats(rp)}
 
 
 def simulate_fmu_step_us(repeats=3):
@@ -73,34 +140,6 @@ def simulate_fmu_step_us(repeats=3):
         simulate_fmu(str(FMU), fmi_type="CoSimulation", stop_time=float(len(qs)), step_size=1.0,
                      output_interval=1.0, input=sig, output=["T"], relative_tolerance=1e-8)
         out.append((time.perf_counter() - t0) / len(qs) * 1e6)
-    return _stats(out)
-
-
-def closed_loop_step_us(repeats=5):
-    """The full co-simulation step of the experiment: FMU, noise, controller, online identifier,
-    streaming recorder."""
-    from .controller import discretise
-    from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, run
-    from .design import lq_design
-    from .identifier import OnlineIdentifier
-    from .plant import FMUPlant, Signal
-    from .yk import Model
-    model = Model.of([1, 0.0032], [-0.0117])
-    ctrl = lq_design(model.a, model.b, 1.0, 1e6, -0.003)
-    out = []
-    with FMUPlant(FMU, [Signal("q_CH_cmd", 1e-6)], ["T", Signal("q_CH", 1e-6)], tolerance=1e-8) as plant, \
-            tempfile.TemporaryDirectory() as tmp:
-        for rep in range(repeats):
-            plant.reset()
-            blocks = [ReferenceBlock([(0.0, 303.15), (100.0, 306.15)], 303.15),
-                      PlantBlock(plant, 1.0, "u", ["y", "q_CH"]),
-                      NoiseBlock(0.02, rep, N_STEPS, 303.15),
-                      ControllerBlock(discretise(ctrl, 1.0, -1.503, 0.827), 1.503),
-                      OnlineIdentifier(1.0, ctrl, model),
-                      Recorder(["r", "y", "y_meas", "u", "u_dev", "q_CH"], Path(tmp) / f"rec{rep}.csv")]
-            t0 = time.perf_counter()
-            run(blocks, N_STEPS, 1.0, progress=False)
-            out.append((time.perf_counter() - t0) / N_STEPS * 1e6)
     return _stats(out)
 
 
@@ -145,25 +184,118 @@ def baselines_ms_per_record(repeats=5):
     return _stats(out)
 
 
-def default_scenario_s(repeats=3):
-    from .experiment import run_experiment
-    from .scenario import load_scenario
-    sc = load_scenario(PAPER)
+def scenario_process_s(repeats=3) -> dict:
+    """The whole ``python -m pyid run scenarios/paper.yaml`` process, figures included [s]."""
     out = []
-    for _ in range(repeats):
-        with tempfile.TemporaryDirectory() as tmp:
+    with tempfile.TemporaryDirectory() as tmp:
+        for rep in range(repeats):
             t0 = time.perf_counter()
-            run_experiment(sc, Path(tmp), progress=False)
+            subprocess.run([sys.executable, "-m", "pyid", "run", str(PAPER), "--quiet", "--out",
+                            str(Path(tmp) / f"run{rep}")], check=True, cwd=ROOT,
+                           stdout=subprocess.DEVNULL)
             out.append(time.perf_counter() - t0)
     return _stats(out)
 
 
+def _variant_setup(horizon: float | None = None):
+    """(run one variant i) for scenarios/robustness.yaml, as a sweep worker runs it (FMU in the
+    worker's cache, scenario data, no figures, no record shipped); ``horizon`` overrides the
+    record length [s]."""
+    import hashlib
+    from .scenario import load_scenario
+    from .sweep import _base_values, _cached_fmu, load_sweep, run_variant, variant_values
+    spec = load_sweep(ROOT / "scenarios" / "robustness.yaml")
+    sc = load_scenario(spec.path(spec.scenario).resolve())
+    data = sc.model_dump(mode="json")
+    if horizon is not None:
+        data["horizon"] = float(horizon)
+    blob = sc.fmu_path.read_bytes()
+    sha = hashlib.sha256(blob).hexdigest()
+    _cached_fmu(blob, sha, sc.fmu_path.name)
+    base = _base_values(sc, sorted(spec.perturb), spec.source)
+
+    def one(i):
+        t0 = time.perf_counter()
+        res = run_variant(data, sha, sc.fmu_path.name, i, variant_values(spec, base, i),
+                          sc.noise.seed + i, records=False)
+        if res["row"]["status"] != "ok":
+            raise RuntimeError(f"bench variant {i}: {res['row']['error']}")
+        return time.perf_counter() - t0
+    return one
+
+
+def variant_s(repeats=5) -> dict:
+    """One variant of scenarios/robustness.yaml in a warm worker (imports done, FMU cached)."""
+    one = _variant_setup()
+    one(0)                                                  # warm
+    return _stats([one(i) for i in range(1, repeats + 1)])
+
+
+def variant_scaling(repeats=3) -> dict:
+    """Cost of one variant (warm) at 1500, 3000 and 6000 steps; the ratio 6000 / 3000."""
+    costs = {}
+    for n in (1500, 3000, 6000):
+        one = _variant_setup(horizon=float(n))
+        one(0)
+        costs[n] = [one(i) for i in range(1, repeats + 1)]
+    med = {n: statistics.median(v) for n, v in costs.items()}
+    ratios = [a / b for a, b in zip(costs[6000], costs[3000])]
+    return {"steps": list(costs), "variant_s": {str(n): _stats(v) for n, v in costs.items()},
+            "median_s": [med[n] for n in costs], "doubling": _stats(ratios)}
+
+
 def _goal_text(key, value):
-    if key not in GOALS:
+    if key not in GOALS or value is None:
         return ""
     op, goal = GOALS[key]
     met = value <= goal if op == "<=" else value >= goal
     return f"{op} {goal} ({'met' if met else 'not met'})"
+
+
+def _machine() -> dict:
+    model = ""
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return {"python": platform.python_version(), "processor": platform.processor() or model,
+            "cpu_model": model, "cores": os.cpu_count(), "system": platform.platform(),
+            "load_average_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
+
+
+def scaling_figure(out_dir: Path, speed: dict, scaling: dict) -> str:
+    """results/bench/scaling.png: variants per second on 1 and 2 workers, and the cost of one
+    variant against the record length (with the line through the origin and the 3000-step
+    point)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=(9, 3.8))
+    FigureCanvasAgg(fig)
+    ax1, ax2 = fig.subplots(1, 2)
+    if speed.get("t_1_worker_s"):
+        n = speed["variants"]
+        vps = [n / statistics.median(speed["t_1_worker_s"]), n / statistics.median(speed["t_2_workers_s"])]
+        ax1.bar(["1 worker", "2 workers"], vps, color=["0.6", "C0"])
+        for i, v in enumerate(vps):
+            ax1.text(i, v, f"{v:.2f}", ha="center", va="bottom")
+        ax1.set_ylabel("variants per second")
+        ax1.set_title(f"sweep of {n} variants: speed-up {speed['median']:.2f}")
+    steps, med = scaling["steps"], scaling["median_s"]
+    ax2.plot(steps, med, "o-", label="one variant (warm worker)")
+    k = med[1] / steps[1]
+    ax2.plot([0, steps[-1]], [0, k * steps[-1]], ":", color="k", label="linear through 3000 steps")
+    ax2.set_xlabel("record length [steps]"); ax2.set_ylabel("wall time [s]")
+    ax2.set_xlim(0, steps[-1] * 1.05); ax2.set_ylim(0, max(med) * 1.15)
+    ax2.legend(fontsize=8, loc="upper left")
+    ax2.set_title(f"doubling 3000 -> 6000 steps: x {scaling['doubling']['median']:.2f}")
+    fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.14, wspace=0.3)
+    fig.savefig(out_dir / "scaling.png", dpi=100)
+    return "scaling.png"
 
 
 def main(out_dir: Path | None = None) -> dict:
@@ -171,32 +303,61 @@ def main(out_dir: Path | None = None) -> dict:
     out_dir = Path(out_dir) if out_dir else repository("pyid bench (the committed FMU and scenarios)") \
         / "results" / "bench"
     out_dir.mkdir(parents=True, exist_ok=True)
-    res = {"machine": {"python": platform.python_version(), "processor": platform.processor(),
-                       "system": platform.platform()}}
-    for name, fn in (("bare_step_us", bare_step_us), ("closed_loop_step_us", closed_loop_step_us),
-                     ("simulate_fmu_step_us", simulate_fmu_step_us),
-                     ("identification_ms_per_iteration", identification_ms_per_iteration),
-                     ("baselines_ms_per_record", baselines_ms_per_record),
-                     ("default_scenario_s", default_scenario_s)):
+    res = {"machine": _machine()}
+
+    def step(name, fn):
         print(f"bench: {name} ...", file=sys.stderr, flush=True)
-        res[name] = fn()
-    res["closed_loop_ratio"] = {"median": res["closed_loop_step_us"]["median"] / res["bare_step_us"]["median"],
-                                "min": res["closed_loop_step_us"]["min"] / res["bare_step_us"]["max"],
-                                "max": res["closed_loop_step_us"]["max"] / res["bare_step_us"]["min"]}
+        return fn()
+    res.update(step("closed loop (bare, batched, per step)", closed_loop))
+    res["simulate_fmu_step_us"] = step("simulate_fmu_step_us", simulate_fmu_step_us)
+    cl, sf = res["closed_loop_step_us"], res["simulate_fmu_step_us"]
+    res["closed_loop_vs_simulate_fmu"] = {"median": cl["median"] / sf["median"],
+                                          "min": cl["min"] / sf["max"], "max": cl["max"] / sf["min"],
+                                          "repeats": min(cl["repeats"], sf["repeats"])}
+    res["identification_ms_per_iteration"] = step("identification_ms_per_iteration",
+                                                  identification_ms_per_iteration)
+    res["baselines_ms_per_record"] = step("baselines_ms_per_record", baselines_ms_per_record)
+    res["variant_s"] = step("variant_s", variant_s)
+    scaling = step("variant scaling (1500, 3000, 6000 steps)", variant_scaling)
+    res["variant_cost_doubling_ratio"] = scaling["doubling"]
+    res["variant_scaling"] = scaling
+    res["scenario_process_s"] = step("scenario_process_s", scenario_process_s)
     try:
         from .sweep import bench_speedup
-        res["sweep_speedup_2_workers"] = bench_speedup()
+        speed = step("sweep_speedup_2_workers", bench_speedup)
     except ImportError as exc:
-        res["sweep_speedup_2_workers"] = {"median": None, "note": f"sweep not available: {exc}"}
+        speed = {"median": None, "note": f"sweep not available: {exc}"}
+    res["sweep_speedup_2_workers"] = speed
+    if speed.get("median") is not None:
+        res["sweep_variants_per_s"] = {
+            "1": speed["variants"] / statistics.median(speed["t_1_worker_s"]),
+            "2": speed["variants"] / statistics.median(speed["t_2_workers_s"])}
+    res["figures"] = [step("scaling figure", lambda: scaling_figure(out_dir, speed, scaling))]
+    res["machine"]["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
     (out_dir / "bench.json").write_text(json.dumps(res, indent=2) + "\n")
-    lines = ["# Benchmarks", "", f"{res['machine']['system']}, Python {res['machine']['python']}. "
-             "Median of the repeats, with min and max; ratios within this run.", "",
-             "| figure | median | min | max | goal |", "|---|---|---|---|---|"]
+    m = res["machine"]
+    la = m.get("load_average_start") or []
+    lines = ["# Benchmarks", "",
+             f"{m['cpu_model'] or m['processor']}, {m['cores']} cores; {m['system']}, Python "
+             f"{m['python']}. Load average (1, 5, 15 min) at the start "
+             f"{', '.join(f'{x:.2f}' for x in la)}, at the end "
+             f"{', '.join(f'{x:.2f}' for x in m.get('load_average_end') or [])}: other processes "
+             "on the machine make every figure slower, the ratios less so.", "",
+             "Median of the repeats, with min and max; every ratio is taken within this run "
+             "(closed-loop ratios within each repeat). Goals of issue 16.", "",
+             "| figure | median | min | max | goal | what |", "|---|---|---|---|---|---|"]
     for k, v in res.items():
-        if k == "machine" or not isinstance(v, dict) or v.get("median") is None:
+        if k == "machine" or not isinstance(v, dict) or not isinstance(v.get("median"), (int, float)):
             continue
-        lines.append(f"| `{k}` | {v['median']:.4g} | {v['min']:.4g} | {v['max']:.4g} | {_goal_text(k, v['median'])} |")
-    (out_dir / "BENCH.md").write_text("\n".join(lines) + "\n")
+        lines.append(f"| `{k}` | {v['median']:.4g} | {v['min']:.4g} | {v['max']:.4g} | "
+                     f"{_goal_text(k, v['median'])} | {DESCRIPTION.get(k, '')} |")
+    if "sweep_variants_per_s" in res:
+        vps = res["sweep_variants_per_s"]
+        lines += ["", f"Sweep: {vps['1']:.3g} variants/s on 1 worker, {vps['2']:.3g} on 2 workers."]
+    lines += ["", "One variant against the record length (warm worker, median s): "
+              + ", ".join(f"{n} steps {t:.3g}" for n, t in zip(scaling["steps"], scaling["median_s"]))
+              + ".", "", "![scaling](scaling.png)", ""]
+    (out_dir / "BENCH.md").write_text("\n".join(lines))
     print("\n".join(lines))
     return res
 

@@ -129,8 +129,7 @@ class PlantBlock:
         self._u = input_signal
 
     def output(self, k, t, s):
-        for name, v in zip(self.outputs, self.plant.get_outputs()):
-            s[name] = v
+        s.update(zip(self.outputs, self.plant.get_outputs()))
 
     def update(self, k, t, s):
         self.plant.set_inputs((s[self._u],))

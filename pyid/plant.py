@@ -676,11 +676,12 @@ class FMUPlant:
     # -- signals -------------------------------------------------------------------------------
     def set_inputs(self, values) -> None:
         """Set the mapped inputs (user units)."""
-        buf, idx = self._in_buf, self._in_idx
-        for i, (v, (sc, off)) in enumerate(zip(values, self._in_scale)):
-            if not math.isfinite(v):
-                self._fail(f"input '{self.inputs[i].name}' is {v} (not set)")
-            buf[idx[i]] = v * sc + off
+        if not all(map(math.isfinite, values)):      # one C-level pass in the hot loop
+            i, v = next((i, v) for i, v in enumerate(values) if not math.isfinite(v))
+            self._fail(f"input '{self.inputs[i].name}' is {v} (not set)")
+        buf = self._in_buf
+        for j, v, (sc, off) in zip(self._in_idx, values, self._in_scale):
+            buf[j] = v * sc + off
         status = self._set()
         if status > 1:
             self._fail(f"fmiSetReal returned {_label(status)}")
@@ -692,9 +693,10 @@ class FMUPlant:
             self._fail(f"fmiGetReal returned {_label(status)}")
         val = self._out_val
         out = [(val[j] - off) * isc for j, (isc, off) in zip(self._out_idx, self._out_scale)]
-        for sig, v in zip(self.outputs, out):
-            if not math.isfinite(v):
-                self._fail(f"output '{sig.name}' is {v}")
+        if not all(map(math.isfinite, out)):         # one C-level pass in the hot loop
+            for sig, v in zip(self.outputs, out):
+                if not math.isfinite(v):
+                    self._fail(f"output '{sig.name}' is {v}")
         return out
 
     def do_step(self, h: float) -> None:

@@ -35,7 +35,7 @@ _CHILD = r'''
 import csv, os, pickle, signal, struct, sys
 signal.signal(signal.SIGINT, signal.SIG_IGN)
 inp, out = sys.stdin.buffer, sys.stdout.buffer
-files = {}
+files, fmts, NUM = {}, {}, (float, int)
 def read(n):
     b = inp.read(n)
     if b is None or len(b) < n:
@@ -51,9 +51,16 @@ try:
                 f = open(msg[2], "a", newline="")
                 files[fid] = [f, csv.writer(f), 0, ""]
             elif op == "rows":
-                e = files[fid]
+                e, rows = files[fid], msg[2]
                 if not e[3]:
-                    e[1].writerows(msg[2]); e[0].flush(); e[2] += len(msg[2])
+                    if all(type(x) in NUM for r in rows for x in r):
+                        # the text csv.writer writes for numbers (repr), a third faster
+                        fmt = fmts.get(len(rows[0])) or fmts.setdefault(
+                            len(rows[0]), ",".join(["%r"] * len(rows[0])) + "\r\n")
+                        e[0].write("".join([fmt % r for r in rows]))
+                    else:
+                        e[1].writerows(rows)
+                    e[0].flush(); e[2] += len(rows)
             elif op == "close":
                 e = files.pop(fid)
                 e[0].close()

@@ -2,6 +2,7 @@
 from pathlib import Path
 
 import numpy as np
+import pandas as pd
 import pytest
 
 from pyid.controller import discretise
@@ -97,3 +98,40 @@ def test_nan_input_names_the_input():
     with FMUPlant(ROOT / "fmus" / "CSTR.fmu", [Signal("q_CH_cmd", 1e-6)], ["T"]) as p:
         with pytest.raises(StepError, match=r"input 'q_CH_cmd' is nan \(not set\) at t = 0 s"):
             p.set_inputs([float("nan")])
+
+
+def _record(path, writer, values, flush_every=100):
+    rec = Recorder(["a", "b"], path, flush_every=flush_every, writer=writer)
+    for k, v in enumerate(values):
+        rec.output(k, 0.1 * k, v)
+    rec.close()
+    return rec
+
+
+def test_writer_process_writes_the_inline_file_byte_for_byte(tmp_path):
+    """The writer child (pyid.rowwriter) and the in-process writer write the same bytes, for
+    numbers (its fast path) and for anything else (csv.writer); the file is complete on close."""
+    rng = np.random.default_rng(1)
+    numbers = [{"a": float(rng.normal()) * 10.0 ** int(rng.integers(-30, 30)), "b": k} for k in range(1000)]
+    mixed = [{"a": "x,y" if k % 7 == 0 else 1.5, "b": np.float64(k / 3)} for k in range(1000)]
+    for name, values in (("numbers", numbers), ("mixed", mixed)):
+        _record(tmp_path / f"{name}_p.csv", "process", values)
+        _record(tmp_path / f"{name}_i.csv", "inline", values)
+        assert (tmp_path / f"{name}_p.csv").read_bytes() == (tmp_path / f"{name}_i.csv").read_bytes()
+    assert len((tmp_path / "numbers_p.csv").read_text().splitlines()) == 1001
+
+
+def test_a_writer_process_that_dies_leaves_a_complete_file(tmp_path):
+    from pyid import rowwriter
+    rec = Recorder(["a", "b"], tmp_path / "r.csv", flush_every=10)
+    for k in range(50):
+        rec.output(k, float(k), {"a": 1.0 * k, "b": 2.0})
+    w = rowwriter.writer()
+    w.proc.kill()
+    w.proc.wait()
+    for k in range(50, 100):
+        rec.output(k, float(k), {"a": 1.0 * k, "b": 2.0})
+    rec.close()
+    df = pd.read_csv(tmp_path / "r.csv")
+    assert df["k"].tolist() == list(range(100)) and df["a"].tolist() == [1.0 * k for k in range(100)]
+    assert rowwriter.writer() is not w                    # a fresh child for the next recorder
