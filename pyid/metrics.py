@@ -71,7 +71,8 @@ def noise_free_input(ctrl, r, y) -> np.ndarray:
     """
     r, y = np.asarray(r, float), np.asarray(y, float)
     ctrl.reset()
-    u = np.array([ctrl.step(float(rk), float(yk)) for rk, yk in zip(r, y)])
+    step = ctrl.step
+    u = np.array([step(rk, yk) for rk, yk in zip(r.tolist(), y.tolist())])
     ctrl.reset()
     return u
 

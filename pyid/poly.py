@@ -10,7 +10,7 @@ import numpy as np
 
 __all__ = [
     "as_poly", "degree", "add", "sub", "mul", "scale_s", "diophantine",
-    "spectral_factor", "is_hurwitz", "is_proper", "reflect", "from_roots",
+    "spectral_factor", "is_hurwitz", "is_proper", "reflect", "from_roots", "roots",
     "PolynomialError",
 ]
 
@@ -20,6 +20,8 @@ from .errors import PolynomialError  # noqa: E402  (re-exported)
 
 def as_poly(p) -> np.ndarray:
     """Return p as a float array with leading (exact) zeros trimmed; the zero polynomial is [0]."""
+    if type(p) is np.ndarray and p.dtype == np.float64 and p.ndim == 1 and p.size and p[0] != 0:
+        return p.copy()               # the common case, without the general path's calls
     a = np.atleast_1d(np.asarray(p, dtype=float))
     if a.ndim != 1:
         raise PolynomialError(f"a polynomial is a 1-D coefficient array, got shape {a.shape}")
@@ -147,12 +149,30 @@ def spectral_factor(c) -> np.ndarray:
     return d
 
 
+_ROOTS: dict = {}
+
+
+def roots(p) -> np.ndarray:
+    """``np.roots(p)``, remembered for the last polynomials asked for: one identification
+    iteration asks for the roots of the same denominator several times (stability check, time
+    scale, the two holds' filter banks). The same array as np.roots, bit for bit."""
+    a = as_poly(p)
+    key = a.tobytes()
+    r = _ROOTS.get(key)
+    if r is None:
+        r = np.roots(a)
+        if len(_ROOTS) >= 512:
+            _ROOTS.clear()
+        _ROOTS[key] = r
+    return r.copy()
+
+
 def is_hurwitz(p, margin: float = 0.0) -> bool:
     """True when every root of p has real part < -margin (and p has positive degree or is a constant)."""
     a = as_poly(p)
     if a.size == 1:
         return a[0] != 0
-    return bool(np.all(np.roots(a).real < -margin))
+    return bool(np.all(roots(a).real < -margin))
 
 
 def is_proper(num, den, strict: bool = False) -> bool:

@@ -294,9 +294,17 @@ class ResultWriter:
 
     def model_loop(self, i: int, ml) -> None:
         y_op = self.scenario.operating_point.y
-        pd.DataFrame({"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
-                      "u": ml.u + self.u_op, "u_dev": ml.u}).to_csv(
-            self.dir / f"estimation_{i}" / "model_loop.csv", index=False, float_format="%.12g")
+        cols = {"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
+                "u": ml.u + self.u_op, "u_dev": ml.u}
+        path = self.dir / f"estimation_{i}" / "model_loop.csv"
+        arrays = [np.asarray(v, float) for v in cols.values()]
+        if all(np.isfinite(v).all() for v in arrays):
+            # the text of DataFrame.to_csv(index=False, float_format="%.12g"), four times faster
+            fmt = ",".join(["%.12g"] * len(arrays)) + "\n"
+            path.write_text(",".join(cols) + "\n"
+                            + "".join([fmt % row for row in zip(*(v.tolist() for v in arrays))]))
+        else:
+            pd.DataFrame(cols).to_csv(path, index=False, float_format="%.12g")
 
     def estimation(self, est) -> None:
         with interrupt.deferred():    # an estimation's rows land in all three files or in none

@@ -28,12 +28,25 @@ import scipy.signal
 from . import poly
 from .errors import PolynomialError
 
+try:        # lfilter's compiled core: for these short filters its Python wrapper costs more
+    from scipy.signal._sigtools import _linear_filter as _LINEAR_FILTER
+except ImportError:                                  # pragma: no cover (another scipy)
+    _LINEAR_FILTER = None
+
+
+def _lfilter(b, a, x):
+    """scipy.signal.lfilter(b, a, x) for 1-D float b, a (len(a) > 1) and x: the call lfilter
+    makes for them, bit for bit, without its argument handling."""
+    if _LINEAR_FILTER is None:
+        return scipy.signal.lfilter(b, a, x)
+    return _LINEAR_FILTER(np.atleast_1d(b), np.atleast_1d(a), np.asarray(x), -1)
+
 __all__ = ["FilterBank", "simulate_states", "time_scale"]
 
 
 def time_scale(den) -> float:
     """T0 = 1 / geometric mean of the root magnitudes of den: the roots of D(s~/T0) are O(1)."""
-    r = np.abs(np.roots(poly.as_poly(den)))
+    r = np.abs(poly.roots(den))
     r = r[r > 0]
     return 1.0 if r.size == 0 else float(1.0 / np.exp(np.mean(np.log(r))))
 
@@ -59,18 +72,23 @@ def simulate_states(Phi: np.ndarray, Gam: np.ndarray, v: np.ndarray,
         e = g[:, lo:i] + w[:, i:] @ T[lo:i, i:].T if i < n else g[:, lo:i].copy()
         M = T[lo:i, lo:i]
         if size == 1:
-            w[:, lo] = scipy.signal.lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
+            w[:, lo] = _lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
         else:
             den = [1.0, -(M[0, 0] + M[1, 1]), M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]]
-            w[:, lo] = (scipy.signal.lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
-                        + scipy.signal.lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
-            w[:, lo + 1] = (scipy.signal.lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
-                            + scipy.signal.lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
+            w[:, lo] = (_lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
+                        + _lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
+            w[:, lo + 1] = (_lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
+                            + _lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
         i = lo
     x = w @ Z.T
     if x0 is not None:
         x[0] += x0
     return x
+
+
+def _is_identity(C) -> bool:
+    """C is the identity (the basis realisation's output matrix): x @ C.T would be x."""
+    return C.shape[0] == C.shape[1] and np.array_equal(C, np.eye(C.shape[0]))
 
 
 @dataclass(frozen=True)
@@ -122,7 +140,9 @@ class FilterBank:
         """Scaled basis signals (N, n) for the record v, from rest."""
         v = np.asarray(v, float)
         x = simulate_states(self.Phi, self.Gam, v, self.initial_state(v[0]))
-        return x @ self.C.T + np.outer(v, self.Dd)
+        if not _is_identity(self.C):
+            x = x @ self.C.T
+        return x + np.outer(v, self.Dd)
 
     def coefficients(self, num) -> tuple[float, np.ndarray]:
         """Direct term and basis weights of N(s)/D(s): output = direct * v + basis @ weights."""

@@ -215,7 +215,7 @@ def split_m1m2(cl, observer) -> tuple[np.ndarray, np.ndarray]:
     design model the split reproduces the design's own m1, m2 (step 5: "re-split m1 m2").
     """
     cl = poly.as_poly(cl)
-    roots = np.roots(cl)
+    roots = poly.roots(cl)
     obs = np.atleast_1d(np.asarray(observer, float))
     real_idx = [i for i, r in enumerate(roots) if abs(r.imag) <= 1e-9 * max(1.0, abs(r))]
     chosen = []
