@@ -73,6 +73,8 @@ class DiscreteController:
 
     def __post_init__(self):
         self.n = len(self.C)
+        self._rows = tuple(zip(map(tuple, self.Phi), self.Ge, self.Gv))   # per step: no zip
+        self._advance = _advance_2 if self.n == 2 else _advance_n
         self.reset()
 
     def reset(self) -> None:
@@ -121,9 +123,20 @@ class DiscreteController:
     def advance(self, e: float, v: float) -> None:
         """Advance the state to k+1 with the error e_k = r_k - y_k and the applied v_k = sat(u_k)
         (the second value of :meth:`output`); :meth:`step` is output, then advance."""
-        x = self.x
-        self.x = [sum(map(mul, row, x)) + ge * e + gv * v
-                  for row, ge, gv in zip(self.Phi, self.Ge, self.Gv)]
+        self.x = self._advance(self._rows, self.x, e, v)
+
+
+def _advance_n(rows, x, e, v) -> list:
+    """x_{k+1} = Phi x_k + Ge e_k + Gv v_k for any order."""
+    return [sum(map(mul, row, x)) + ge * e + gv * v for row, ge, gv in rows]
+
+
+def _advance_2(rows, x, e, v) -> list:
+    """:func:`_advance_n` written out for two states (the LQ controllers of a first-order
+    model): the same operations in the same order, so the same floats."""
+    ((p00, p01), g0, h0), ((p10, p11), g1, h1) = rows
+    x0, x1 = x
+    return [p00 * x0 + p01 * x1 + g0 * e + h0 * v, p10 * x0 + p11 * x1 + g1 * e + h1 * v]
 
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,

@@ -161,6 +161,7 @@ class ReferenceBlock:
         self.times = [st[0] for st in steps]
         self.values = [st[1] - y_op for st in steps]
         self._span = (float("inf"), float("-inf"), 0.0)    # (lo, hi, value): none yet
+        self._constant = len(self.times) <= 1
 
     def value(self, t: float) -> float:
         v = self.values[0]
@@ -170,7 +171,7 @@ class ReferenceBlock:
         return v
 
     def output(self, k, t, s):
-        if len(self.times) <= 1:
+        if self._constant:
             s["r"] = self.values[0]
             return
         lo, hi, v = self._span
@@ -306,6 +307,7 @@ class Recorder:
         self.flush_every = flush_every
         self.writer = writer
         self._written = 0
+        self._next = float("inf")      # row count at which the next flush is due
         self._file = None
         self._child = None             # (RowWriter, file id) while the child writes the file
         if self.path:
@@ -314,10 +316,12 @@ class Recorder:
             self._csv = csv.writer(self._file)
             self._csv.writerow(self.columns)
             self._file.flush()
+            self._next = flush_every
 
     def output(self, k, t, s):
-        self.rows.append((k, t) + self._get(s))
-        if self._file is not None and len(self.rows) - self._written >= self.flush_every:
+        rows = self.rows
+        rows.append((k, t) + self._get(s))
+        if len(rows) >= self._next:
             self.flush()
 
     def update(self, k, t, s):
@@ -356,8 +360,10 @@ class Recorder:
                     self._csv.writerows(self.rows[self._written:n])   # floats as repr: exact
                     self._file.flush()
                 self._written = n
+                self._next = n + self.flush_every
 
     def close(self):
+        self._next = float("inf")
         if self._file is None:
             return
         self.flush()

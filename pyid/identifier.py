@@ -17,9 +17,10 @@ Two modes with the same estimate (to rounding, tests/test_identifier.py checks 1
 """
 from __future__ import annotations
 
-from operator import mul
+from operator import itemgetter, mul
 
 import numpy as np
+import scipy.linalg
 
 from .design import Controller
 from .sampled import simulate_states
@@ -27,7 +28,7 @@ from .yk import Model, first_iteration_filters
 
 __all__ = ["OnlineIdentifier"]
 
-BLOCK = 512          # samples per batched update (the estimate does not depend on it)
+BLOCK = 1024         # samples per batched update (the estimate does not depend on it)
 
 
 class OnlineIdentifier:
@@ -58,8 +59,12 @@ class OnlineIdentifier:
         if self.block > 1:
             self._R, self._f = np.zeros((m, m)), np.zeros(m)
             self._xy, self._xu = None, np.zeros(rf.fu.order)
-            self._ys, self._us = [], []
+            self._buf: list = []              # y_meas, u_dev of every step, flat
+            self._pair = itemgetter("y_meas", "u_dev")
+            self._full = 2 * self.block
             self._ey = rf.fy.Dd @ rf.Wy + rf.dy
+            self._schur = (scipy.linalg.schur(rf.fy.Phi, output="real"),
+                           scipy.linalg.schur(rf.fu.Phi, output="real"))
             self.output = self._buffer
             return
         # per step: plain floats (lists), no numpy allocation in the hot loop
@@ -76,22 +81,23 @@ class OnlineIdentifier:
 
     # -- batched mode ---------------------------------------------------------------------------
     def _buffer(self, k, t, s):
-        self._ys.append(s["y_meas"])
-        self._us.append(s["u_dev"])
-        if len(self._ys) >= self.block:
+        buf = self._buf
+        buf.extend(self._pair(s))
+        if len(buf) >= self._full:
             self._advance()
 
     def _advance(self) -> None:
         """Advance the filters and R, f over the buffered samples (exact, vectorised)."""
-        if not self._ys:
+        if not self._buf:
             return
-        y, u = np.array(self._ys), np.array(self._us)
-        self._ys, self._us = [], []
+        yu = np.array(self._buf).reshape(-1, 2)    # a flat list converts ten times faster
+        self._buf = []
+        y, u = yu[:, 0].copy(), yu[:, 1].copy()
         rf, fy, fu = self.rf, self.rf.fy, self.rf.fu
         if self._xy is None:                      # FOH filter at rest: see FilterBank.initial_state
             self._xy = -fy.Dd * y[0]
-        Xy = simulate_states(fy.Phi, fy.Gam, y, self._xy)
-        Xu = simulate_states(fu.Phi, fu.Gam, u, self._xu)
+        Xy = simulate_states(fy.Phi, fy.Gam, y, self._xy, self._schur[0])
+        Xu = simulate_states(fu.Phi, fu.Gam, u, self._xu, self._schur[1])
         self._xy = fy.Phi @ Xy[-1] + fy.Gam * y[-1]
         self._xu = fu.Phi @ Xu[-1] + fu.Gam * u[-1]
         out = Xy @ rf.Wy + Xu @ rf.Wu + np.outer(y, self._ey) + np.outer(u, rf.du)

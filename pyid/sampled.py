@@ -52,13 +52,15 @@ def time_scale(den) -> float:
 
 
 def simulate_states(Phi: np.ndarray, Gam: np.ndarray, v: np.ndarray,
-                    x0: np.ndarray | None = None) -> np.ndarray:
+                    x0: np.ndarray | None = None, schur=None) -> np.ndarray:
     """States x_k of x_{k+1} = Phi x_k + Gam v_k from x_0 (default 0), for a scalar record v (N,).
 
     Vectorised: with Phi = Z T Z' (real Schur) the recursion is triangular in w = Z' x and is
     solved from the last diagonal block up, each 1x1 or 2x2 block by one lfilter call.
+    ``schur``: (T, Z) of ``scipy.linalg.schur(Phi, output="real")`` when already known (a
+    caller that advances the same filter block after block).
     """
-    T, Z = scipy.linalg.schur(Phi, output="real")
+    T, Z = scipy.linalg.schur(Phi, output="real") if schur is None else schur
     n = T.shape[0]
     g = np.outer(v, Z.T @ Gam)            # (N, n): forcing of w
     if x0 is not None:
