@@ -224,20 +224,40 @@ def _variant_setup(horizon: float | None = None):
     return one
 
 
+class _WorkerEnv:
+    """The environment of a sweep worker (pyid.sweep.WORKER_ENV: records written in-process)
+    while a variant is timed as a worker runs it."""
+
+    def __enter__(self):
+        from .sweep import WORKER_ENV
+        self.old = {k: os.environ.get(k) for k in WORKER_ENV}
+        os.environ.update(WORKER_ENV)
+
+    def __exit__(self, *exc):
+        for k, v in self.old.items():
+            if v is None:
+                os.environ.pop(k, None)
+            else:
+                os.environ[k] = v
+
+
 def variant_s(repeats=5) -> dict:
-    """One variant of scenarios/robustness.yaml in a warm worker (imports done, FMU cached)."""
-    one = _variant_setup()
-    one(0)                                                  # warm
-    return _stats([one(i) for i in range(1, repeats + 1)])
+    """One variant of scenarios/robustness.yaml in a warm worker (imports done, FMU cached,
+    the worker's environment)."""
+    with _WorkerEnv():
+        one = _variant_setup()
+        one(0)                                              # warm
+        return _stats([one(i) for i in range(1, repeats + 1)])
 
 
 def variant_scaling(repeats=3) -> dict:
     """Cost of one variant (warm) at 1500, 3000 and 6000 steps; the ratio 6000 / 3000."""
     costs = {}
-    for n in (1500, 3000, 6000):
-        one = _variant_setup(horizon=float(n))
-        one(0)
-        costs[n] = [one(i) for i in range(1, repeats + 1)]
+    with _WorkerEnv():
+        for n in (1500, 3000, 6000):
+            one = _variant_setup(horizon=float(n))
+            one(0)
+            costs[n] = [one(i) for i in range(1, repeats + 1)]
     med = {n: statistics.median(v) for n, v in costs.items()}
     ratios = [a / b for a, b in zip(costs[6000], costs[3000])]
     return {"steps": list(costs), "variant_s": {str(n): _stats(v) for n, v in costs.items()},

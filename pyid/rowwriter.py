@@ -16,7 +16,10 @@ Robustness:
   returns the number of rows in the file; the recorder compares it with its own rows and
   rewrites the file itself when they differ (a broken pipe, a child that died, a chunk cut by
   a signal), so the file is complete whenever ``Recorder.close`` returns;
-* when no child can be started, :func:`writer` returns None and the recorder writes in-process.
+* when no child can be started, :func:`writer` returns None and the recorder writes in-process;
+  so it does with ``PYID_ROW_WRITER=inline`` in the environment, which the sweep's workers set
+  (:data:`pyid.sweep.WORKER_ENV`): there every core already runs a variant, and a writer child
+  would only take its time from another variant.
 """
 from __future__ import annotations
 
@@ -146,6 +149,8 @@ _writer_lock = threading.Lock()
 def writer() -> RowWriter | None:
     """The process's writer child, started on first use; None when none can run (the recorder
     then writes in-process)."""
+    if os.environ.get("PYID_ROW_WRITER") == "inline":
+        return None
     with _writer_lock:
         w = _writer["w"]
         if w is not None and _writer["pid"] == os.getpid() and not w.broken and w.proc.poll() is None:

@@ -362,8 +362,11 @@ def check_environment(client, workers=None) -> list[str]:
 
 # -- cluster ---------------------------------------------------------------------------------
 # one BLAS thread per worker process: the parallelism is across variants, not inside numpy;
-# and no statistical profiler in the workers: it takes the GIL every 10 ms from the hot loop
+# the records written in the worker itself (no writer child process, pyid.rowwriter) for the
+# same reason; and no statistical profiler in the workers: it takes the GIL every 10 ms from
+# the hot loop
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
+              "PYID_ROW_WRITER": "inline",
               "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False",
               "DASK_DISTRIBUTED__WORKER__PROFILE__INTERVAL": "10s",
               "DASK_DISTRIBUTED__WORKER__PROFILE__CYCLE": "100s"}
@@ -715,9 +718,14 @@ def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
 
 
 def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
-    """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand);
-    the ratio is taken per repeat, alternating the order."""
+    """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand,
+    the client's report imports done once before: both timings then pay the same); the ratio
+    is taken per repeat, alternating the order."""
     from dask.distributed import Client
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot  # noqa: F401  (the sweep report's, imported by the first sweep)
+    import scipy.stats  # noqa: F401
     root = Path(__file__).resolve().parents[1]
     spec = SweepSpec(name="bench", scenario=str(root / "scenarios" / "paper.yaml"), variants=variants,
                      seed=3, perturb={"k": 0.1, "alpha": 0.1}, records=False,
