@@ -131,6 +131,10 @@ def cmd_export(args) -> int:
 def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
     try:
+        args = sys.argv[1:] if argv is None else list(argv)
+        if args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args:
+            from .figures import prestart      # matplotlib's import overlaps ours
+            prestart()
         _import_toolchain()
         return _main(argv)
     except KeyboardInterrupt:            # before the run's own signal handling is in place

@@ -48,8 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 import scipy.optimize
-import scipy.signal
 
+from . import lti
 from .errors import IdentificationError
 from .yk import Model
 
@@ -163,7 +163,7 @@ def arx(u, y, Ts: float) -> Baseline:
 def _oe_sim(theta, u, Ts):
     K, tau = theta[0], np.exp(theta[1])
     z = np.exp(-Ts / tau)
-    return scipy.signal.lfilter([0.0, K * (1.0 - z)], [1.0, -z], u)
+    return lti.lfilter([0.0, K * (1.0 - z)], [1.0, -z], u)      # scipy.signal.lfilter's numbers
 
 
 def output_error(u, y, Ts: float, init: Model | None = None) -> Baseline:

@@ -22,9 +22,8 @@ from dataclasses import dataclass
 from operator import mul
 
 import numpy as np
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .design import Controller
 from .errors import DesignError
 from .interop import is_tf, make_tf, tf_pair
@@ -102,7 +101,7 @@ class DiscreteController:
         (1.0, True)
         """
         A = np.array(self.Phi) + np.outer(self.Gv, self.C)
-        num, den = scipy.signal.ss2tf(A, np.array(self.Ge)[:, None], np.array(self.C)[None, :],
+        num, den = lti.ss2tf(A, np.array(self.Ge)[:, None], np.array(self.C)[None, :],
                                       np.zeros((1, 1)))
         num = np.ravel(num)
         num = num[np.flatnonzero(np.abs(num) > 1e-14 * np.max(np.abs(num)))[0]:]
@@ -196,7 +195,7 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     n = poly.degree(p)
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
-    num, den, _ = scipy.signal.cont2discrete((q, p), Ts, method="zoh")
+    num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")
     num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
     lam = np.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
     if lam.size != n or np.any(lam.real >= 0):

@@ -8,6 +8,11 @@ is written (:meth:`FigureWorker.loop`) and the summary figures at the end
 (:meth:`FigureWorker.finish`), with the same functions of :mod:`pyid.report` as an in-process
 report.
 
+The command line starts the child before its own imports (:func:`prestart`, for the commands
+that run a scenario), so that matplotlib's import and a first warm-up rendering (fonts, caches)
+overlap the run's imports; the run's :meth:`FigureWorker.start` takes that child over. One that
+no run takes over is ended at exit.
+
 Every figure the report lists exists when :meth:`FigureWorker.finish` returns: a figure the
 child could not render (or all of them, when the child died) is rendered in-process then. The
 child ignores SIGINT (the run decides how a Ctrl-C ends) and ends at the end of its input; a
@@ -16,6 +21,7 @@ the run.
 """
 from __future__ import annotations
 
+import atexit
 import os
 import pickle
 import struct
@@ -24,7 +30,7 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
-__all__ = ["FigureWorker", "estimation_data", "scenario_data"]
+__all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart"]
 
 _CHILD = r'''
 import pickle, queue, signal, struct, sys, threading
@@ -43,6 +49,11 @@ threading.Thread(target=reader, daemon=True).start()
 import matplotlib
 matplotlib.use("Agg")
 from pyid import report
+if jobs.empty():              # warm-up while the run goes on: fonts, the Agg canvas, caches
+    import io
+    fig, ax = report._figure((2, 2))
+    ax.plot([0, 1], [0, 1], label="x"); ax.set_title("warm-up"); ax.legend(fontsize=8)
+    fig.savefig(io.BytesIO(), dpi=50)
 errors = []
 while True:
     data = jobs.get()
@@ -65,8 +76,8 @@ while True:
 
 def estimation_data(est) -> SimpleNamespace:
     """What :func:`pyid.report._fig_loop` and ``_fig_summary`` read of an Estimation (small to
-    send: the plotted columns only)."""
-    df = est.plant[["t", "y_meas", "y", "r", "u"]]
+    send: the plotted columns only, as numpy arrays, so the child does not import pandas)."""
+    df = {c: est.plant[c].to_numpy() for c in ("t", "y_meas", "y", "r", "u")}
     ml = est.model_loop
     return SimpleNamespace(
         index=est.index, overshoot_pct=est.overshoot_pct, settling_time_s=est.settling_time_s,
@@ -92,22 +103,21 @@ class FigureWorker:
         The operating-point output (the figures show absolute values).
     """
 
-    def __init__(self, y_op: float):
+    def __init__(self, y_op: float, proc: subprocess.Popen | None = None):
         self.y_op = float(y_op)
         self.sent: dict = {}              # estimation index -> (estimation data, dir, u_op, sc)
-        root = str(Path(__file__).resolve().parents[1])
-        env = dict(os.environ)
-        env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-        env.setdefault("MPLBACKEND", "Agg")
-        self.proc = subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
-                                     stdout=subprocess.PIPE, env=env, close_fds=True)
+        self.proc = proc if proc is not None else _spawn()
         self.broken = False
 
     @classmethod
     def start(cls, y_op: float):
-        """A worker, or None when no child process can be started (figures in-process then)."""
+        """A worker (the prestarted child when there is one), or None when no child process
+        can be started (figures in-process then)."""
+        proc = _PRESTARTED.pop() if _PRESTARTED else None
+        if proc is not None and proc.poll() is not None:
+            proc = None
         try:
-            return cls(y_op)
+            return cls(y_op, proc)
         except OSError:
             return None
 
@@ -182,3 +192,35 @@ class FigureWorker:
         if self.proc.poll() is None:
             self.proc.kill()
         self.close()
+
+
+def _spawn() -> subprocess.Popen:
+    root = str(Path(__file__).resolve().parents[1])
+    env = dict(os.environ)
+    env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    env.setdefault("MPLBACKEND", "Agg")
+    return subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
+                            stdout=subprocess.PIPE, env=env, close_fds=True)
+
+
+_PRESTARTED: list = []
+
+
+def prestart() -> None:
+    """Start the figure child now, for the next :meth:`FigureWorker.start` (the command line
+    calls this before its imports); it is ended at exit when no run takes it over."""
+    if not _PRESTARTED:
+        try:
+            _PRESTARTED.append(_spawn())
+        except OSError:
+            pass
+
+
+@atexit.register
+def _end_prestarted() -> None:
+    while _PRESTARTED:
+        proc = _PRESTARTED.pop()
+        proc.kill()
+        proc.wait()
+        for f in (proc.stdin, proc.stdout):
+            f.close()

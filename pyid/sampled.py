@@ -15,7 +15,7 @@ All outputs with one denominator are linear combinations of the n basis signals 
 j = 0..n-1 (the states of the controllable canonical form), plus a direct term. So a record is
 simulated once per (D, hold) and any numerator applied afterwards as a matrix product.
 The state recursion is vectorised: in the real Schur basis of the discrete transition matrix it
-is solved block by block (1x1 and 2x2 blocks) with scipy.signal.lfilter.
+is solved block by block (1x1 and 2x2 blocks) with lfilter (:func:`pyid.lti.lfilter`).
 """
 from __future__ import annotations
 
@@ -23,26 +23,9 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .errors import PolynomialError
-
-try:        # lfilter's compiled core: for these short filters its Python wrapper costs more
-    from scipy.signal._sigtools import _linear_filter as _LINEAR_FILTER
-except ImportError:                                  # pragma: no cover (another scipy)
-    _LINEAR_FILTER = None
-
-
-def _lfilter(b, a, x):
-    """scipy.signal.lfilter(b, a, x) for 1-D float b, a (len(a) > 1) and x: the call lfilter
-    makes for them, bit for bit, without its argument handling."""
-    if _LINEAR_FILTER is None:
-        return scipy.signal.lfilter(b, a, x)
-    return _LINEAR_FILTER(np.atleast_1d(b), np.atleast_1d(a), np.asarray(x), -1)
-
-__all__ = ["FilterBank", "simulate_states", "time_scale"]
-
 
 def time_scale(den) -> float:
     """T0 = 1 / geometric mean of the root magnitudes of den: the roots of D(s~/T0) are O(1)."""
@@ -74,13 +57,13 @@ def simulate_states(Phi: np.ndarray, Gam: np.ndarray, v: np.ndarray,
         e = g[:, lo:i] + w[:, i:] @ T[lo:i, i:].T if i < n else g[:, lo:i].copy()
         M = T[lo:i, lo:i]
         if size == 1:
-            w[:, lo] = _lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
+            w[:, lo] = lti.lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
         else:
             den = [1.0, -(M[0, 0] + M[1, 1]), M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]]
-            w[:, lo] = (_lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
-                        + _lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
-            w[:, lo + 1] = (_lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
-                            + _lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
+            w[:, lo] = (lti.lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
+                        + lti.lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
+            w[:, lo + 1] = (lti.lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
+                            + lti.lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
         i = lo
     x = w @ Z.T
     if x0 is not None:
@@ -125,7 +108,7 @@ class FilterBank:
         A[:-1, 1:] = np.eye(n - 1)
         A[-1, :] = -dt[::-1][:-1]                 # x_j = s~^j w, w = v / D~
         B = np.zeros((n, 1)); B[-1, 0] = 1.0
-        Phi, Gam, C, Dd, _ = scipy.signal.cont2discrete((A, B, np.eye(n), np.zeros((n, 1))),
+        Phi, Gam, C, Dd, _ = lti.cont2discrete((A, B, np.eye(n), np.zeros((n, 1))),
                                                         Ts / T0, method=hold)
         return cls(den, T0, float(Ts), hold, Phi, Gam[:, 0], C, Dd[:, 0])
 
