@@ -45,7 +45,7 @@ DESCRIPTION = {
     "identification_ms_per_iteration": "pyid.yk.identify on a 3000-sample record [ms/iteration]",
     "baselines_ms_per_record": "ARX, output error, N4SID on a 3000-sample record [ms/record]",
     "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (10 variants)",
-    "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: 2)",
+    "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: <= 2, affine with a fixed part: less)",
 }
 
 
@@ -250,18 +250,27 @@ def variant_s(repeats=5) -> dict:
         return _stats([one(i) for i in range(1, repeats + 1)])
 
 
+SCALING_STEPS = (1500, 3000, 6000, 12000)
+
+
 def variant_scaling(repeats=3) -> dict:
-    """Cost of one variant (warm) at 1500, 3000 and 6000 steps; the ratio 6000 / 3000."""
-    costs = {}
+    """Cost of one variant (warm, the worker's environment) at 1500 ... 12000 steps, the lengths
+    interleaved in every repeat; the affine fit a + b N (a: what does not depend on the record
+    length: designs, redesign search, comparisons) and the ratio of 6000 to 3000 steps."""
     with _WorkerEnv():
-        for n in (1500, 3000, 6000):
-            one = _variant_setup(horizon=float(n))
+        ones = {n: _variant_setup(horizon=float(n)) for n in SCALING_STEPS}
+        for one in ones.values():
             one(0)
-            costs[n] = [one(i) for i in range(1, repeats + 1)]
-    med = {n: statistics.median(v) for n, v in costs.items()}
-    ratios = [a / b for a, b in zip(costs[6000], costs[3000])]
-    return {"steps": list(costs), "variant_s": {str(n): _stats(v) for n, v in costs.items()},
-            "median_s": [med[n] for n in costs], "doubling": _stats(ratios)}
+        costs = {n: [] for n in SCALING_STEPS}
+        for i in range(1, repeats + 1):
+            for n, one in ones.items():
+                costs[n].append(one(i))
+    med = [statistics.median(costs[n]) for n in SCALING_STEPS]
+    b, a = np.polyfit(np.array(SCALING_STEPS, float), np.array(med), 1)
+    ratios = [x / y for x, y in zip(costs[6000], costs[3000])]
+    return {"steps": list(SCALING_STEPS), "variant_s": {str(n): _stats(v) for n, v in costs.items()},
+            "median_s": med, "fit_fixed_s": float(a), "fit_s_per_1000_steps": float(b * 1000),
+            "doubling": _stats(ratios)}
 
 
 def _goal_text(key, value):
@@ -306,13 +315,17 @@ def scaling_figure(out_dir: Path, speed: dict, scaling: dict) -> str:
         ax1.set_ylabel("variants per second")
         ax1.set_title(f"sweep of {n} variants: speed-up {speed['median']:.2f}")
     steps, med = scaling["steps"], scaling["median_s"]
-    ax2.plot(steps, med, "o-", label="one variant (warm worker)")
-    k = med[1] / steps[1]
-    ax2.plot([0, steps[-1]], [0, k * steps[-1]], ":", color="k", label="linear through 3000 steps")
+    lo = [scaling["variant_s"][str(n)]["min"] for n in steps]
+    hi = [scaling["variant_s"][str(n)]["max"] for n in steps]
+    ax2.errorbar(steps, med, yerr=[np.subtract(med, lo), np.subtract(hi, med)], fmt="o",
+                 capsize=3, label="one variant, warm worker (median, min-max)")
+    a, b = scaling["fit_fixed_s"], scaling["fit_s_per_1000_steps"] / 1000
+    ax2.plot([0, steps[-1]], [a, a + b * steps[-1]], ":", color="k",
+             label=f"{a:.2f} s + {1000 * b:.3f} s per 1000 steps")
     ax2.set_xlabel("record length [steps]"); ax2.set_ylabel("wall time [s]")
-    ax2.set_xlim(0, steps[-1] * 1.05); ax2.set_ylim(0, max(med) * 1.15)
+    ax2.set_xlim(0, steps[-1] * 1.05); ax2.set_ylim(0, max(hi) * 1.15)
     ax2.legend(fontsize=8, loc="upper left")
-    ax2.set_title(f"doubling 3000 -> 6000 steps: x {scaling['doubling']['median']:.2f}")
+    ax2.set_title(f"cost per variant; 3000 -> 6000 steps: x {scaling['doubling']['median']:.2f}")
     fig.subplots_adjust(left=0.08, right=0.98, top=0.9, bottom=0.14, wspace=0.3)
     fig.savefig(out_dir / "scaling.png", dpi=100)
     return "scaling.png"
@@ -338,7 +351,7 @@ def main(out_dir: Path | None = None) -> dict:
                                                   identification_ms_per_iteration)
     res["baselines_ms_per_record"] = step("baselines_ms_per_record", baselines_ms_per_record)
     res["variant_s"] = step("variant_s", variant_s)
-    scaling = step("variant scaling (1500, 3000, 6000 steps)", variant_scaling)
+    scaling = step("variant scaling (1500 ... 12000 steps)", variant_scaling)
     res["variant_cost_doubling_ratio"] = scaling["doubling"]
     res["variant_scaling"] = scaling
     res["scenario_process_s"] = step("scenario_process_s", scenario_process_s)
@@ -376,7 +389,10 @@ def main(out_dir: Path | None = None) -> dict:
         lines += ["", f"Sweep: {vps['1']:.3g} variants/s on 1 worker, {vps['2']:.3g} on 2 workers."]
     lines += ["", "One variant against the record length (warm worker, median s): "
               + ", ".join(f"{n} steps {t:.3g}" for n, t in zip(scaling["steps"], scaling["median_s"]))
-              + ".", "", "![scaling](scaling.png)", ""]
+              + f"; affine fit {scaling['fit_fixed_s']:.3g} s + {scaling['fit_s_per_1000_steps']:.3g} s "
+              "per 1000 steps (linear in the record length; the fixed part is the designs, the "
+              "redesign search and the comparisons of each estimation).", "",
+              "![scaling](scaling.png)", ""]
     (out_dir / "BENCH.md").write_text("\n".join(lines))
     print("\n".join(lines))
     return res

@@ -90,18 +90,25 @@ def fmu_secant_gain(sc, y0: float, y1: float, fmu=None) -> tuple[float, str]:
     without Model Exchange, a failed search, or no step gives NaN and says why in the note.
     """
     from .linearize import linearise
-    from .plant import Signal
+    from .plant import FMUArchive, Signal
     if y1 == y0:
         return NAN, "no set-point step: secant gain undefined"
     inp = Signal(sc.plant.input.name, sc.plant.input.scale, sc.plant.input.offset)
     out = Signal(sc.plant.output.name, sc.plant.output.scale, sc.plant.output.offset)
+    # the same for every record of a run: an archive (one run's FMU) remembers it
+    key = (y0, y1, inp, out, repr(sorted(sc.plant.start_values.items())))
+    cache = fmu.__dict__.setdefault("_secant_gains", {}) if isinstance(fmu, FMUArchive) else {}
+    if key in cache:
+        return cache[key]
     fmu = sc.fmu_path if fmu is None else fmu
     try:
         u0 = linearise(fmu, inp, out, y0, sc.plant.start_values).op.u
         u1 = linearise(fmu, inp, out, y1, sc.plant.start_values).op.u
     except PyidError as exc:
-        return NAN, f"secant gain unavailable: {exc}"
-    return secant_gain(y0, y1, u0, u1), ""
+        cache[key] = (NAN, f"secant gain unavailable: {exc}")
+    else:
+        cache[key] = (secant_gain(y0, y1, u0, u1), "")
+    return cache[key]
 
 
 def loop_gap(model: Model, ctrl, spec: StepSpec, y_plant) -> float:
