@@ -61,7 +61,11 @@ def lfilter(b, a, x) -> np.ndarray:
     the call lfilter makes for them, bit for bit."""
     if not _FILTER:
         _FILTER.append(_load_sigtools()._linear_filter)
-    return _FILTER[0](np.atleast_1d(b), np.atleast_1d(a), np.asarray(x), -1)
+    if type(b) is not np.ndarray:
+        b = np.atleast_1d(b)
+    if type(a) is not np.ndarray:
+        a = np.atleast_1d(a)
+    return _FILTER[0](b, a, np.asarray(x), -1)
 
 
 def _trim_front(p: np.ndarray) -> np.ndarray:
@@ -142,7 +146,9 @@ def cont2discrete(system, dt: float, method: str = "zoh"):
         return ms[:, 0:a.shape[1]], ms[:, a.shape[1]:], c, d, dt
     if method == "foh":
         n, m = a.shape[0], b.shape[1]
-        em_upper = scipy.linalg.block_diag(np.block([a, b]) * dt, np.eye(m))
+        em_upper = np.zeros((n + m, n + 2 * m))            # scipy.linalg.block_diag's result
+        em_upper[:n, :n + m] = np.block([a, b]) * dt
+        em_upper[n:, n + m:] = np.eye(m)
         em = np.block([[em_upper], [np.zeros((m, n + 2 * m))]])
         ms = scipy.linalg.expm(em)
         ms11, ms12, ms13 = ms[:n, 0:n], ms[:n, n:n + m], ms[:n, n + m:]
