@@ -130,9 +130,10 @@ def cmd_export(args) -> int:
 
 def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
     try:
-        args = sys.argv[1:] if argv is None else list(argv)
-        if args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args:
+        if prestarted:
             from .figures import prestart      # matplotlib's import overlaps ours
             prestart()
         _import_toolchain()
@@ -144,7 +145,18 @@ def main(argv=None) -> int:
         sys.stderr.flush()
         # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
         # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
+        _end_figure_child()
         os._exit(130)
+    finally:
+        if prestarted:
+            _end_figure_child()
+
+
+def _end_figure_child() -> None:
+    """End the prestarted figure child when no run took it over (an error before the run)."""
+    figures = sys.modules.get("pyid.figures")
+    if figures is not None:
+        figures.end_prestarted()
 
 
 def _main(argv=None) -> int:

@@ -30,7 +30,7 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
-__all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart"]
+__all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart", "end_prestarted"]
 
 _CHILD = r'''
 import pickle, queue, signal, struct, sys, threading
@@ -217,7 +217,8 @@ def prestart() -> None:
 
 
 @atexit.register
-def _end_prestarted() -> None:
+def end_prestarted() -> None:
+    """End a prestarted child that no run took over (the command line, when its command ends)."""
     while _PRESTARTED:
         proc = _PRESTARTED.pop()
         proc.kill()
