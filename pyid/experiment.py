@@ -510,7 +510,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             model = ident.model
     except Exception as exc:
         where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
-                 if isinstance(exc, RunError) else "")
+                 if isinstance(exc, RunError) and writer.plant_loop_path(i) else "")
         writer.failed(f"estimation {i}: {exc}{where}" if i else f"before the first record: {exc}")
         raise
     finally:

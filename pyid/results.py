@@ -123,9 +123,13 @@ class ResultWriter:
         The results folder (a symlink is resolved: the folder it points to is the one owned).
     scenario : Scenario
         The scenario of the run (name, output options).
+    series : bool, optional
+        Write the time series (estimation_<i>/plant_loop.csv, model_loop.csv); default True.
+        A sweep's variant, whose folder is removed at its end, writes the tables only.
     """
 
-    def __init__(self, out_dir: Path, scenario):
+    def __init__(self, out_dir: Path, scenario, series: bool = True):
+        self.series = bool(series)
         self.requested = Path(out_dir)
         self.dir = Path(out_dir)
         self.scenario = scenario
@@ -289,10 +293,13 @@ class ResultWriter:
             self._figures = FigureWorker.start(self.scenario.operating_point.y)
         self._status(f"running: scenario {self.scenario.name}")
 
-    def plant_loop_path(self, i: int) -> Path:
-        return self.dir / f"estimation_{i}" / "plant_loop.csv"
+    def plant_loop_path(self, i: int) -> Path | None:
+        """Where the recorder streams estimation i's record (None: not written, ``series``)."""
+        return self.dir / f"estimation_{i}" / "plant_loop.csv" if self.series else None
 
     def model_loop(self, i: int, ml) -> None:
+        if not self.series:
+            return
         y_op = self.scenario.operating_point.y
         cols = {"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
                 "u": ml.u + self.u_op, "u_dev": ml.u}

@@ -255,8 +255,11 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         data.update(plant=plant, noise={**data.get("noise", {}), "seed": noise_seed},
                     output={**data.get("output", {}), "dir": None, "figures": False})
         sc = Scenario.model_validate(data)
+        from .results import ResultWriter
         with tempfile.TemporaryDirectory(prefix="pyid-variant-") as tmp:
-            res = run_experiment(sc, Path(tmp), progress=False)
+            # the folder goes at the end: its time series are not written at all
+            res = run_experiment(sc, Path(tmp), progress=False,
+                                 writer=ResultWriter(Path(tmp), sc, series=False))
         last = res[-1]
         # stable: the plant loop converged to the set point, tail error below 5 % of the step
         # (Estimation.plant_loop_converged, metrics.PLANT_LOOP_TOL);
