@@ -15,6 +15,13 @@ import time
 from contextlib import nullcontext
 from pathlib import Path
 
+# One BLAS thread unless the user asks for more: the matrices of a run are small (at most a few
+# thousand rows), and on a machine with few cores a second BLAS thread spinning for them costs
+# several times the work itself (the sweep's workers do the same, pyid.sweep.WORKER_ENV). Set
+# before numpy is imported; the figure and writer child processes inherit it.
+for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+
 from . import interrupt
 from .errors import GoalNotReachedError, Interrupted, PyidError
 
@@ -123,7 +130,12 @@ def cmd_export(args) -> int:
 
 def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
     try:
+        if prestarted:
+            from .figures import prestart      # matplotlib's import overlaps ours
+            prestart()
         _import_toolchain()
         return _main(argv)
     except KeyboardInterrupt:            # before the run's own signal handling is in place
@@ -133,7 +145,18 @@ def main(argv=None) -> int:
         sys.stderr.flush()
         # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
         # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
+        _end_figure_child()
         os._exit(130)
+    finally:
+        if prestarted:
+            _end_figure_child()
+
+
+def _end_figure_child() -> None:
+    """End the prestarted figure child when no run took it over (an error before the run)."""
+    figures = sys.modules.get("pyid.figures")
+    if figures is not None:
+        figures.end_prestarted()
 
 
 def _main(argv=None) -> int:

@@ -22,9 +22,8 @@ from dataclasses import dataclass
 from operator import mul
 
 import numpy as np
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .design import Controller
 from .errors import DesignError
 from .interop import is_tf, make_tf, tf_pair
@@ -73,6 +72,8 @@ class DiscreteController:
 
     def __post_init__(self):
         self.n = len(self.C)
+        self._rows = tuple(zip(map(tuple, self.Phi), self.Ge, self.Gv))   # per step: no zip
+        self._advance = _advance_2 if self.n == 2 else _advance_n
         self.reset()
 
     def reset(self) -> None:
@@ -100,7 +101,7 @@ class DiscreteController:
         (1.0, True)
         """
         A = np.array(self.Phi) + np.outer(self.Gv, self.C)
-        num, den = scipy.signal.ss2tf(A, np.array(self.Ge)[:, None], np.array(self.C)[None, :],
+        num, den = lti.ss2tf(A, np.array(self.Ge)[:, None], np.array(self.C)[None, :],
                                       np.zeros((1, 1)))
         num = np.ravel(num)
         num = num[np.flatnonzero(np.abs(num) > 1e-14 * np.max(np.abs(num)))[0]:]
@@ -114,12 +115,27 @@ class DiscreteController:
 
     def step(self, r: float, y: float) -> float:
         """Return the saturated u_k for the sample (r_k, y_k) and advance the state to k+1."""
-        e = r - y
         _, v = self.output()
-        x = self.x
-        self.x = [sum(map(mul, row, x)) + ge * e + gv * v
-                  for row, ge, gv in zip(self.Phi, self.Ge, self.Gv)]
+        self.advance(r - y, v)
         return v
+
+    def advance(self, e: float, v: float) -> None:
+        """Advance the state to k+1 with the error e_k = r_k - y_k and the applied v_k = sat(u_k)
+        (the second value of :meth:`output`); :meth:`step` is output, then advance."""
+        self.x = self._advance(self._rows, self.x, e, v)
+
+
+def _advance_n(rows, x, e, v) -> list:
+    """x_{k+1} = Phi x_k + Ge e_k + Gv v_k for any order."""
+    return [sum(map(mul, row, x)) + ge * e + gv * v for row, ge, gv in rows]
+
+
+def _advance_2(rows, x, e, v) -> list:
+    """:func:`_advance_n` written out for two states (the LQ controllers of a first-order
+    model): the same operations in the same order, so the same floats."""
+    ((p00, p01), g0, h0), ((p10, p11), g1, h1) = rows
+    x0, x1 = x
+    return [p00 * x0 + p01 * x1 + g0 * e + h0 * v, p10 * x0 + p11 * x1 + g1 * e + h1 * v]
 
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,
@@ -179,7 +195,7 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     n = poly.degree(p)
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
-    num, den, _ = scipy.signal.cont2discrete((q, p), Ts, method="zoh")
+    num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")
     num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
     lam = np.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
     if lam.size != n or np.any(lam.real >= 0):

@@ -9,9 +9,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .controller import DiscreteController
 from .errors import PolynomialError
 from .sampled import simulate_states
@@ -52,8 +51,8 @@ def plant_ss(a, b, Ts: float):
         return hit
     if poly.degree(b) >= poly.degree(a):
         raise PolynomialError(f"plant {b}/{a} must be strictly proper")
-    A, B, C, D = scipy.signal.tf2ss(b, a)
-    Phi, Gam, Cd, Dd, _ = scipy.signal.cont2discrete((A, B, C, D), Ts, method="zoh")
+    A, B, C, D = lti.tf2ss(b, a)
+    Phi, Gam, Cd, Dd, _ = lti.cont2discrete((A, B, C, D), Ts, method="zoh")
     out = (Phi, Gam[:, 0].copy(), Cd[0].copy(), float(Dd[0, 0]))
     for x in out[:3]:
         x.setflags(write=False)

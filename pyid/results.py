@@ -126,9 +126,13 @@ class ResultWriter:
         The results folder (a symlink is resolved: the folder it points to is the one owned).
     scenario : Scenario
         The scenario of the run (name, output options).
+    series : bool, optional
+        Write the time series (estimation_<i>/plant_loop.csv, model_loop.csv); default True.
+        A sweep's variant, whose folder is removed at its end, writes the tables only.
     """
 
-    def __init__(self, out_dir: Path, scenario):
+    def __init__(self, out_dir: Path, scenario, series: bool = True):
+        self.series = bool(series)
         self.requested = Path(out_dir)
         self.dir = Path(out_dir)
         self.scenario = scenario
@@ -137,6 +141,7 @@ class ResultWriter:
         self.final = None              # the last terminal status written (finished/failed/...)
         self.notes: list[str] = []
         self.stopped = None            # estimations: auto -- why the campaign stopped
+        self._figures = None           # pyid.figures.FigureWorker while the run writes figures
 
     # -- ownership -------------------------------------------------------------------------------
     def open(self) -> "ResultWriter":
@@ -237,7 +242,14 @@ class ResultWriter:
 
     def close(self) -> None:
         """Give the folder up (remove the lock file). Idempotent."""
+        self._stop_figures()
         self._unlock()
+
+    def _stop_figures(self) -> None:
+        """Stop the figure worker of a run that ends without its report (failed, interrupted)."""
+        if self._figures is not None:
+            self._figures.kill()
+            self._figures = None
 
     def __enter__(self):
         return self.open()
@@ -265,6 +277,7 @@ class ResultWriter:
 
     def interrupted(self, exc) -> None:
         """Status 'interrupted at estimation i, <phase> (SIGTERM)'."""
+        self._stop_figures()
         self.final = f"interrupted at {exc.where} ({exc.signame})"
         self._status(self.final)
 
@@ -279,24 +292,41 @@ class ResultWriter:
                 csv.writer(f).writerow(cols)
         self.u_op = u_op
         self.nominal = nominal
+        if self.scenario.output.figures and self._figures is None:
+            from .figures import FigureWorker     # imports matplotlib while the records run
+            self._figures = FigureWorker.start(self.scenario.operating_point.y)
         self._status(f"running: scenario {self.scenario.name}")
 
-    def plant_loop_path(self, i: int) -> Path:
-        return self.dir / f"estimation_{i}" / "plant_loop.csv"
+    def plant_loop_path(self, i: int) -> Path | None:
+        """Where the recorder streams estimation i's record (None: not written, ``series``)."""
+        return self.dir / f"estimation_{i}" / "plant_loop.csv" if self.series else None
 
-    def reference_path(self, i: int) -> Path:
-        """The noise-free twin of record i (the reference response the metrics are taken on)."""
-        return self.dir / f"estimation_{i}" / "reference_response.csv"
+    def reference_path(self, i: int) -> Path | None:
+        """The noise-free twin of record i (the reference response the metrics are taken on);
+        None when the series are not written (``series``)."""
+        return self.dir / f"estimation_{i}" / "reference_response.csv" if self.series else None
 
     def model_loop(self, i: int, ml) -> None:
+        if not self.series:
+            return
         y_op = self.scenario.operating_point.y
-        pd.DataFrame({"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
-                      "u": ml.u + self.u_op, "u_dev": ml.u}).to_csv(
-            self.dir / f"estimation_{i}" / "model_loop.csv", index=False, float_format="%.12g")
+        cols = {"t": ml.t, "r": ml.r + y_op, "y": ml.y + y_op, "y_dev": ml.y,
+                "u": ml.u + self.u_op, "u_dev": ml.u}
+        path = self.dir / f"estimation_{i}" / "model_loop.csv"
+        arrays = [np.asarray(v, float) for v in cols.values()]
+        if all(np.isfinite(v).all() for v in arrays):
+            # the text of DataFrame.to_csv(index=False, float_format="%.12g"), four times faster
+            fmt = ",".join(["%.12g"] * len(arrays)) + "\n"
+            path.write_text(",".join(cols) + "\n"
+                            + "".join([fmt % row for row in zip(*(v.tolist() for v in arrays))]))
+        else:
+            pd.DataFrame(cols).to_csv(path, index=False, float_format="%.12g")
 
     def estimation(self, est) -> None:
         with interrupt.deferred():    # an estimation's rows land in all three files or in none
             self._estimation(est)
+        if self._figures is not None:
+            self._figures.loop(self.dir, est, self.u_op, self.scenario)
 
     def _estimation(self, est) -> None:
         it = est.identification.iterations
@@ -355,6 +385,7 @@ class ResultWriter:
         self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
+        self._stop_figures()
         self.final = f"failed: {message}"
         self._status(self.final)
         if self._opened_by_start:
@@ -364,8 +395,13 @@ class ResultWriter:
         from .report import write_report
         if self.scenario.output.figures:
             self.phase(len(results), "report")
-            write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
-                         getattr(self, "prep", None), self.stopped)
+            figures, self._figures = self._figures, None
+            try:
+                write_report(self.dir, self.scenario, results, self.nominal, self.u_op,
+                             getattr(self, "prep", None), figures=figures, stopped=self.stopped)
+            finally:
+                if figures is not None:
+                    figures.kill()        # no-op after finish; stops it if the report failed
         missed = [e for e in results if not e.converged]
         text = f"finished: scenario {self.scenario.name}, {len(results)} estimations"
         if self.stopped:

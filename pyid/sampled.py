@@ -15,7 +15,7 @@ All outputs with one denominator are linear combinations of the n basis signals 
 j = 0..n-1 (the states of the controllable canonical form), plus a direct term. So a record is
 simulated once per (D, hold) and any numerator applied afterwards as a matrix product.
 The state recursion is vectorised: in the real Schur basis of the discrete transition matrix it
-is solved block by block (1x1 and 2x2 blocks) with scipy.signal.lfilter.
+is solved block by block (1x1 and 2x2 blocks) with lfilter (:func:`pyid.lti.lfilter`).
 """
 from __future__ import annotations
 
@@ -23,29 +23,27 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .errors import PolynomialError
-
-__all__ = ["FilterBank", "simulate_states", "time_scale"]
-
 
 def time_scale(den) -> float:
     """T0 = 1 / geometric mean of the root magnitudes of den: the roots of D(s~/T0) are O(1)."""
-    r = np.abs(np.roots(poly.as_poly(den)))
+    r = np.abs(poly.roots(den))
     r = r[r > 0]
     return 1.0 if r.size == 0 else float(1.0 / np.exp(np.mean(np.log(r))))
 
 
 def simulate_states(Phi: np.ndarray, Gam: np.ndarray, v: np.ndarray,
-                    x0: np.ndarray | None = None) -> np.ndarray:
+                    x0: np.ndarray | None = None, schur=None) -> np.ndarray:
     """States x_k of x_{k+1} = Phi x_k + Gam v_k from x_0 (default 0), for a scalar record v (N,).
 
     Vectorised: with Phi = Z T Z' (real Schur) the recursion is triangular in w = Z' x and is
     solved from the last diagonal block up, each 1x1 or 2x2 block by one lfilter call.
+    ``schur``: (T, Z) of ``scipy.linalg.schur(Phi, output="real")`` when already known (a
+    caller that advances the same filter block after block).
     """
-    T, Z = scipy.linalg.schur(Phi, output="real")
+    T, Z = scipy.linalg.schur(Phi, output="real") if schur is None else schur
     n = T.shape[0]
     g = np.outer(v, Z.T @ Gam)            # (N, n): forcing of w
     if x0 is not None:
@@ -59,18 +57,23 @@ def simulate_states(Phi: np.ndarray, Gam: np.ndarray, v: np.ndarray,
         e = g[:, lo:i] + w[:, i:] @ T[lo:i, i:].T if i < n else g[:, lo:i].copy()
         M = T[lo:i, lo:i]
         if size == 1:
-            w[:, lo] = scipy.signal.lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
+            w[:, lo] = lti.lfilter([0.0, 1.0], [1.0, -M[0, 0]], e[:, 0])
         else:
             den = [1.0, -(M[0, 0] + M[1, 1]), M[0, 0] * M[1, 1] - M[0, 1] * M[1, 0]]
-            w[:, lo] = (scipy.signal.lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
-                        + scipy.signal.lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
-            w[:, lo + 1] = (scipy.signal.lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
-                            + scipy.signal.lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
+            w[:, lo] = (lti.lfilter([0.0, 1.0, -M[1, 1]], den, e[:, 0])
+                        + lti.lfilter([0.0, 0.0, M[0, 1]], den, e[:, 1]))
+            w[:, lo + 1] = (lti.lfilter([0.0, 0.0, M[1, 0]], den, e[:, 0])
+                            + lti.lfilter([0.0, 1.0, -M[0, 0]], den, e[:, 1]))
         i = lo
     x = w @ Z.T
     if x0 is not None:
         x[0] += x0
     return x
+
+
+def _is_identity(C) -> bool:
+    """C is the identity (the basis realisation's output matrix): x @ C.T would be x."""
+    return C.shape[0] == C.shape[1] and np.array_equal(C, np.eye(C.shape[0]))
 
 
 @dataclass(frozen=True)
@@ -105,7 +108,7 @@ class FilterBank:
         A[:-1, 1:] = np.eye(n - 1)
         A[-1, :] = -dt[::-1][:-1]                 # x_j = s~^j w, w = v / D~
         B = np.zeros((n, 1)); B[-1, 0] = 1.0
-        Phi, Gam, C, Dd, _ = scipy.signal.cont2discrete((A, B, np.eye(n), np.zeros((n, 1))),
+        Phi, Gam, C, Dd, _ = lti.cont2discrete((A, B, np.eye(n), np.zeros((n, 1))),
                                                         Ts / T0, method=hold)
         return cls(den, T0, float(Ts), hold, Phi, Gam[:, 0], C, Dd[:, 0])
 
@@ -122,7 +125,9 @@ class FilterBank:
         """Scaled basis signals (N, n) for the record v, from rest."""
         v = np.asarray(v, float)
         x = simulate_states(self.Phi, self.Gam, v, self.initial_state(v[0]))
-        return x @ self.C.T + np.outer(v, self.Dd)
+        if not _is_identity(self.C):
+            x = x @ self.C.T
+        return x + np.outer(v, self.Dd)
 
     def coefficients(self, num) -> tuple[float, np.ndarray]:
         """Direct term and basis weights of N(s)/D(s): output = direct * v + basis @ weights."""

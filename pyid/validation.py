@@ -24,9 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
-import scipy.signal
 
-from . import poly
+from . import lti, poly
 from .model_loop import plant_ss
 from .yk import Model
 
@@ -71,10 +70,10 @@ def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
         num = np.zeros(z.size + 1, complex)
         for i in range(z.size):
             num[1:] += c[i] * np.poly(np.delete(z, i))
-        return scipy.signal.lfilter(num.real, den.real, u)
+        return lti.lfilter(num.real, den.real, u)
     Phi, Gam, C, D = plant_ss(model.a, model.b, Ts)
-    num, den = scipy.signal.ss2tf(Phi, Gam.reshape(-1, 1), C.reshape(1, -1), [[D]])
-    return scipy.signal.lfilter(np.ravel(num), den, np.asarray(u, float))
+    num, den = lti.ss2tf(Phi, Gam.reshape(-1, 1), C.reshape(1, -1), [[D]])
+    return lti.lfilter(np.ravel(num), den, np.asarray(u, float))
 
 
 def _factors(roots) -> tuple[list, list]:
