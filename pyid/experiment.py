@@ -393,7 +393,7 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=Non
 
 def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | None = None,
                    writer: ResultWriter | None = None,
-                   compare_designs: bool = False) -> list[Estimation]:
+                   compare_designs: bool = False, comparison: bool = True) -> list[Estimation]:
     """Run a scenario's estimations on its plant FMU (docs/method.md section 7).
 
     Each estimation designs C_i, takes one closed-loop record on the FMU with it, simulates
@@ -413,6 +413,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     compare_designs : bool
         Also design a controller from every model of the comparison table (:mod:`pyid.comparison`;
         about one redesign's time per row and record, so off by default).
+    comparison : bool
+        Build the comparison table of every record (the standard scheme and the baselines on the
+        same record); False leaves ``Estimation.comparison`` and comparison.csv empty (a sweep's
+        variants, which report none of it).
 
     Returns
     -------
@@ -562,7 +566,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                                                          choice.validated_settling_s
                                                          if not choice.kept_from else float("nan"))],
                                                "validation": V.model, "common": common}
-                                              if V is not None else None),
+                                              if V is not None else None) if comparison else [],
                              tail, tail < Estimation.CONVERGED_SHARE * step_size,
                              choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
                              st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V, ref_df)

@@ -258,8 +258,9 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         from .results import ResultWriter
         with tempfile.TemporaryDirectory(prefix="pyid-variant-") as tmp:
             # the folder goes at the end: its time series are not written at all
+            # and no comparison table: a variant reports none of it
             res = run_experiment(sc, Path(tmp), progress=False,
-                                 writer=ResultWriter(Path(tmp), sc, series=False))
+                                 writer=ResultWriter(Path(tmp), sc, series=False), comparison=False)
         last = res[-1]
         # stable: the plant loop converged to the set point, tail error below 5 % of the step
         # (Estimation.plant_loop_converged, metrics.PLANT_LOOP_TOL);

@@ -141,32 +141,54 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
     for extra in (2 * slow, 10 * slow):
         quads, reals = _factors(list(roots) + [complex(-extra)])
         nq = len(quads)
-        # numerator: M's numerator times the extra pole (DC gain of M), padded to degree n
-        c0 = np.zeros(n + 1)
-        bm = poly.mul(model.b, [extra])
-        c0[n + 1 - bm.size:] = bm
-        theta0 = np.r_[np.ravel(quads), reals, c0 / scale]
+        theta0 = np.r_[np.ravel(quads), reals]
 
-        def build(theta, nq=nq):
-            q = theta[:2 * nq].reshape(nq, 2)
-            nr = len(theta) - 2 * nq - (n + 1)
-            a = _denominator(q, theta[2 * nq:2 * nq + nr])
-            return Model(a, theta[-(n + 1):] * scale)
+        def denominator(theta, nq=nq):
+            return _denominator(theta[:2 * nq].reshape(nq, 2), theta[2 * nq:])
 
-        def resid(theta, build=build):
-            return open_loop_output(build(theta), u, Ts) - y
+        def resid(theta, denominator=denominator):
+            # variable projection: for these poles the numerator is linear in the output, so it
+            # is solved exactly (least squares); the optimiser moves the poles only
+            B = _basis_outputs(denominator(theta), n, u, Ts)
+            c = np.linalg.lstsq(B, y, rcond=None)[0]
+            return B @ c - y
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, method="lm", x_scale="jac",
-                                                   xtol=1e-8, ftol=1e-10, max_nfev=600)
+                                                   xtol=1e-10, ftol=1e-12, max_nfev=400)
         except (ValueError, np.linalg.LinAlgError):
             continue
         if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
-            best = (res, build)
+            best = (res, denominator)
+    if best is not None:
+        res, denominator = best
+        a_v = denominator(res.x)
+        c = np.linalg.lstsq(_basis_outputs(a_v, n, u, Ts), y, rcond=None)[0]
+        best = (res, Model(a_v, c[::-1].copy()))
     if best is None:
         return ValidationModel(model, rms_m, rms_m, "no V could be fitted: V = M")
-    res, build = best
+    res, V = best
     rms_v = float(np.sqrt(2.0 * res.cost / y.size))
     if not rms_v < rms_m:
         return ValidationModel(model, rms_m, rms_m, "no V fits the record better than M: V = M")
-    return ValidationModel(build(res.x), rms_v, rms_m)
+    return ValidationModel(V, rms_v, rms_m)
+
+
+def _basis_outputs(a, n: int, u, Ts: float) -> np.ndarray:
+    """Columns j = 0..n: the output of s^j / a(s) driven from rest by the staircase u, ZOH-exact
+    (V's output is their combination with its numerator coefficients c_j). With well separated
+    poles one partial-fraction expansion serves every column (as in :func:`open_loop_output`)."""
+    p = np.roots(a)
+    gaps = np.where(np.eye(p.size, dtype=bool), np.inf, np.abs(p[:, None] - p[None, :]))
+    if not (p.size and np.all(p != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(p))):
+        return np.column_stack([open_loop_output(Model(a, np.r_[1.0, np.zeros(j)]), u, Ts)
+                                for j in range(n + 1)])
+    z = np.exp(p * Ts)
+    den = np.poly(z).real
+    Q = np.array([np.poly(np.delete(z, i)) for i in range(z.size)])      # (n+1, n+1)
+    w = (z - 1.0) / (p * np.polyval(np.polyder(a), p))                  # ZOH step residues
+    cols = []
+    for j in range(n + 1):
+        num = np.r_[0.0, ((w * p ** j) @ Q).real]
+        cols.append(lti.lfilter(num, den, u))
+    return np.column_stack(cols)

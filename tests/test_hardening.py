@@ -479,12 +479,13 @@ def test_sigterm_during_identification(tmp_path):
 
 
 def test_sigint_during_cosimulation(tmp_path):
-    p, d, err = _stop_during(tmp_path, signal.SIGINT, "co-simulation", delay=1.0,
-                             horizon=100000.0)
+    # a record long enough (at about 10 us a step, 4 s) that the signal lands inside it
+    p, d, err = _stop_during(tmp_path, signal.SIGINT, "co-simulation", delay=0.5,
+                             horizon=400000.0)
     assert p.returncode == 130, err
     assert status(d).strip() == "interrupted at estimation 1, co-simulation (SIGINT)"
     rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
-    assert 0 < len(rec) < 100000 and (rec["k"].to_numpy() == range(len(rec))).all()
+    assert 0 < len(rec) < 400000 and (rec["k"].to_numpy() == range(len(rec))).all()
 
 
 @pytest.mark.parametrize("sig,code,estimation,phase,updates", [
