@@ -44,7 +44,7 @@ DESCRIPTION = {
     "closed_loop_per_step_us": "the same in per-step mode: identifier block=1, recorder writer='inline' [us/step]",
     "identification_ms_per_iteration": "pyid.yk.identify on a 3000-sample record [ms/iteration]",
     "baselines_ms_per_record": "ARX, output error, N4SID on a 3000-sample record [ms/record]",
-    "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (10 variants)",
+    "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (20 variants, the size of scenarios/paper_seeds.yaml)",
     "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: <= 2, affine with a fixed part: less)",
 }
 

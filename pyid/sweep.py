@@ -742,10 +742,12 @@ def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
     return EXIT_OK
 
 
-def bench_speedup(variants: int = 10, repeats: int = 2) -> dict:
+def bench_speedup(variants: int = 20, repeats: int = 2) -> dict:
     """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand,
     the client's report imports done once before: both timings then pay the same); the ratio
-    is taken per repeat, alternating the order."""
+    is taken per repeat, alternating the order. 20 variants: the size of the smallest sweep of
+    the repository (scenarios/paper_seeds.yaml); the fixed cost of a sweep (its report) weighs
+    more on a smaller one."""
     from dask.distributed import Client
     import matplotlib
     matplotlib.use("Agg")
