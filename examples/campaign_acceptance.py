@@ -41,17 +41,25 @@ def violations(res) -> list[str]:
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--scenario", default=str(ROOT / "scenarios" / "paper.yaml"))
-    ap.add_argument("--estimations", type=int, default=8)
+    ap.add_argument("--estimations", default="8", help="a number 1..100 or 'auto' (default 8)")
     ap.add_argument("--sigma", type=float, help="noise sigma (default: the scenario's)")
     ap.add_argument("--seeds", type=int, nargs="+", help="noise seeds (default: the scenario's)")
     args = ap.parse_args(argv)
     import pyid
     sc = pyid.load_scenario(args.scenario)
+    est = args.estimations if args.estimations == "auto" else None
+    if est is None:
+        try:
+            est = int(args.estimations)
+        except ValueError:
+            est = 0
+        if not 1 <= est <= 100:
+            ap.error(f"--estimations: a whole number in 1..100 or 'auto', got {args.estimations!r}")
     seeds = args.seeds or [sc.noise.seed]
     failed = 0
     for seed in seeds:
         noise = sc.noise.model_copy(update={"seed": seed, **({"sigma": args.sigma} if args.sigma is not None else {})})
-        run = sc.model_copy(update={"estimations": args.estimations, "noise": noise})
+        run = sc.model_copy(update={"estimations": est, "noise": noise})
         with tempfile.TemporaryDirectory() as tmp:
             res = pyid.run_experiment(run, Path(tmp), progress=False)
         print(f"## {sc.name}, sigma {noise.sigma:g}, seed {seed}, rule {sc.design.redesign.rule}")

@@ -443,6 +443,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     >>> import pathlib; (pathlib.Path(out) / "status.txt").read_text().split(":")[0]
     'finished'
     """
+    e = sc.estimations
+    if isinstance(e, bool) or not (e == "auto" or (isinstance(e, int) and 1 <= e <= 100)):
+        # a Scenario changed with model_copy(update=...) is not validated again
+        raise ExperimentError(f"{sc.source or sc.name}: estimations must be a whole number in "
+                              f"1..100 or 'auto', got {sc.estimations!r}")
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     if not writer._locked:                      # own the folder before anything is written

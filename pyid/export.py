@@ -14,9 +14,10 @@ form A(z) u = N(z) e + (A(z) - P(z)) sat(u), on deviations from the operating po
 exported interface is absolute (r, y, u in the scenario's user units, u = u_op + sat(...)).
 
 Which controller (``--estimation N``): N = 1..E is the in-loop controller C_N of estimation N;
-the default, N = E + 1, is the controller the campaign would apply next: designed from the
-model identified in the last estimation E by the same redesign-rule call
-(:func:`pyid.redesign.choose_design`) as estimation E + 1 would make. Everything that call
+the default, N = E + 1, is the controller the campaign would apply next: the result of the
+same redesign-rule call (:func:`pyid.redesign.choose_design`) as estimation E + 1 would make, a
+design from the model identified in estimation E or, under rule ``model_aware``, an earlier
+controller kept unchanged. Everything that call
 needs is recorded at the end of every run in ``RESULTS_DIR/controllers.json`` (full-precision
 floats), so the export needs neither the scenario file nor the plant.
 
@@ -231,7 +232,7 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
     n = E + 1 if estimation is None else int(estimation)
     if not 1 <= n <= E + 1:
         raise ExportError(f"--estimation {n}: the record has estimations 1..{E}; "
-                          f"{E + 1} (the default) is the controller designed from the last model")
+                          f"{E + 1} (the default) is the controller the campaign would apply next")
     if n <= E:
         e = ests[n - 1]
         return {"estimation": n, "controller": _controller(e["controller"]),

@@ -293,8 +293,8 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                                  f"{top.predicted_J_common:.4g} <= {J_max:.4g}")
     return _with_reason(keep, f"keep the controller of estimation {best + 1} (best record): the best "
                               f"new design settles in {top.validated_settling_s:.0f} s on the "
-                              f"validation model against {keep.validated_settling_s:.0f} s, a gain "
-                              f"below {GAIN:.0%}")
+                              f"validation model against {keep.validated_settling_s:.0f} s for the "
+                              f"kept one, not at least {GAIN:.0%} sooner")
 
 
 def _observer_grid(a, b, mu, phi_i, grid):

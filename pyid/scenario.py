@@ -189,7 +189,8 @@ class Scenario(_Strict):
         the settling time nor J^Delta by more than the margins of :mod:`pyid.campaign`, at most
         ``max_estimations``.
     max_estimations : int
-        The most estimations of an ``auto`` campaign (default 8; ignored for a number).
+        The most estimations of an ``auto`` campaign (2..100, default 8; checked always, used
+        only with ``auto``).
 
     Examples
     --------

@@ -243,3 +243,16 @@ def test_exact_model_speeds_up_every_estimation_as_predicted(tmp_path):
         assert e.design.kept_from == 0 and e.controller.phi < res[e.index - 2].controller.phi
         assert abs(e.settling_time_s - e.design.validated_settling_s) <= 1.0
         assert e.J_common.J < 1e-8
+
+
+@pytest.mark.parametrize("bad", [0, -1, 101, "abc", True, 2.5])
+def test_run_experiment_refuses_a_bad_estimations_set_without_validation(tmp_path, bad):
+    """model_copy(update=...) does not validate: run_experiment checks estimations itself and
+    writes nothing (no silent run of zero estimations)."""
+    from pyid.errors import ExperimentError
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": bad})
+    with pytest.raises(ExperimentError, match="estimations must be a whole number in 1..100 or 'auto'"):
+        run_experiment(sc, tmp_path / "out", progress=False)
+    assert not (tmp_path / "out").exists()

@@ -60,3 +60,9 @@ def test_campaign_acceptance_violations_are_found():
     assert "settling" in violations(good[:2] + [E(3, 0, 1230, 7)])[0]
     assert "J^Delta" in violations(good[:2] + [E(3, 0, 1200, 7.8)])[0]
     assert "overshoot" in violations(good[:1] + [E(2, 1.2, 1200, 7)])[0]
+
+
+def test_campaign_acceptance_example_refuses_a_bad_estimations(tmp_path):
+    out = subprocess.run([sys.executable, str(ROOT / "examples" / "campaign_acceptance.py"),
+                          "--estimations", "0"], cwd=tmp_path, capture_output=True, text=True)
+    assert out.returncode == 2 and "--estimations" in out.stderr and "OK" not in out.stdout
