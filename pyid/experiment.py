@@ -156,10 +156,11 @@ class Estimation:
     def outcome(self) -> Outcome:
         """What this record showed, as the redesign rule ``model_aware`` reads it."""
         Jc = self.J_common or self.J
-        d = self.design
-        return Outcome(self.controller, self.design_model, float(self.settling_time_s),
-                       float(self.overshoot_pct), float(Jc.J),
-                       float(d.validated_settling_s) if d is not None and not d.kept_from else float("nan"))
+        if self.design is None:
+            return Outcome(self.controller, self.design_model, float(self.settling_time_s),
+                           float(self.overshoot_pct), float(Jc.J))
+        return Outcome.of(self.design, self.design_model, self.settling_time_s,
+                          self.overshoot_pct, Jc.J)
 
     CONVERGED_SHARE = 0.2
 
@@ -567,9 +568,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                                               i, r_design, (r0, r1, t_step), profile, archive,
                                               compare_designs,
                                               {"history": [e.outcome for e in results]
-                                               + [Outcome(ctrl, model, st, ov, J_common.J,
-                                                         choice.validated_settling_s
-                                                         if not choice.kept_from else float("nan"))],
+                                               + [Outcome.of(choice, model, st, ov, J_common.J)],
                                                "validation": V.model, "common": common}
                                               if V is not None else None) if comparison else [],
                              tail, tail < Estimation.CONVERGED_SHARE * step_size,

@@ -23,31 +23,34 @@ the plant loop of the last record did what its design predicted (settling within
 asked for a faster loop (phi / factor); when it did worse than predicted, the next design backs
 off (phi x factor): the model did not support that bandwidth.
 
-Rule ``model_aware`` (docs/method.md section 7, eqs. (22a)-(22c)): the bandwidth (phi) of
-each redesign is decided by what the records showed and by a check of each candidate against the
-model error that the last record reveals (:mod:`pyid.validation`):
+Rule ``model_aware`` (the default; docs/method.md section 7, eqs. (22b)-(22d)): each candidate
+is checked against the model error that the last record reveals, its validation model V
+(:mod:`pyid.validation`):
 
-  * the first redesign (C_2) keeps the scenario's phi: the a-priori model is replaced by one
-    identified in closed loop before any speed-up is asked for (the windsurfer's first step);
-  * from C_3 on, the last record is judged against the best earlier one (:func:`judge`): when its
-    settling time exceeds the best earlier one by more than ``SETTLING_TOL`` or its J^Delta
-    (common weights) exceeds the smallest earlier one by more than ``J_TOL``, or its overshoot
-    broke the bound, the faster design did worse: the next design backs off to phi_last x
-    factor, and no phi at or below phi_last is tried again;
-  * otherwise two candidates are designed from the identified model, the same bandwidth
-    (phi_last) and the next faster one (phi_last / factor), each with its observer root chosen
-    as under ``zero_overshoot``. Each is checked on the validation model V of the last record:
-    the loop with V must be stable, its overshoot within the bound, and the predicted J^Delta
-    between the loop with V and the loop with the model (common weights) at most
-    (1 + ``J_PREDICTED_TOL``) times the smallest measured J^Delta so far. The faster candidate is
-    taken when it passes and its settling on V is shorter than the same bandwidth's by at least
-    ``GAIN``; else the same bandwidth when it passes; else the design backs off (phi x factor,
-    checked again, at most 20 times).
+  * the first redesign (C_2) keeps the scenario's phi, with the observer root of
+    ``zero_overshoot``: the a-priori model is replaced by one identified in closed loop before
+    any speed-up is asked for (the windsurfer's first step);
+  * from C_3 on, the best record is the one of estimations 2, 3, ... with the shortest measured
+    settling among those whose overshoot kept the bound (+ ``OVERSHOOT_TOL_PCT``); its
+    controller, unchanged, is the **keep** candidate;
+  * new candidates are designed from the identified model at the best record's phi and at
+    phi / factor, each over the observer grid of ``zero_overshoot``. A new candidate passes when
+    its loop with V is stable, the small-gain test (:func:`robustness`) is below 1, its overshoot
+    on the model and on V is within the bound, and its predicted J^Delta (loop with V against
+    loop with the model, common weights) is at most (1 + ``J_PREDICTED_TOL``) times the smallest
+    measured J^Delta plus the noise floor :func:`J_floor`;
+  * the passing candidate with the shortest settling on V is taken when it settles at least
+    ``GAIN`` sooner on V than the keep candidate does on V; otherwise the best record's
+    controller is kept;
+  * a new design whose record did worse than the best earlier one (:func:`judge`: settling
+    more than ``SETTLING_TOL`` longer, J^Delta more than ``J_TOL`` larger, or the overshoot bound
+    broken) made the loop worse: its phi and every faster one are not tried again.
 
 Rule ``fixed``: the scenario's mu, phi and observer every time.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -71,6 +74,8 @@ J_TOL = 0.10
 # the overshoot bound of the rule is on predictions; a measured record keeps it when its
 # overshoot is at most max_overshoot_pct + OVERSHOOT_TOL_PCT (the prediction's error budget)
 OVERSHOOT_TOL_PCT = 0.5
+J_PREDICTED_TOL = 0.05
+GAIN = 0.02
 # J^Delta below mu * (J_FLOOR_SHARE * |step|)^2 * record length -- an rms gap of 0.1 % of the
 # step over the whole record -- is noise level: the J^Delta bounds never go below it (a model
 # that is exact, J^Delta ~ 0, must not forbid every new design)
@@ -80,8 +85,6 @@ J_FLOOR_SHARE = 1e-3
 def J_floor(mu: float, step: float, duration: float) -> float:
     """The noise-level J^Delta: mu (J_FLOOR_SHARE |step|)^2 duration."""
     return float(mu * (J_FLOOR_SHARE * abs(step)) ** 2 * duration)
-J_PREDICTED_TOL = 0.05
-GAIN = 0.02
 
 # the ``evidence`` rule: a record "did what was predicted" when its measured settling time is at
 # most (1 + EVIDENCE_MARGIN) times the predicted one and its overshoot within the rule's bound
@@ -144,6 +147,15 @@ class Outcome:
     @property
     def phi(self) -> float:
         return float(self.controller.phi)
+
+    @classmethod
+    def of(cls, design: DesignChoice, design_model, settling_s: float, overshoot_pct: float,
+           J_common: float) -> "Outcome":
+        """The outcome of a record run with ``design``'s controller; the prediction on V is
+        kept for a new design only (a kept controller predicted nothing new)."""
+        return cls(design.controller, design_model, float(settling_s), float(overshoot_pct),
+                   float(J_common),
+                   float("nan") if design.kept_from else float(design.validated_settling_s))
 
 
 def judge(history, max_overshoot_pct: float, floor: float = 0.0) -> tuple[bool, str]:
@@ -229,15 +241,14 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     M = Model.of(a, b)
     if not history:
         raise DesignError("rule model_aware needs the outcome of at least one record")
+    chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
     if len(history) == 1:
         c = choose_design(a, b, mu=mu, phi=phi, observer=observer, rule="zero_overshoot",
                           redesign_index=1, factor=factor, max_overshoot_pct=max_overshoot_pct,
                           Ts=Ts, limits=limits, r=r, r0=r0, r1=r1, t_step=t_step, grid=grid,
                           steps=steps)
-        chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
         return _with_reason(chk.check(c.controller, M), "first redesign: the scenario's phi with "
                                                          "the identified model")
-    chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
     J_ref = min(o.J_common for o in history)
     floor = J_floor(common[0], r1 - r0, len(r) * Ts)
     J_max = (1 + J_PREDICTED_TOL) * J_ref + floor
@@ -305,9 +316,7 @@ def _observer_grid(a, b, mu, phi_i, grid):
 
 
 def _with_reason(c: DesignChoice, reason: str) -> DesignChoice:
-    return DesignChoice(c.controller, c.predicted_overshoot_pct, c.predicted_settling_s,
-                        c.validated_overshoot_pct, c.validated_settling_s, c.predicted_J_common,
-                        reason, c.kept_from, c.design_model, c.robustness)
+    return dataclasses.replace(c, reason=reason)
 
 
 def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_index: int,
@@ -341,10 +350,7 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
         phi_i = phi / factor ** (redesign_index - 1)
     for _ in range(21):
         best = None
-        # observer roots from 1/50 to 5x the magnitude of the LQ poles
-        probe = lq_design(a, b, mu, phi_i, -1.0)
-        w = float(np.max(np.abs(np.roots(probe.m2))))
-        for o in np.geomspace(w / 50, 5 * w, grid):
+        for o in _observer_grid(a, b, mu, phi_i, grid):
             try:
                 ctrl = lq_design(a, b, mu, phi_i, -o)
             except DesignError:

@@ -56,14 +56,13 @@ def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
     """Output of ``model`` driven from rest by the staircase u (ZOH-exact, deviations).
 
     With well separated poles p_i (residues r_i) the ZOH equivalent is the sum of first-order
-    terms r_i (e^{p_i Ts} - 1) / p_i / (z - e^{p_i Ts}), one complex recursion each; near-repeated
-    poles use the discretised state space (:func:`pyid.model_loop.plant_ss`)."""
+    terms r_i (e^{p_i Ts} - 1) / p_i / (z - e^{p_i Ts}), combined over one real denominator and
+    filtered once; near-repeated poles use the discretised state space
+    (:func:`pyid.model_loop.plant_ss`)."""
     u = np.asarray(u, float)
-    poles = np.roots(model.a)
-    gaps = np.where(np.eye(poles.size, dtype=bool), np.inf, np.abs(poles[:, None] - poles[None, :]))
-    if poles.size and np.all(poles != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(poles)):
-        p = poles
-        res = np.polyval(model.b, p) / np.polyval(np.polyder(model.a), p)   # simple poles
+    p = _simple_poles(model.a)
+    if p is not None:
+        res = np.polyval(model.b, p) / np.polyval(np.polyder(model.a), p)
         z = np.exp(p * Ts)
         c = res * (z - 1.0) / p
         den = np.poly(z)
@@ -74,6 +73,16 @@ def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
     Phi, Gam, C, D = plant_ss(model.a, model.b, Ts)
     num, den = lti.ss2tf(Phi, Gam.reshape(-1, 1), C.reshape(1, -1), [[D]])
     return lti.lfilter(np.ravel(num), den, np.asarray(u, float))
+
+
+def _simple_poles(a):
+    """The roots of a when they are nonzero and well separated (a relative gap above 1e-3, so
+    the partial-fraction expansion is accurate), else None."""
+    p = np.roots(a)
+    gaps = np.where(np.eye(p.size, dtype=bool), np.inf, np.abs(p[:, None] - p[None, :]))
+    if p.size and np.all(p != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(p)):
+        return p
+    return None
 
 
 def _factors(roots) -> tuple[list, list]:
@@ -135,7 +144,6 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
     if np.any(roots.real >= 0):
         return ValidationModel(model, rms_m, rms_m, "M is not stable: V = M")
     slow = float(np.min(np.abs(roots)))
-    scale = float(np.max(np.abs(model.b)))
 
     best = None
     for extra in (2 * slow, 10 * slow):
@@ -178,9 +186,8 @@ def _basis_outputs(a, n: int, u, Ts: float) -> np.ndarray:
     """Columns j = 0..n: the output of s^j / a(s) driven from rest by the staircase u, ZOH-exact
     (V's output is their combination with its numerator coefficients c_j). With well separated
     poles one partial-fraction expansion serves every column (as in :func:`open_loop_output`)."""
-    p = np.roots(a)
-    gaps = np.where(np.eye(p.size, dtype=bool), np.inf, np.abs(p[:, None] - p[None, :]))
-    if not (p.size and np.all(p != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(p))):
+    p = _simple_poles(a)
+    if p is None:
         return np.column_stack([open_loop_output(Model(a, np.r_[1.0, np.zeros(j)]), u, Ts)
                                 for j in range(n + 1)])
     z = np.exp(p * Ts)
