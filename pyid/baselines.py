@@ -192,30 +192,42 @@ def select_order(singular_values, max_order: int) -> int:
 
 
 class _NotImported(types.ModuleType):
-    """Stand-in for matplotlib while nfoursid is imported: every attribute is another stand-in,
-    and using one says why."""
+    """Stand-in for matplotlib or pandas while nfoursid is imported: every attribute is another
+    stand-in (its annotations and class bodies read them); replaced by a :class:`_Lazy` module
+    right after the import."""
 
     def __getattr__(self, name):
         if name.startswith("__"):
             raise AttributeError(name)
         return _NotImported(f"{self.__name__}.{name}")
 
-    def __call__(self, *args, **kwargs):
-        raise RuntimeError(f"{self.__name__}: nfoursid's plotting is not available in pyid "
-                           "(matplotlib was not imported for it)")
+
+class _Lazy(types.ModuleType):
+    """The module of this name, imported when an attribute is first read (nfoursid's plotting
+    and DataFrame methods, which the baselines never call, still work for a user who calls them)."""
+
+    def __getattr__(self, name):
+        if name.startswith("__"):
+            raise AttributeError(name)
+        import importlib
+        return getattr(importlib.import_module(self.__name__), name)
 
 
-_MPL = ("matplotlib", "matplotlib.pyplot", "matplotlib.figure")
+_STUBBED = ("matplotlib", "matplotlib.pyplot", "matplotlib.figure", "pandas")
 
 
 def _import_nfoursid():
-    """nfoursid's modules import matplotlib.pyplot (about 0.5 s) for plotting methods that the
-    baselines never call; unless matplotlib is loaded already, they are imported with stand-ins
-    for it, which are removed again at once (a later ``import matplotlib`` is the real one)."""
-    if "nfoursid.nfoursid" in sys.modules or any(m in sys.modules for m in _MPL):
-        import nfoursid.nfoursid  # noqa: F401
+    """nfoursid's modules import matplotlib.pyplot (about 0.5 s) and pandas (about 0.3 s) at
+    their top, for plotting and DataFrame methods that the baselines never call (the records go
+    in as numpy arrays, :class:`_EconomyNFourSID`). Those that are not loaded yet are imported as
+    stand-ins, removed from ``sys.modules`` at once and, in nfoursid's modules, replaced by
+    :class:`_Lazy` modules (a later ``import pandas`` is the real one, and so is nfoursid's use
+    of it)."""
+    if "nfoursid.nfoursid" in sys.modules:
         return
-    stand_ins = {m: _NotImported(m) for m in _MPL}
+    stand_ins = {m: _NotImported(m) for m in _STUBBED if m not in sys.modules}
+    if "matplotlib" in sys.modules:            # its submodules resolve through the real package
+        stand_ins = {m: v for m, v in stand_ins.items() if not m.startswith("matplotlib")}
     sys.modules.update(stand_ins)
     try:
         import nfoursid.nfoursid  # noqa: F401
@@ -223,6 +235,11 @@ def _import_nfoursid():
         for m, mod in stand_ins.items():
             if sys.modules.get(m) is mod:
                 del sys.modules[m]
+        for name, mod in list(sys.modules.items()):
+            if name == "nfoursid" or name.startswith("nfoursid."):
+                for key, val in list(vars(mod).items()):
+                    if isinstance(val, _NotImported):
+                        setattr(mod, key, _Lazy(val.__name__))
 
 
 def _economy_nfoursid():
@@ -231,7 +248,19 @@ def _economy_nfoursid():
     from nfoursid.utils import Decomposition, Utils
 
     class _EconomyNFourSID(NFourSID):
-        """NFourSID with the economy SVD in the observability decomposition (see the module)."""
+        """NFourSID with the economy SVD in the observability decomposition (see the module),
+        on a DataFrame or on any mapping of column name to numpy array (pandas is not needed)."""
+
+        def _set_input_output_data(self, data):
+            def columns(names, what):
+                x = np.column_stack([np.asarray(data[c], dtype=float) for c in names]) \
+                    if names else np.zeros((len(data[self.y_columns[0]]), 0))
+                if np.isnan(x).any():
+                    raise ValueError(f"{what} data cannot contain nulls")
+                return x
+            self.u_array = columns(self.u_columns, "Input")
+            self.y_array = columns(self.y_columns, "Output")
+            self.u_dim, self.y_dim = self.u_array.shape[1], self.y_array.shape[1]
 
         def _get_observability_matrix_decomposition(self) -> Decomposition:
             if getattr(self, "_u_and_y", None) is None:      # the same for every rank: once
@@ -250,12 +279,11 @@ class _Subspace:
     """N4SID (nfoursid, PO-MOESP instruments) done once on a record; :meth:`fit` per order."""
 
     def __init__(self, u, y, block_rows: int = 8, max_order: int = 4):
-        import pandas as pd
         u, y = _check(u, y, "subspace")
         if block_rows < 2:
             raise BaselineError(f"subspace: block_rows must be >= 2, got {block_rows}")
         self.block_rows, self.max_order = block_rows, max_order
-        self.sid = _economy_nfoursid()(pd.DataFrame({"u": u, "y": y}), output_columns=["y"],
+        self.sid = _economy_nfoursid()({"u": u, "y": y}, output_columns=["y"],
                                        input_columns=["u"], num_block_rows=block_rows)
         self.sid.subspace_identification()
         self.singular_values = np.diagonal(self.sid.R32_decomposition.eigenvalues).copy()

@@ -25,14 +25,13 @@ from pathlib import Path
 from typing import Protocol, Sequence
 
 import numpy as np
-import pandas as pd
 
 from .controller import DiscreteController
 from .interrupt import deferred
 from .plant import FMUPlant
 
 __all__ = ["Block", "RunError", "run", "PlantBlock", "ControllerBlock", "ReferenceBlock",
-           "NoiseBlock", "Recorder"]
+           "NoiseBlock", "Recorder", "Record"]
 
 
 class Block(Protocol):
@@ -388,7 +387,52 @@ class Recorder:
             out.writerow(self.columns)
             out.writerows(self.rows)
 
-    def frame(self) -> pd.DataFrame:
+    def frame(self):
+        """The rows as a pandas DataFrame (columns k, t and the recorded signals)."""
+        return self.record().frame()
+
+    def record(self) -> "Record":
+        """The rows as a :class:`Record` (numpy columns; a DataFrame on demand)."""
+        return Record(self.columns, self.rows)
+
+
+class Record:
+    """A finished record: the rows of a :class:`Recorder` (k, t and its signals).
+
+    ``record[name]`` is a column as a float numpy array; :meth:`frame` builds the pandas
+    DataFrame of :meth:`Recorder.frame`. A run reads the columns only, so that a command that
+    shows no DataFrame never imports pandas (about 0.3 s of a 3-second run).
+
+    Examples
+    --------
+    >>> from pyid.cosim import Record
+    >>> rec = Record(["k", "t", "y"], [(0, 0.0, 1.5), (1, 1.0, 2.5)])
+    >>> rec["y"].tolist(), len(rec), rec.frame().shape
+    ([1.5, 2.5], 2, (2, 3))
+    """
+
+    def __init__(self, columns: Sequence[str], rows: list):
+        self.columns = list(columns)
+        self.rows = rows
+        self._index = {c: j for j, c in enumerate(self.columns)}
+        self._array = None
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        j = self._index.get(name)
+        if j is None:
+            raise KeyError(f"record has no column {name!r} (columns: {', '.join(self.columns)})")
+        if self._array is None:
+            a = np.array(self.rows, dtype=float).reshape(len(self.rows), len(self.columns))
+            a.flags.writeable = False          # shared by every reader of the record
+            self._array = a
+        return self._array[:, j]
+
+    def frame(self):
+        """The record as a pandas DataFrame (k as integers, the signals as floats)."""
+        import pandas as pd
         return pd.DataFrame(self.rows, columns=self.columns)
 
 

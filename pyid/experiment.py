@@ -22,13 +22,15 @@ Results are written as the run goes (see :mod:`pyid.results`); a failure says wh
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
 from . import poly
 from .controller import discretise
-from .cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, RunError, run
+from .cosim import (ControllerBlock, NoiseBlock, PlantBlock, Record, Recorder, ReferenceBlock,
+                    RunError, run)
 from .design import Controller, DesignError
 from .identifier import OnlineIdentifier
 from .errors import OperatingPointError, PlantError
@@ -71,9 +73,9 @@ class Estimation:
         model when the redesign rule kept an earlier controller.
     controller : Controller
         C_i, the controller in the loop for this record (``.to_tf()`` for python-control).
-    plant : pandas.DataFrame
+    record : pyid.cosim.Record
         The plant-loop record, one row per sample: k, t [s], r, y, y_dev, y_meas, u, u_dev and
-        the monitored outputs.
+        the monitored outputs (``record["y"]``: a numpy column); ``plant`` is its DataFrame.
     model_loop : LoopRecord
         C_i with ``design_model`` on the same reference (y_c, u_c of eq. (15));
         ``.frame()`` gives a DataFrame.
@@ -112,10 +114,15 @@ class Estimation:
     validation : ValidationModel or None
         Rule ``model_aware``: V of this record (:mod:`pyid.validation`), against which the next
         design's candidates are checked.
-    reference : pandas.DataFrame
-        The reference response: the same columns as ``plant`` for the same controller on the
-        same FMU without measurement noise (``plant`` itself when sigma = 0); every metric above
-        is measured on it.
+    reference_record : pyid.cosim.Record or None
+        The reference response: the same columns as ``record`` for the same controller on the
+        same FMU without measurement noise (None when sigma = 0: the record is its own reference
+        response); every metric above is measured on it. ``reference`` is its DataFrame.
+
+    Attributes
+    ----------
+    plant, reference : pandas.DataFrame
+        ``record`` and the reference response as DataFrames, built when first read.
 
     Examples
     --------
@@ -131,7 +138,7 @@ class Estimation:
     index: int
     design_model: Model
     controller: Controller
-    plant: "object"                     # pandas DataFrame of the plant loop
+    record: Record                      # the plant loop (numpy columns; .plant: DataFrame)
     model_loop: LoopRecord
     overshoot_pct: float
     settling_time_s: float
@@ -150,7 +157,17 @@ class Estimation:
     plant_loop_converged: bool = False  # tail_error < PLANT_LOOP_TOL of the step
     design: "object" = None             # DesignChoice of C_i
     validation: ValidationModel = None  # rule model_aware: V of this record
-    reference: "object" = None          # the noise-free twin (DataFrame), the metrics' record
+    reference_record: Record = None     # the noise-free twin (None: sigma = 0), the metrics' record
+
+    @cached_property
+    def plant(self):
+        """The plant-loop record as a pandas DataFrame (built on first use)."""
+        return self.record.frame()
+
+    @cached_property
+    def reference(self):
+        """The reference response as a pandas DataFrame (``plant`` when sigma = 0)."""
+        return self.plant if self.reference_record is None else self.reference_record.frame()
 
     @property
     def outcome(self) -> Outcome:
@@ -364,7 +381,7 @@ def _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, index=Non
     call as estimation ``index + 1``) from each model."""
     from .baselines import identify_baselines
     from .comparison import Candidate, StepSpec, evaluate, fmu_secant_gain
-    u_dev, y_meas = df["u_dev"].to_numpy(), df["y_meas"].to_numpy()
+    u_dev, y_meas = df["u_dev"], df["y_meas"]
     rows = [Candidate("modified (n_R only)", poly.degree(ident.model.a), ident.model)]
     if sc.identification.standard_order:
         name = f"standard (R order {sc.identification.standard_order}, balanced truncation)"
@@ -518,7 +535,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                       ControllerBlock(dc, u_op), online, rec]
             writer.phase(i, "co-simulation")
             run(blocks, N, Ts, progress=progress, label=f"{sc.name} estimation {i}")
-            df = rec.frame()
+            df = rec.record()
             ref_df = df
             if sc.noise.sigma > 0:
                 # the reference response: the same controller on the same plant without
@@ -531,13 +548,13 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                      NoiseBlock(0.0, 0, N, sc.operating_point.y),
                      ControllerBlock(discretise(ctrl, Ts, *limits), u_op), twin],
                     N, Ts, progress=False)
-                ref_df = twin.frame()
+                ref_df = twin.record()
             writer.phase(i, "model loop")
-            r = df["r"].to_numpy()
+            r = df["r"]
             ml = simulate_loop(model.a, model.b, dc, r, Ts)           # dc is reset by the loop
             writer.model_loop(i, ml)
-            u_dev = df["u_dev"].to_numpy()
-            y_dev = ref_df["y_dev"].to_numpy()
+            u_dev = df["u_dev"]
+            y_dev = ref_df["y_dev"]
             # eq. (15) on the reference response: noise-free y, and the u the controller gives
             # for it (26); with sigma = 0 the record is its own reference response
             u_nf = noise_free_input(discretise(ctrl, Ts, *limits), r, y_dev)
@@ -545,9 +562,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             if i == 1:
                 common = (ctrl.mu, ctrl.phi)           # the campaign's yardstick: C_1's weights
             J_common = performance_error(y_dev, ml.y, u_nf, ml.u, Ts, *common)
-            t = df["t"].to_numpy()
+            t = df["t"]
             writer.phase(i, "identification")
-            ident = identify(u_dev, df["y_meas"].to_numpy(), Ts, ctrl, model,
+            ident = identify(u_dev, df["y_meas"], Ts, ctrl, model,
                              iterations=sc.identification.iterations, tol=sc.identification.tol,
                              min_excitation=sc.identification.min_excitation,
                              initial_nR=online.n_R)
@@ -561,7 +578,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             V = None
             if rd.rule == "model_aware":
                 writer.phase(i, "validation model")
-                V = validation_model(u_dev, df["y_meas"].to_numpy(), Ts, ident.model)
+                V = validation_model(u_dev, df["y_meas"], Ts, ident.model)
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
                              _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev,
@@ -573,7 +590,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                                               if V is not None else None) if comparison else [],
                              tail, tail < Estimation.CONVERGED_SHARE * step_size,
                              choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
-                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V, ref_df)
+                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V,
+                             None if ref_df is df else ref_df)
             writer.estimation(est)
             results.append(est)
             model = ident.model

@@ -30,6 +30,8 @@ import sys
 from pathlib import Path
 from types import SimpleNamespace
 
+import numpy as np
+
 __all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart", "end_prestarted"]
 
 _CHILD = r'''
@@ -78,7 +80,7 @@ def estimation_data(est) -> SimpleNamespace:
     """What :func:`pyid.report._fig_loop` and ``_fig_summary`` read of an Estimation (small to
     send: the plotted columns only, as numpy arrays, so the child does not import pandas)."""
     from .campaign import campaign_rows
-    df = {c: est.plant[c].to_numpy() for c in ("t", "y_meas", "y", "r", "u")}
+    df = {c: np.array(est.record[c]) for c in ("t", "y_meas", "y", "r", "u")}
     ml = est.model_loop
     return SimpleNamespace(
         campaign=campaign_rows([est])[0],

@@ -31,7 +31,6 @@ import sys
 from pathlib import Path
 
 import numpy as np
-import pandas as pd
 
 from . import interrupt
 from .errors import ResultsError, ResultsLockedError
@@ -320,6 +319,7 @@ class ResultWriter:
             path.write_text(",".join(cols) + "\n"
                             + "".join([fmt % row for row in zip(*(v.tolist() for v in arrays))]))
         else:
+            import pandas as pd                 # NaN and inf as DataFrame.to_csv writes them
             pd.DataFrame(cols).to_csv(path, index=False, float_format="%.12g")
 
     def estimation(self, est) -> None:

@@ -212,6 +212,7 @@ def _cached_path(sha: str, name: str) -> Path:
 
 
 def _pack_record(df, max_points: int) -> bytes:
+    # df: a pyid.cosim.Record (or a DataFrame: the same columns)
     """The plant loop of the last estimation (t, r, y, u) as compressed .npz bytes, at most
     ``max_points`` samples per signal (uniform decimation, last sample kept)."""
     n = len(df)
@@ -219,7 +220,7 @@ def _pack_record(df, max_points: int) -> bytes:
     idx = np.arange(0, n, stride)
     if idx[-1] != n - 1:
         idx = np.append(idx, n - 1)
-    cols = {c: df[c].to_numpy(dtype=float) for c in ("t", "r", "y", "y_dev", "u")}
+    cols = {c: np.asarray(df[c], dtype=float) for c in ("t", "r", "y", "y_dev", "u")}
     cols["r"] = cols["r"] + (cols["y"] - cols.pop("y_dev"))     # the set point in user units
     buf = io.BytesIO()
     np.savez_compressed(buf, **{c: v[idx] for c, v in cols.items()})
@@ -280,7 +281,7 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
                     "controller_num": " ".join(f"{c:.10g}" for c in last.controller.q),
                     "controller_den": " ".join(f"{c:.10g}" for c in last.controller.p)})
         if records:
-            record = _pack_record(last.plant, record_points)
+            record = _pack_record(last.record, record_points)
     except Exception as exc:           # reported per variant; the sweep goes on
         row.update({"status": "failed", "stable": False, "settled": False, "paper_shape": False,
                     "error": error_line(exc),

@@ -1,5 +1,8 @@
 """Baselines (direct ARX, output error, N4SID) against known answers, and the closed-loop bias
 study of issue 15: coloured noise biases direct ARX, not the modified dual-YK scheme."""
+import subprocess
+import sys
+
 import numpy as np
 import pytest
 import scipy.linalg
@@ -48,6 +51,26 @@ def test_subspace_recovers_a_known_plant(order):
     u, y = open_loop()
     b = bl.subspace(u, y, TS, order=order)
     assert rel(b) < 1e-6 and b.order == 1       # the selected order of a first-order plant is 1
+
+
+def test_nfoursid_is_imported_without_pandas_and_matplotlib_which_stay_usable():
+    code = ("import sys; from pyid import baselines as bl; import numpy as np; "
+            "u = np.sin(np.arange(300) / 7.0); y = np.convolve(u, [0.0, 0.5, 0.25])[:300]; "
+            "m = bl.subspace(u, y, 1.0, order=1); "
+            "print(sorted(m for m in ('pandas', 'matplotlib') if m in sys.modules)); "
+            "import nfoursid.state_space as ss, pandas; "
+            "print(ss.pd.DataFrame is pandas.DataFrame, ss.plt.__name__)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.split("\n")[:2] == ["[]", "True matplotlib.pyplot"]
+
+
+def test_economy_svd_override_takes_arrays_and_refuses_nan():
+    u, y = open_loop(400)
+    cls = bl._economy_nfoursid()
+    sid = cls({"u": u, "y": y}, ["y"], ["u"], num_block_rows=6)
+    assert sid.u_array.shape == (400, 1) and np.array_equal(sid.y_array[:, 0], y)
+    with pytest.raises(ValueError, match="Output data cannot contain nulls"):
+        cls({"u": u, "y": np.r_[y[:-1], np.nan]}, ["y"], ["u"], num_block_rows=6)
 
 
 def test_economy_svd_override_equals_stock_nfoursid():

@@ -59,6 +59,21 @@ def test_master_equals_reference_loop_and_accepts_user_blocks():
     assert df["u_dev"].iloc[-1] - df["u_dev"].iloc[1499] == pytest.approx(-0.2, abs=0.005)
 
 
+def test_record_columns_are_the_frames_and_read_only():
+    ref = ReferenceBlock([(0.0, 0.0), (5.0, 3.0)], 0.0)
+    rec = Recorder(["r", "y_meas", "u_dev"])
+    run([ref, LinearPlant([1, 1 / 300], [-2 / 300]), ControllerBlock(discretise(CTRL, 1.0), 0.0),
+         InputDisturbance(), rec], 50, 1.0, progress=False)
+    record, df = rec.record(), rec.frame()
+    assert len(record) == 50 and record.columns == list(df.columns)
+    for c in df.columns:
+        assert np.array_equal(record[c], df[c].to_numpy(dtype=float)), c
+    with pytest.raises(ValueError):
+        record["y_meas"][0] = 1.0               # one array shared by every reader
+    with pytest.raises(KeyError, match="no column 'y' .*columns: k, t, r, y_meas, u_dev"):
+        record["y"]
+
+
 def test_wiring_errors_name_the_block_and_signal():
     with pytest.raises(ValueError, match=r"block ControllerBlock needs signals \['y_meas'\] that no earlier block"):
         run([ReferenceBlock([(0.0, 0.0)], 0.0), ControllerBlock(discretise(CTRL, 1.0), 0.0)], 10, 1.0)

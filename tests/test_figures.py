@@ -1,5 +1,6 @@
 """The report's figures from the worker process: all on disk when the run returns, rendered
-in-process when the worker is gone, and a run imports neither matplotlib nor python-control."""
+in-process when the worker is gone, and a run imports neither matplotlib nor python-control nor
+pandas."""
 import re
 import subprocess
 import sys
@@ -16,12 +17,21 @@ def _listed_figures(d: Path) -> list:
 
 
 def test_run_writes_every_listed_figure_without_importing_matplotlib(tmp_path):
-    code = ("import sys, pyid; pyid.run_experiment(pyid.load_scenario('scenarios/short.yaml'), "
-            f"{str(tmp_path)!r}, progress=False); "
-            "print(sorted(m for m in ('matplotlib', 'control') if m in sys.modules))")
+    # pandas is imported when a DataFrame is asked for (Estimation.plant), not by the run,
+    # whose comparison table (N4SID of nfoursid among the baselines) takes numpy arrays
+    code = ("import sys, pyid; est = pyid.run_experiment(pyid.load_scenario("
+            f"'scenarios/short.yaml'), {str(tmp_path)!r}, progress=False); "
+            "print(sorted(m for m in ('matplotlib', 'control', 'pandas') if m in sys.modules)); "
+            "print(est[0].comparison[-1].scheme, est[0].comparison[-1].order); "
+            "df = est[0].plant; print(type(df).__name__, list(df.columns[:3]), df['k'].dtype, "
+            "bool((df['y'].to_numpy() == est[0].record['y']).all()), "
+            "bool((est[0].reference['y'].to_numpy() == est[0].reference_record['y']).all()))")
     out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
                          check=True).stdout
-    assert out.strip().splitlines()[-1] == "[]"
+    lines = out.strip().splitlines()
+    assert lines[-3] == "[]"
+    assert lines[-2].startswith("subspace N4SID (nfoursid)")
+    assert lines[-1] == "DataFrame ['k', 't', 'r'] int64 True True"
     figs = _listed_figures(tmp_path)
     assert figs == ["campaign.png", "estimation_1_loops.png", "nR_iterations.png", "J_delta.png"]
     assert all((tmp_path / f).stat().st_size > 1000 for f in figs)
