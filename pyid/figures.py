@@ -13,6 +13,13 @@ that run a scenario), so that matplotlib's import and a first warm-up rendering 
 overlap the run's imports; the run's :meth:`FigureWorker.start` takes that child over. One that
 no run takes over is ended at exit.
 
+The child renders each figure in a forked process of its own (Linux), at most two at a time:
+during the run one beside the run's own process, after the last record the last loop figure and
+the three summary figures two by two, on both cores, while the run's process waits for them.
+A forked process dies with the child (PR_SET_PDEATHSIG); a figure whose process failed is
+reported like any other failed figure. Elsewhere, or on one core, the child renders them one
+after another.
+
 Every figure the report lists exists when :meth:`FigureWorker.finish` returns: a figure the
 child could not render (or all of them, when the child died) is rendered in-process then. The
 child ignores SIGINT (the run decides how a Ctrl-C ends) and ends at the end of its input; a
@@ -35,7 +42,7 @@ import numpy as np
 __all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart", "end_prestarted"]
 
 _CHILD = r'''
-import pickle, queue, signal, struct, sys, threading
+import os, pickle, queue, signal, struct, sys, threading
 signal.signal(signal.SIGINT, signal.SIG_IGN)
 inp, out = sys.stdin.buffer, sys.stdout.buffer
 jobs = queue.Queue()
@@ -55,24 +62,72 @@ if jobs.empty():              # warm-up while the run goes on: fonts, the Agg ca
     import io
     fig, ax = report._figure((2, 2))
     ax.plot([0, 1], [0, 1], label="x"); ax.set_title("warm-up"); ax.legend(fontsize=8)
+    ax.set_yscale("log"); ax.grid(True, which="both")          # log tick labels: mathtext
     fig.savefig(io.BytesIO(), dpi=50)
-errors = []
+# each figure in a forked process, at most PARALLEL at once: during a run one at a time beside
+# the run's own process; after the last record the loop and summary figures side by side.
+# Linux only (fork of a process with threads; elsewhere, and with one core, one after another)
+PARALLEL = min(2, os.cpu_count() or 1) if sys.platform.startswith("linux") else 1
+if PARALLEL > 1:
+    import ctypes, warnings
+    warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
+    _libc = ctypes.CDLL(None)
+running, errors = {}, []
+def reap(block):
+    while running:
+        pid, status = os.waitpid(-1, 0 if block else os.WNOHANG)
+        if pid == 0:
+            return
+        key = running.pop(pid)
+        if status:
+            errors.append(key + (f"figure process ended with status {status}",))
+        if block:
+            return
+def draw(key, fn, *args):
+    if PARALLEL == 1:
+        try:
+            fn(*args)
+        except Exception as exc:
+            errors.append(key + (repr(exc),))
+        return
+    while len(running) >= PARALLEL:
+        reap(True)
+    parent = os.getpid()
+    pid = os.fork()
+    if pid == 0:
+        code = 1
+        try:
+            _libc.prctl(1, signal.SIGKILL)            # PR_SET_PDEATHSIG: never outlive the worker
+            if os.getppid() == parent:
+                fn(*args)
+                code = 0
+        finally:
+            os._exit(code)
+    running[pid] = key
 while True:
-    data = jobs.get()
+    if running:
+        reap(False)
+        try:
+            data = jobs.get(timeout=0.005)
+        except queue.Empty:
+            continue
+    else:
+        data = jobs.get()
     if data is None:
+        while running:
+            reap(True)
         break
     msg = pickle.loads(data)
     if msg[0] == "sync":
+        while running:
+            reap(True)
         out.write(pickle.dumps(errors) + b"\n"); out.flush()
         errors = []
-        continue
-    try:
-        if msg[0] == "loop":
-            report._fig_loop(*msg[1:])
-        elif msg[0] == "summary":
-            report._fig_summary(*msg[1:])
-    except Exception as exc:
-        errors.append((msg[0], msg[2].index if msg[0] == "loop" else None, repr(exc)))
+    elif msg[0] == "loop":
+        draw(("loop", msg[2].index), report._fig_loop, *msg[1:])
+    elif msg[0] == "summary":            # the costliest first
+        for name in sorted(report.SUMMARY_FIGURES, key=lambda n: n != "campaign.png"):
+            draw(("summary", None), report._fig_summary, msg[1], msg[2], (name,))
 '''
 
 

@@ -170,16 +170,14 @@ def _campaign_lines(d: Path, sc, results, stopped) -> list:
     return lines
 
 
-SUMMARY_FIGURES = ("nR_iterations.png", "J_delta.png", "campaign.png")
-
-
-def _fig_summary(d: Path, results) -> list:
-    """nR_iterations.png (n_R per iteration), J_delta.png (Fig. 9) and campaign.png. ``results``:
-    Estimations, or their :func:`pyid.figures.estimation_data` (with ``campaign``, the row of
-    :func:`pyid.campaign.campaign_rows`)."""
+def _fig_campaign_of(d: Path, results) -> str:
     from .campaign import campaign_rows
-    _fig_campaign(d, [e.campaign if hasattr(e, "campaign") else campaign_rows([e])[0]
-                      for e in results])
+    return _fig_campaign(d, [e.campaign if hasattr(e, "campaign") else campaign_rows([e])[0]
+                             for e in results])
+
+
+def _fig_nR(d: Path, results) -> str:
+    """nR_iterations.png: max |n_R| / max |model coefficient| per iteration of every record."""
     fig, ax = _figure((7, 4))
     for est in results:
         it = est.identification.iterations
@@ -189,6 +187,11 @@ def _fig_summary(d: Path, results) -> list:
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.14, right=0.97, top=0.96, bottom=0.12)
     fig.savefig(d / "nR_iterations.png", dpi=110)
+    return "nR_iterations.png"
+
+
+def _fig_J(d: Path, results) -> str:
+    """J_delta.png (Fig. 9): J^Delta and its two terms per estimation."""
     fig, ax = _figure((6, 4))
     idx = [e.index for e in results]
     ax.semilogy(idx, [e.J.J for e in results], "o-", label="J^Δ")
@@ -198,7 +201,20 @@ def _fig_summary(d: Path, results) -> list:
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.15, right=0.97, top=0.96, bottom=0.13)
     fig.savefig(d / "J_delta.png", dpi=110)
-    return list(SUMMARY_FIGURES)
+    return "J_delta.png"
+
+
+# the summary figures of a run, each drawn by its own function (the figure worker draws them
+# side by side)
+SUMMARY_DRAW = {"nR_iterations.png": _fig_nR, "J_delta.png": _fig_J, "campaign.png": _fig_campaign_of}
+SUMMARY_FIGURES = tuple(SUMMARY_DRAW)
+
+
+def _fig_summary(d: Path, results, names=SUMMARY_FIGURES) -> list:
+    """nR_iterations.png (n_R per iteration), J_delta.png (Fig. 9) and campaign.png (or those of
+    ``names``). ``results``: Estimations, or their :func:`pyid.figures.estimation_data` (with
+    ``campaign``, the row of :func:`pyid.campaign.campaign_rows`)."""
+    return [SUMMARY_DRAW[n](d, results) for n in names]
 
 
 def write_report(d: Path, sc, results, nominal, u_op: float, prep=None, figures=None,

@@ -49,3 +49,26 @@ def test_figures_are_rendered_in_process_when_the_worker_died(tmp_path):
     for f in names + ["nR_iterations.png", "J_delta.png", "campaign.png"]:
         assert (tmp_path / f).stat().st_size > 1000
     assert worker.proc.poll() is not None
+
+
+def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path):
+    """The worker renders each figure in a forked process (Linux): one that fails is named in
+    the worker's reply, and finish renders it again in-process; the summary figures drawn side
+    by side are the ones an in-process report draws."""
+    import pickle
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
+    est = pyid.run_experiment(sc, tmp_path / "run", progress=False)
+    worker = FigureWorker(sc.operating_point.y)
+    worker.loop(tmp_path / "missing" / "folder", est[0], 1.5, sc)    # savefig fails
+    worker._send(("sync",))
+    failed = pickle.loads(worker.proc.stdout.readline())
+    assert [(kind, i) for kind, i, _ in failed] == [("loop", 1)] and failed[0][2]
+    out = tmp_path / "out"
+    out.mkdir()
+    names = worker.finish(out, sc, est, 1.5)                          # redrawn here
+    assert names == ["estimation_1_loops.png"]
+    for f in names + ["nR_iterations.png", "J_delta.png", "campaign.png"]:
+        assert (out / f).stat().st_size > 1000
+    assert worker.proc.poll() is not None
+    for f in ["nR_iterations.png", "J_delta.png", "campaign.png"]:      # the run's own files
+        assert (out / f).stat().st_size == (tmp_path / "run" / f).stat().st_size, f
