@@ -138,6 +138,23 @@ def _advance_2(rows, x, e, v) -> list:
     return [p00 * x0 + p01 * x1 + g0 * e + h0 * v, p10 * x0 + p11 * x1 + g1 * e + h1 * v]
 
 
+_AW: dict = {}
+
+
+def _aw_polynomial(lam: np.ndarray, Ts: float) -> np.ndarray:
+    """A(z) with the roots exp(lam Ts); remembered for the last few (a redesign discretises one
+    controller per observer root with the same LQ poles; the same array, bit for bit)."""
+    key = (lam.tobytes(), Ts)
+    A_z = _AW.get(key)
+    if A_z is None:
+        A_z = poly.from_roots(np.exp(lam * Ts))
+        A_z.setflags(write=False)
+        if len(_AW) >= 16:
+            _AW.pop(next(iter(_AW)))
+        _AW[key] = A_z
+    return A_z
+
+
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,
                aw_roots=None) -> DiscreteController:
     """ZOH-exact discrete controller with saturation and anti-windup (docs/method.md §6).
@@ -197,10 +214,10 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
     num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")
     num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
-    lam = np.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
+    lam = poly.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
     if lam.size != n or np.any(lam.real >= 0):
         raise DesignError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")
-    A_z = poly.from_roots(np.exp(lam * Ts))
+    A_z = _aw_polynomial(lam, float(Ts))
     nv = A_z - den                                   # degree < n: leading coefficients cancel
     if abs(num[0]) > 1e-12 * np.max(np.abs(num)):
         raise DesignError("ZOH equivalent of q/p has a direct feed-through")

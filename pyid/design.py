@@ -117,6 +117,25 @@ def check_factors(a, b, ctrl: Controller, tol: float = 1e-10) -> None:
             raise DesignError(f"{name} is not proper: deg {poly.degree(num)} > deg {poly.degree(den)}")
 
 
+_LQ_POLES: dict = {}
+
+
+def _lq_poles(sa: np.ndarray, b: np.ndarray, mu: float, phi: float) -> np.ndarray:
+    """The stable spectral factor d of eq. (18) for s a(s), b(s) and the weights. The redesign
+    rules design one controller per observer root for the same model and weights, so the last
+    few are remembered (keyed by the exact coefficients; the same array, bit for bit)."""
+    key = (sa.tobytes(), b.tobytes(), mu, phi)
+    d = _LQ_POLES.get(key)
+    if d is None:
+        spec = poly.add(phi * poly.mul(poly.reflect(sa), sa), mu * poly.mul(poly.reflect(b), b))
+        d = poly.spectral_factor(spec)
+        d.setflags(write=False)
+        if len(_LQ_POLES) >= 16:
+            _LQ_POLES.pop(next(iter(_LQ_POLES)))
+        _LQ_POLES[key] = d
+    return d
+
+
 def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
               observer=None) -> Controller:
     """LQ design with integral action for the model b/a (docs/method.md section 5).
@@ -183,9 +202,8 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
     if obs.size != n or np.any(obs >= 0) or np.any(~np.isfinite(obs)):
         raise DesignError(f"observer needs {n} real negative roots, got {observer}")
     sa = poly.mul([1.0, 0.0], a)
-    spec = poly.add(phi * poly.mul(poly.reflect(sa), sa), mu * poly.mul(poly.reflect(b), b))
     try:
-        d = poly.spectral_factor(spec)
+        d = _lq_poles(sa, b, float(mu), float(phi))
         m1 = poly.from_roots(obs)
         p_tilde, q = poly.diophantine(sa, b, poly.mul(m1, d / d[0]), n, n, monic_x=True)
     except poly.PolynomialError as exc:

@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.linalg
 
 from . import lti, poly
 from .controller import DiscreteController
@@ -66,8 +67,15 @@ def loop_matrix(Phi, Gam, C, ctrl: DiscreteController):
     """(A, B) of the unsaturated sampled loop, state [plant; controller], input r - noise."""
     n_p = Phi.shape[0]
     Pc, Ge, Gv, Cc = (np.array(ctrl.Phi), np.array(ctrl.Ge), np.array(ctrl.Gv), np.array(ctrl.C))
-    A = np.block([[Phi, np.outer(Gam, Cc)], [-np.outer(Ge, C), Pc + np.outer(Gv, Cc)]])
-    return A, np.r_[np.zeros(n_p), Ge]
+    n = n_p + Pc.shape[0]
+    A = np.empty((n, n))              # the blocks of [[Phi, Gam Cc], [-Ge C, Pc + Gv Cc]]
+    A[:n_p, :n_p] = Phi
+    A[:n_p, n_p:] = np.outer(Gam, Cc)
+    A[n_p:, :n_p] = -np.outer(Ge, C)
+    A[n_p:, n_p:] = Pc + np.outer(Gv, Cc)
+    B = np.zeros(n)
+    B[n_p:] = Ge
+    return A, B
 
 
 def loop_is_stable(a, b, ctrl: DiscreteController, Ts: float) -> bool:
@@ -77,13 +85,21 @@ def loop_is_stable(a, b, ctrl: DiscreteController, Ts: float) -> bool:
     return bool(np.max(np.abs(np.linalg.eigvals(A))) < 1.0)
 
 
+# a saturated stretch is simulated step by step until u has been inside the valve range for this
+# many samples; then the loop is linear again and is simulated at once from its state
+RESUME_AFTER = 20
+
+
 def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> LoopRecord:
     """Run the loop over the reference record r (deviations); ``noise`` is added to y.
 
-    While the valve is not saturated the loop is linear: it is simulated for the whole record at
+    While the valve is not saturated the loop is linear: it is simulated for a whole stretch at
     once (closed-loop state space, vectorised by :func:`pyid.sampled.simulate_states`). From the
     first sample whose u would leave the valve range it continues step by step with the
-    saturating controller, so the result is that of the step-by-step loop in every case.
+    saturating controller (anti-windup form), until u has stayed inside the range for
+    :data:`RESUME_AFTER` samples; from there the loop is linear again and the next stretch is
+    simulated at once from the loop's state, and so on. The result is that of the step-by-step
+    loop in every case (to rounding: the two ways add the same terms in a different order).
     """
     r = np.asarray(r, float)
     N = r.size
@@ -93,16 +109,31 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     n_p = Phi.shape[0]
     Cc = np.array(ctrl.C)
     A, B = loop_matrix(Phi, Gam, C, ctrl)
-    X = simulate_states(A, B, r - noise)
-    y = X[:, :n_p] @ C
-    u = X[:, n_p:] @ Cc
-    bad = np.flatnonzero((u > ctrl.u_max) | (u < ctrl.u_min))
-    if bad.size:
-        k0 = int(bad[0])
-        x = X[k0, :n_p].copy()
-        ctrl.x = X[k0, n_p:].tolist()
-        for k in range(k0, N):
+    v = r - noise
+    schur = None
+    y, u = np.empty(N), np.empty(N)
+    k, x0 = 0, None
+    while k < N:
+        if schur is None:
+            schur = scipy.linalg.schur(A, output="real")
+        X = simulate_states(A, B, v[k:], x0, schur)
+        y_lin, u_lin = X[:, :n_p] @ C, X[:, n_p:] @ Cc
+        bad = np.flatnonzero((u_lin > ctrl.u_max) | (u_lin < ctrl.u_min))
+        end = N if not bad.size else k + int(bad[0])
+        y[k:end], u[k:end] = y_lin[:end - k], u_lin[:end - k]
+        if end == N:
+            break
+        x = X[end - k, :n_p].copy()
+        ctrl.x = X[end - k, n_p:].tolist()
+        inside = 0
+        k = end
+        while k < N and inside < RESUME_AFTER:
             y[k] = C @ x
-            u[k] = ctrl.step(r[k], y[k] + noise[k])
+            u_k, v_k = ctrl.output()
+            u[k] = v_k
+            ctrl.advance(r[k] - (y[k] + noise[k]), v_k)
+            inside = inside + 1 if u_k == v_k else 0
             x = Phi @ x + Gam * u[k]
+            k += 1
+        x0 = np.concatenate([x, ctrl.x])
     return LoopRecord(np.arange(N) * Ts, r, y, y + noise, u)

@@ -27,3 +27,17 @@ def test_vectorised_equals_stepwise(limits):
     y, u = stepwise(discretise(CTRL, 1.0, *limits), r, noise)
     assert np.max(np.abs(rec.y - y)) < 1e-9 and np.max(np.abs(rec.u - u)) < 1e-9
     assert rec.u.min() >= limits[0] and rec.u.max() <= limits[1]
+
+
+def test_several_saturated_stretches_equal_stepwise():
+    """A profile that saturates the valve at every step: the loop goes back to the linear
+    simulation after each saturated stretch (model_loop.RESUME_AFTER) and still is the
+    step-by-step loop."""
+    k = np.arange(4000)
+    r = np.select([k < 100, k < 1200, k < 2300, k < 3200], [0.0, 3.0, -2.0, 4.0], -1.0)
+    limits = (-0.4, 0.4)
+    rec = simulate_loop(A, B, discretise(CTRL, 1.0, *limits), r, 1.0)
+    y, u = stepwise(discretise(CTRL, 1.0, *limits), r, np.zeros(r.size))
+    sat = (np.abs(u) >= 0.4 - 1e-12).astype(int)
+    assert np.count_nonzero(np.diff(sat) == 1) >= 4           # four separate saturated stretches
+    assert np.max(np.abs(rec.y - y)) < 1e-9 and np.max(np.abs(rec.u - u)) < 1e-9
