@@ -649,8 +649,9 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                 done, _ = wait(list(pending), timeout=1.0, return_when="FIRST_COMPLETED")
             except TimeoutError:                          # nothing finished within the second
                 done = ()
-            for fut in done:
-                name = pending.pop(fut)
+            finished = [(fut, pending.pop(fut)) for fut in done]
+            fill(info)            # the freed slots get their next variants before any writing
+            for fut, name in finished:
                 row, record = None, None
                 if fut.status == "finished":
                     res = fut.result()

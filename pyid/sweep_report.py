@@ -113,7 +113,10 @@ def _scatter(out: Path, spec, table: pd.DataFrame, plt) -> bool:
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles, labels, loc="lower center", fontsize=8, ncol=4)
     fig.suptitle(f"sweep {spec.name}: last estimation against the perturbed parameters")
-    fig.tight_layout(rect=(0, 0.05, 1, 1))
+    # fixed margins (the panels' labels are short): tight_layout drew the figure twice
+    width = 3.6 * len(params)
+    fig.subplots_adjust(left=0.95 / width, right=1 - 0.15 / width, top=0.93, bottom=0.13,
+                        wspace=0.32, hspace=0.3)
     fig.savefig(out / "scatter.png", dpi=100)
     plt.close(fig)
     return True
