@@ -26,7 +26,8 @@ noise seed, then runs the whole iterative identification and design of the base 
 
 Exit codes of ``pyid sweep``: 0 every variant ran (status ok), 1 at least one variant (or the
 nominal run) failed, 2 bad input or environment (sweep file, scenario, FMU, workers, scheduler,
-versions), 130 interrupted (Ctrl-C / SIGINT; what finished is written).
+versions), 130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM (what finished is written, and
+report.md says it was interrupted and by which signal).
 """
 from __future__ import annotations
 
@@ -55,7 +56,7 @@ from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_sce
 
 __all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
            "local_cluster", "check_environment", "SweepInterrupted", "EXIT_OK", "EXIT_FAILED",
-           "EXIT_INPUT", "EXIT_INTERRUPTED", "max_local_workers"]
+           "EXIT_INPUT", "EXIT_INTERRUPTED", "EXIT_TERMINATED", "max_local_workers"]
 
 EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -66,8 +67,33 @@ PACKAGES = ("pyid", "fmpy", "numpy", "scipy", "dask", "distributed", "cloudpickl
 
 
 class SweepInterrupted(SweepError):
-    """Ctrl-C / SIGINT during a sweep: what finished is written; exit code 130."""
+    """Ctrl-C / SIGINT (exit code 130) or SIGTERM (143) during a sweep: what finished is written."""
     exit_code = EXIT_INTERRUPTED
+
+
+EXIT_TERMINATED = 143
+_STOP = {"by": "SIGINT"}           # the signal of the last interruption (see _terminate_as_interrupt)
+
+
+def _stop_code() -> int:
+    return EXIT_TERMINATED if _STOP["by"] == "SIGTERM" else EXIT_INTERRUPTED
+
+
+def _terminate_as_interrupt():
+    """While a sweep command runs (main thread), SIGTERM stops it the way Ctrl-C does: pending
+    variants cancelled, what finished written, the report saying so; exit code 143. Returns the
+    function that restores the previous handler."""
+    import signal
+    _STOP["by"] = "SIGINT"
+    if threading.current_thread() is not threading.main_thread():
+        return lambda: None
+
+    def handler(signum, frame):
+        if _STOP["by"] != "SIGTERM":
+            _STOP["by"] = "SIGTERM"
+            raise KeyboardInterrupt
+    old = signal.signal(signal.SIGTERM, handler)
+    return lambda: signal.signal(signal.SIGTERM, old)
 
 
 def max_local_workers() -> int:
@@ -581,10 +607,14 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     table = _table(rows)
     if len(table):
         table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
+    if interrupted:
+        interrupted = _STOP["by"]
     write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted)
     if interrupted:
-        raise SweepInterrupted(f"sweep {spec.name}: interrupted; {len(table)} of {spec.variants} "
-                               f"variants finished and written to {out}/")
+        exc = SweepInterrupted(f"sweep {spec.name}: interrupted ({interrupted}); {len(table)} of "
+                               f"{spec.variants} variants finished and written to {out}/")
+        exc.exit_code = _stop_code()
+        raise exc
     return table
 
 
@@ -791,9 +821,11 @@ def main(argv=None) -> int:
     ap.add_argument("--no-progress", dest="progress", action="store_false")
     args = ap.parse_args(argv)
     fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
+    restore = _terminate_as_interrupt()
     try:
         return _main(args)
     finally:
+        restore()
         warnings.formatwarning = fmt
 
 
@@ -816,8 +848,8 @@ def _main(args) -> int:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
     except KeyboardInterrupt:          # before or after the collection loop
-        print("error: sweep interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        print(f"error: sweep interrupted ({_STOP['by']})", file=sys.stderr)
+        return _stop_code()
     nominal = _read_nominal(out)
     st = table["stable"].astype(bool)
     n_failed = int((table["status"] != "ok").sum())

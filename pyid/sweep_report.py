@@ -123,7 +123,9 @@ def _scatter(out: Path, spec, table: pd.DataFrame, plt) -> bool:
 
 
 def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None,
-                 interrupted: bool = False) -> None:
+                 interrupted: bool | str = False) -> None:
+    """sweep_summary's figures and report.md; ``interrupted``: True or the signal's name (the
+    report says that the sweep was interrupted, and by what)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -148,7 +150,9 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
 
     lines = [f"# Sweep `{spec.name}`", ""]
     if interrupted:
-        lines += [f"**Interrupted**: {n} of {spec.variants} variants finished; the others were cancelled.", ""]
+        by = f" by {interrupted}" if isinstance(interrupted, str) else ""
+        lines += [f"**Interrupted**{by}: {n} of {spec.variants} variants finished; the others were "
+                  "cancelled.", ""]
     lines += [f"Base scenario `{spec.scenario}`, {spec.variants} variants, seed {spec.seed}; parameters "
               f"perturbed uniformly: " + (", ".join(f"{k} ±{100 * v:g} %" for k, v in spec.perturb.items())
                                           or "none"), "",

@@ -284,7 +284,8 @@ def test_report_states_interval_and_marks_failed(tmp_path, client):
     assert "- nominal plant: overshoot" in rep
 
 
-def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client):
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client, sig):
     import os
     import signal
     import subprocess
@@ -304,19 +305,19 @@ def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client):
         t0 = time.monotonic()
         while len(list((out / "variants").glob("*.json"))) < 2 and time.monotonic() - t0 < 90:
             time.sleep(0.05)
-        os.kill(p.pid, signal.SIGINT)
+        os.kill(p.pid, getattr(signal, sig))
         stdout, stderr = p.communicate(timeout=60)
     finally:
         if p.poll() is None:
             os.kill(p.pid, signal.SIGKILL)
             p.wait()
-    assert p.returncode == 130, stderr
-    assert stderr.strip().splitlines()[-1].startswith("error: sweep intr: interrupted; ")
+    assert p.returncode == {"SIGINT": 130, "SIGTERM": 143}[sig], stderr
+    assert stderr.strip().splitlines()[-1].startswith(f"error: sweep intr: interrupted ({sig}); ")
     done = sorted(int(f.stem) for f in (out / "variants").glob("*.json"))
     assert 2 <= len(done) < 60
     summary = pd.read_csv(out / "sweep_summary.csv")
     assert sorted(summary["variant"]) == done and (summary["status"] == "ok").all()
-    assert f"**Interrupted**: {len(done)} of 60 variants finished" in (out / "report.md").read_text()
+    assert f"**Interrupted** by {sig}: {len(done)} of 60 variants finished" in (out / "report.md").read_text()
     time.sleep(1.0)                   # the cancelled variants do not come back
     assert sorted(int(f.stem) for f in (out / "variants").glob("*.json")) == done
 
