@@ -531,28 +531,41 @@ class FMUPlant:
         self._bind()
 
     def _bind(self) -> None:
-        """Hot path: fmpy's raw ctypes functions (argtypes set by fmpy), status checked here."""
+        """Hot path: the FMI functions called with every argument already a ctypes object of
+        the type fmpy declares for it; status checked here.
+
+        fmpy sets ``argtypes`` on its functions, so every call converts each argument through
+        ``from_param`` in Python: about 0.4 us of the 0.8 us a getReal costs. The hot path calls
+        the same C function through a pointer without ``argtypes`` and passes instances of the
+        declared types (built once here from fmpy's ``argtypes``, so the C signature is the one
+        fmpy checked); ctypes then passes them as they are. The pointers stay valid while
+        ``self.fmu`` holds the library (``_instantiate`` binds again after a new instance).
+        """
         vr_t = ctypes.c_uint32
         in_vr = (vr_t * len(self._in_vars))(*[v.valueReference for v, _ in self._in_vars])
         out_vr = (vr_t * len(self._out_vars))(*[v.valueReference for v, _ in self._out_vars])
         self._in_vr, self._out_vr = in_vr, out_vr
-        n_in, n_out = len(in_vr), len(out_vr)
-        ni, no = self._in_size, self._out_size
         raw = self.fmu._functions
-        comp = self.fmu.component
+        names = (("fmi3SetFloat64", "fmi3GetFloat64", "fmi3DoStep") if self.fmi3
+                 else ("fmi2SetReal", "fmi2GetReal", "fmi2DoStep"))
+        fset, fget, fdo = (_unchecked(raw[n]) for n in names)
+        at = raw[names[0]].argtypes                # (instance, vr*, size_t, double*[, size_t])
+        comp, size_t = at[0](self.fmu.component), at[2]
+        n_in, n_out = size_t(len(in_vr)), size_t(len(out_vr))
         buf, out = self._in_buf, self._out_val
+        dat = raw[names[2]].argtypes               # (instance, t, h, noSetFMUStatePrior..., ...)
+        double, true = dat[1], dat[3](True)
         if self.fmi3:
-            fset, fget, fdo = raw["fmi3SetFloat64"], raw["fmi3GetFloat64"], raw["fmi3DoStep"]
+            ni, no = size_t(self._in_size), size_t(self._out_size)
             ev, term, early, last = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
             refs = (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
             self._set = lambda: fset(comp, in_vr, n_in, buf, ni)
             self._get = lambda: fget(comp, out_vr, n_out, out, no)
-            self._do = lambda t, h: fdo(comp, t, h, True, *refs)
+            self._do = lambda t, h: fdo(comp, double(t), double(h), true, *refs)
         else:
-            fset, fget, fdo = raw["fmi2SetReal"], raw["fmi2GetReal"], raw["fmi2DoStep"]
             self._set = lambda: fset(comp, in_vr, n_in, buf)
             self._get = lambda: fget(comp, out_vr, n_out, out)
-            self._do = lambda t, h: fdo(comp, t, h, True)
+            self._do = lambda t, h: fdo(comp, double(t), double(h), true)
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
@@ -817,6 +830,12 @@ class ModelExchange:
 
     def close(self):
         self.fmu = _free_instance(getattr(self, "fmu", None))
+
+
+def _unchecked(fn):
+    """The C function of fmpy's ``fn`` as a pointer without ``argtypes`` (returns the int
+    status); its arguments must be ctypes instances of the declared types (see FMUPlant._bind)."""
+    return ctypes.CFUNCTYPE(ctypes.c_int)(ctypes.cast(fn, ctypes.c_void_p).value)
 
 
 def _free_instance(fmu) -> None:
