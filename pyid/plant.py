@@ -555,17 +555,16 @@ class FMUPlant:
         buf, out = self._in_buf, self._out_val
         dat = raw[names[2]].argtypes               # (instance, t, h, noSetFMUStatePrior..., ...)
         double, true = dat[1], dat[3](True)
-        if self.fmi3:
-            ni, no = size_t(self._in_size), size_t(self._out_size)
+        set_args, get_args, do_tail = (comp, in_vr, n_in, buf), (comp, out_vr, n_out, out), (true,)
+        if self.fmi3:                              # FMI 3: array sizes, and doStep's results
+            set_args += (size_t(self._in_size),)
+            get_args += (size_t(self._out_size),)
             ev, term, early, last = (ctypes.c_bool(), ctypes.c_bool(), ctypes.c_bool(), ctypes.c_double())
-            refs = (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
-            self._set = lambda: fset(comp, in_vr, n_in, buf, ni)
-            self._get = lambda: fget(comp, out_vr, n_out, out, no)
-            self._do = lambda t, h: fdo(comp, double(t), double(h), true, *refs)
-        else:
-            self._set = lambda: fset(comp, in_vr, n_in, buf)
-            self._get = lambda: fget(comp, out_vr, n_out, out)
-            self._do = lambda t, h: fdo(comp, double(t), double(h), true)
+            do_tail += (ctypes.byref(ev), ctypes.byref(term), ctypes.byref(early), ctypes.byref(last))
+        self._raw = (fset, set_args, fget, get_args, fdo, comp, double, do_tail)
+        self._set = lambda: fset(*set_args)
+        self._get = lambda: fget(*get_args)
+        self._do = lambda t, h: fdo(comp, double(t), double(h), *do_tail)
 
     def check_step(self, h: float) -> None:
         """Check the communication step h against the FMU's Co-Simulation capabilities."""
@@ -674,6 +673,7 @@ class FMUPlant:
 
     def _free(self) -> None:
         self.fmu = _free_instance(getattr(self, "fmu", None))
+        self._raw = None                   # hot paths check it: no call into a freed instance
 
     def close(self) -> None:
         self._free()
@@ -691,7 +691,7 @@ class FMUPlant:
         """Set the mapped inputs (user units)."""
         if not all(map(math.isfinite, values)):      # one C-level pass in the hot loop
             i, v = next((i, v) for i, v in enumerate(values) if not math.isfinite(v))
-            self._fail(f"input '{self.inputs[i].name}' is {v} (not set)")
+            self._fail_input(i, v)
         buf = self._in_buf
         for j, v, (sc, off) in zip(self._in_idx, values, self._in_scale):
             buf[j] = v * sc + off
@@ -707,26 +707,152 @@ class FMUPlant:
         val = self._out_val
         out = [(val[j] - off) * isc for j, (isc, off) in zip(self._out_idx, self._out_scale)]
         if not all(map(math.isfinite, out)):         # one C-level pass in the hot loop
-            for sig, v in zip(self.outputs, out):
-                if not math.isfinite(v):
-                    self._fail(f"output '{sig.name}' is {v}")
+            self._fail_outputs(out)
         return out
 
     def do_step(self, h: float) -> None:
         """Advance the FMU by one communication step h (doStep)."""
         if self._fixed_h is not None and h != self._fixed_h:
-            raise PlantError(f"{self.path}: the FMU cannot handle a variable communication step "
-                             f"(canHandleVariableCommunicationStepSize=false): {h:g} s after {self._fixed_h:g} s")
+            self._fail_fixed_h(h)
         status = self._do(self.time, h)
         if status > 1:
-            self._fail(f"doStep from t = {self.time:g} s by h = {h:g} s (step {self.step_index}) "
-                       f"returned {_label(status)}", where=False)
+            self._fail_step(h, status)
         self.time += h
         self.step_index += 1
+
+    def hot_path(self, h: float):
+        """(read, advance) for a loop that steps by h every period: the same calls, checks and
+        floats as ``get_outputs`` and ``set_inputs`` + ``do_step(h)``, without their generic
+        per-call work (zips, list building, method lookups).
+
+        ``read()`` returns the mapped outputs (user units) as a tuple; ``advance(u)`` sets the
+        one mapped input to u (user units) and steps by h. Written out for one input and one or
+        two outputs (the toolchain's loops), a generic tuple otherwise. They follow a ``reset``
+        that re-instantiates the FMU; after ``close`` they raise :class:`PlantError`.
+
+        Parameters
+        ----------
+        h : float
+            The communication step [s] of every ``advance``.
+
+        Returns
+        -------
+        tuple of (callable, callable) or None
+            None when the plant does not have exactly one input, or when ``get_outputs``,
+            ``set_inputs`` or ``do_step`` is not this class's own (a subclass or a patch
+            replaced it): the caller then calls those methods, so the replacement is honoured.
+
+        Examples
+        --------
+        >>> from pyid import FMUPlant, Signal
+        >>> with FMUPlant("fmus/CSTR.fmu", [Signal("q_CH_cmd", scale=1e-6)], ["T"]) as plant:
+        ...     read, advance = plant.hot_path(1.0)
+        ...     advance(1.5); y = read()
+        ...     t = plant.time
+        >>> len(y), t
+        (1, 1.0)
+        """
+        cls = type(self)
+        if len(self.inputs) != 1 or any(getattr(cls, m.__name__) is not m for m in _HOT_METHODS):
+            return None
+        isfinite = math.isfinite
+        buf, (j_in,), ((sc, off),) = self._in_buf, self._in_idx, self._in_scale
+        val, idx, scales = self._out_val, self._out_idx, self._out_scale
+        raw = fset = set_args = fget = get_args = fdo = comp = double = do_tail = ch = None
+
+        def bind():
+            """Take the current instance's functions (again after a reset re-instantiated it)."""
+            nonlocal raw, fset, set_args, fget, get_args, fdo, comp, double, do_tail, ch
+            if self._raw is None:
+                raise PlantError(f"{self.path}: the FMU instance is closed")
+            raw = self._raw
+            fset, set_args, fget, get_args, fdo, comp, double, do_tail = raw
+            ch = double(h)
+        bind()
+
+        def advance(u):
+            if self._raw is not raw:
+                bind()
+            if not isfinite(u):
+                self._fail_input(0, u)
+            buf[j_in] = u * sc + off
+            status = fset(*set_args)
+            if status > 1:
+                self._fail(f"fmiSetReal returned {_label(status)}")
+            if self._fixed_h is not None and h != self._fixed_h:
+                self._fail_fixed_h(h)
+            t = self.time
+            status = fdo(comp, double(t), ch, *do_tail)
+            if status > 1:
+                self._fail_step(h, status)
+            self.time = t + h                      # as do_step's self.time += h
+            self.step_index += 1
+
+        if len(idx) == 1:
+            (j0,), ((i0, o0),) = idx, scales
+
+            def read():
+                if self._raw is not raw:
+                    bind()
+                status = fget(*get_args)
+                if status > 1:
+                    self._fail(f"fmiGetReal returned {_label(status)}")
+                y0 = (val[j0] - o0) * i0
+                if not isfinite(y0):
+                    self._fail_outputs((y0,))
+                return (y0,)
+        elif len(idx) == 2:
+            (j0, j1), ((i0, o0), (i1, o1)) = idx, scales
+
+            def read():
+                if self._raw is not raw:
+                    bind()
+                status = fget(*get_args)
+                if status > 1:
+                    self._fail(f"fmiGetReal returned {_label(status)}")
+                y0, y1 = (val[j0] - o0) * i0, (val[j1] - o1) * i1
+                if not (isfinite(y0) and isfinite(y1)):
+                    self._fail_outputs((y0, y1))
+                return y0, y1
+        else:
+            pairs = tuple(zip(idx, scales))
+
+            def read():
+                if self._raw is not raw:
+                    bind()
+                status = fget(*get_args)
+                if status > 1:
+                    self._fail(f"fmiGetReal returned {_label(status)}")
+                out = tuple([(val[j] - off) * isc for j, (isc, off) in pairs])
+                if not all(map(isfinite, out)):
+                    self._fail_outputs(out)
+                return out
+        return read, advance
+
+    def _fail_input(self, i: int, v) -> None:
+        self._fail(f"input '{self.inputs[i].name}' is {v} (not set)")
+
+    def _fail_outputs(self, out) -> None:
+        """StepError naming the first output of ``out`` that is NaN or inf."""
+        for sig, v in zip(self.outputs, out):
+            if not math.isfinite(v):
+                self._fail(f"output '{sig.name}' is {v}")
+
+    def _fail_fixed_h(self, h: float) -> None:
+        raise PlantError(f"{self.path}: the FMU cannot handle a variable communication step "
+                         f"(canHandleVariableCommunicationStepSize=false): {h:g} s after {self._fixed_h:g} s")
+
+    def _fail_step(self, h: float, status: int) -> None:
+        self._fail(f"doStep from t = {self.time:g} s by h = {h:g} s (step {self.step_index}) "
+                   f"returned {_label(status)}", where=False)
 
     def _fail(self, what: str, where: bool = True) -> None:
         loc = f" at t = {self.time:g} s (step {self.step_index})" if where else ""
         raise StepError(f"{self.path}: {what}{loc}", self.time, self.step_index)
+
+
+#: the methods :meth:`FMUPlant.hot_path` writes out; replaced ones (a subclass, a patch) turn it off
+_HOT_METHODS = (FMUPlant.get_outputs, FMUPlant.set_inputs, FMUPlant.do_step)
 
 
 class ModelExchange:
