@@ -27,7 +27,7 @@ from typing import Protocol, Sequence
 import numpy as np
 import pandas as pd
 
-from .controller import DiscreteController
+from .controller import DiscreteController, _advance_2
 from .interrupt import deferred
 from .plant import FMUPlant
 
@@ -279,6 +279,10 @@ class ControllerBlock:
     def __init__(self, ctrl: DiscreteController, u_op: float):
         self.ctrl, self.u_op = ctrl, u_op
         ctrl.reset()
+        if _two_states(ctrl):
+            # written out for the LQ controllers of a first-order model: about 0.7 us a step
+            # less than the generic methods below, the same floats
+            self.output, self.update = _controller_io_2(ctrl, u_op)
 
     def output(self, k, t, s):
         _, v = self.ctrl.output()
@@ -288,6 +292,43 @@ class ControllerBlock:
 
     def update(self, k, t, s):
         self.ctrl.advance(s["r"] - s["y_meas"], self._v)     # = ctrl.step(r, y_meas)
+
+
+#: DiscreteController's methods at import: a later patch of the class turns the fast path off
+_CTRL_OUTPUT, _CTRL_ADVANCE = DiscreteController.output, DiscreteController.advance
+
+
+def _two_states(ctrl) -> bool:
+    """A DiscreteController of two states whose output, advance and state update are the
+    class's own (a subclass or a patch that replaces them is called through its methods)."""
+    cls = type(ctrl)
+    return (isinstance(ctrl, DiscreteController) and ctrl.n == 2 and ctrl._advance is _advance_2
+            and cls.output is _CTRL_OUTPUT and cls.advance is _CTRL_ADVANCE)
+
+
+def _controller_io_2(ctrl, u_op):
+    """ControllerBlock's output and update for a two-state controller: DiscreteController.output
+    and :func:`pyid.controller._advance_2` written out, the same operations in the same order
+    (so the same floats, tests/test_hot_paths.py); the state stays in ``ctrl.x``. The matrices
+    and limits are taken now, as DiscreteController caches its rows at construction."""
+    ((p00, p01), g0, h0), ((p10, p11), g1, h1) = ctrl._rows
+    c0, c1 = ctrl.C
+    lo, hi = ctrl.u_min, ctrl.u_max
+    v = 0.0                                      # sat(u_k), from output to update
+
+    def output(k, t, s):
+        nonlocal v
+        x0, x1 = ctrl.x
+        u = 0.0 + c0 * x0 + c1 * x1              # sum(map(mul, C, x)): from 0, left to right
+        v = hi if u > hi else (lo if u < lo else u)
+        s["u_dev"] = v
+        s["u"] = v + u_op
+
+    def update(k, t, s):
+        e = s["r"] - s["y_meas"]
+        x0, x1 = ctrl.x
+        ctrl.x = [p00 * x0 + p01 * x1 + g0 * e + h0 * v, p10 * x0 + p11 * x1 + g1 * e + h1 * v]
+    return output, update
 
 
 class Recorder:

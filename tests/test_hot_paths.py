@@ -1,11 +1,15 @@
 """The co-simulation's written-out hot paths give exactly what the generic code gives, and keep
 its error checks: the plant's ``hot_path`` (one input, one, two or more outputs, FMI 2 and 3)
-against ``get_outputs``/``set_inputs``/``do_step``."""
+against ``get_outputs``/``set_inputs``/``do_step``; the two-state ControllerBlock against
+DiscreteController.output/advance."""
 from pathlib import Path
 
+import numpy as np
 import pytest
 
-from pyid.cosim import PlantBlock, Recorder, run
+from pyid.controller import DiscreteController, discretise
+from pyid.cosim import ControllerBlock, PlantBlock, Recorder, run
+from pyid.design import lq_design
 from pyid.plant import FMUPlant, PlantError, Signal, StepError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -152,3 +156,60 @@ def test_hot_path_follows_a_new_instance_and_refuses_a_closed_one(monkeypatch):
         read()
     with pytest.raises(PlantError, match="the FMU instance is closed"):
         advance(1.5)
+
+
+# -- the controller block ----------------------------------------------------------------------
+class Errors:
+    """r and y_meas from a list: errors that saturate the valve both ways, and exact zeros."""
+    inputs, outputs = (), ("r", "y_meas")
+
+    def __init__(self, e):
+        self.e = e
+
+    def output(self, k, t, s):
+        s["r"], s["y_meas"] = (0.0, -0.0) if self.e[k] == 0 else (3.0, 3.0 - self.e[k])
+
+    def update(self, k, t, s):
+        pass
+
+
+def bits(rows):
+    return [tuple(x.hex() if isinstance(x, float) else x for x in r) for r in rows]
+
+
+def controller_rows(dc, e, fast):
+    cb = ControllerBlock(dc, 1.5)
+    assert ("output" in vars(cb)) is (dc.n == 2)     # the written-out path for two states
+    rec = Recorder(["r", "y_meas", "u", "u_dev"])
+    run([Errors(e), cb if fast else generic(cb), rec], len(e), 1.0, progress=False)
+    return bits(rec.rows), list(dc.x)
+
+
+@pytest.mark.parametrize("a,b", [([1, 1 / 300], [-2 / 300]), ([1, 0.03, 0.0002], [1e-5, 2e-4])],
+                         ids=["two states", "three states"])
+def test_controller_block_records_the_same_bits(a, b):
+    ctrl = lq_design(a, b, 1.0, 200.0, -0.01)
+    rng = np.random.default_rng(5)
+    e = np.concatenate([np.zeros(20), rng.normal(0, 50, 300), np.full(500, 40.0), np.full(500, -40.0),
+                        rng.normal(0, 0.01, 300), np.zeros(50)]).tolist()
+    fast = controller_rows(discretise(ctrl, 1.0, -1.5, 0.8), e, True)
+    assert fast == controller_rows(discretise(ctrl, 1.0, -1.5, 0.8), e, False)
+    dc = discretise(ctrl, 1.0, -1.5, 0.8)             # and DiscreteController.step, sample by sample
+    steps = [dc.step(3.0 if x else 0.0, 3.0 - x if x else -0.0) for x in e]
+    assert [r[5] for r in fast[0]] == [v.hex() for v in steps] and fast[1] == dc.x
+    assert {r[5] for r in fast[0]} >= {(-1.5).hex(), (0.8).hex()}      # both limits reached
+
+
+def test_replaced_controller_methods_are_called():
+    calls = []
+
+    class Logged(DiscreteController):
+        def advance(self, e, v):
+            calls.append(e)
+            super().advance(e, v)
+    dc = discretise(lq_design([1, 1 / 300], [-2 / 300], 1.0, 200.0, -0.01), 1.0)
+    logged = Logged(dc.Phi, dc.Ge, dc.Gv, dc.C, dc.u_min, dc.u_max, dc.Ts)
+    cb = ControllerBlock(logged, 0.0)
+    assert "output" not in vars(cb)
+    run([Errors([1.0, 2.0]), cb], 2, 1.0, progress=False)
+    assert calls == [1.0, 2.0]
