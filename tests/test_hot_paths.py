@@ -1,15 +1,17 @@
 """The co-simulation's written-out hot paths give exactly what the generic code gives, and keep
 its error checks: the plant's ``hot_path`` (one input, one, two or more outputs, FMI 2 and 3)
 against ``get_outputs``/``set_inputs``/``do_step``; the two-state ControllerBlock against
-DiscreteController.output/advance."""
+DiscreteController.output/advance; the whole loop of the experiment (and of ``make bench``) in
+its fast mode against its per-step, generic one."""
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from pyid.controller import DiscreteController, discretise
-from pyid.cosim import ControllerBlock, PlantBlock, Recorder, run
+from pyid.cosim import ControllerBlock, NoiseBlock, PlantBlock, Recorder, ReferenceBlock, run
 from pyid.design import lq_design
+from pyid.identifier import OnlineIdentifier
 from pyid.plant import FMUPlant, PlantError, Signal, StepError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -213,3 +215,31 @@ def test_replaced_controller_methods_are_called():
     assert "output" not in vars(cb)
     run([Errors([1.0, 2.0]), cb], 2, 1.0, progress=False)
     assert calls == [1.0, 2.0]
+
+
+# -- the experiment's loop -----------------------------------------------------------------------
+def cstr_loop(path, fast):
+    """The loop of bench.closed_loop: fast (written-out plant and controller, batched identifier,
+    writer process) or slow (generic methods, identifier per step, recorder inline)."""
+    from pyid.yk import Model
+    model = Model.of([1, 0.0032], [-0.0117])
+    ctrl = lq_design(model.a, model.b, 1.0, 1e6, -0.003)
+    with FMUPlant(FMU2, [Signal("q_CH_cmd", 1e-6)], ["T", Signal("q_CH", 1e-6)]) as plant:
+        pb = PlantBlock(plant, 1.0, "u", ["y", "q_CH"])
+        cb = ControllerBlock(discretise(ctrl, 1.0, -1.503, 0.827), 1.503)
+        online = OnlineIdentifier(1.0, ctrl, model, **({} if fast else {"block": 1}))
+        rec = Recorder(["r", "y", "y_dev", "y_meas", "u", "u_dev", "q_CH"], path,
+                       writer="process" if fast else "inline")
+        run([ReferenceBlock([(0.0, 303.15), (100.0, 306.15)], 303.15), pb if fast else generic(pb),
+             NoiseBlock(0.02, 7, 3000, 303.15), cb if fast else generic(cb), online, rec],
+            3000, 1.0, progress=False)
+    return path.read_bytes(), online.n_R
+
+
+def test_fast_loop_writes_the_per_step_loops_file(tmp_path):
+    fast, nR_fast = cstr_loop(tmp_path / "fast.csv", True)
+    slow, nR_slow = cstr_loop(tmp_path / "slow.csv", False)
+    assert fast == slow and fast.count(b"\n") == 3001          # byte for byte, header + 3000 rows
+    # the identifier's two modes differ by rounding only (1e-11 here: R of this record is less
+    # well conditioned than tests/test_identifier.py's, checked there to 1e-12)
+    assert np.linalg.norm(nR_fast - nR_slow) < 1e-10 * np.linalg.norm(nR_slow)
