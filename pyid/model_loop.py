@@ -86,8 +86,11 @@ def loop_is_stable(a, b, ctrl: DiscreteController, Ts: float) -> bool:
 
 
 # a saturated stretch is simulated step by step until u has been inside the valve range for this
-# many samples; then the loop is linear again and is simulated at once from its state
+# many samples; then the loop is linear again and is simulated at once from its state, in windows
+# of RESUME_WINDOW samples that double while no saturation comes (the first stretch, from k = 0,
+# is the whole record), so that a long record with many saturated stretches costs O(N)
 RESUME_AFTER = 20
+RESUME_WINDOW = 256
 
 
 def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> LoopRecord:
@@ -97,9 +100,11 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     once (closed-loop state space, vectorised by :func:`pyid.sampled.simulate_states`). From the
     first sample whose u would leave the valve range it continues step by step with the
     saturating controller (anti-windup form), until u has stayed inside the range for
-    :data:`RESUME_AFTER` samples; from there the loop is linear again and the next stretch is
-    simulated at once from the loop's state, and so on. The result is that of the step-by-step
-    loop in every case (to rounding: the two ways add the same terms in a different order).
+    :data:`RESUME_AFTER` samples; from there the loop is linear again and is simulated at once
+    from the loop's state (in windows, :data:`RESUME_WINDOW`), and so on. The result is that of
+    the step-by-step loop to the accuracy of the vectorised simulation: about 1e-10 relative
+    for a first-order model; the loop of a higher-order model with close slow poles is
+    non-normal, and there the two can differ by 1e-6 relative or more over long records.
     """
     r = np.asarray(r, float)
     N = r.size
@@ -112,17 +117,22 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     v = r - noise
     schur = None
     y, u = np.empty(N), np.empty(N)
-    k, x0 = 0, None
+    k, x0, window = 0, None, N
     while k < N:
         if schur is None:
             schur = scipy.linalg.schur(A, output="real")
-        X = simulate_states(A, B, v[k:], x0, schur)
+        stop = min(N, k + window)
+        X = simulate_states(A, B, v[k:stop], x0, schur)
         y_lin, u_lin = X[:, :n_p] @ C, X[:, n_p:] @ Cc
         bad = np.flatnonzero((u_lin > ctrl.u_max) | (u_lin < ctrl.u_min))
-        end = N if not bad.size else k + int(bad[0])
+        end = stop if not bad.size else k + int(bad[0])
         y[k:end], u[k:end] = y_lin[:end - k], u_lin[:end - k]
         if end == N:
             break
+        if not bad.size:                 # the window ended inside the range: the next one
+            x0 = A @ X[-1] + B * v[stop - 1]
+            k, window = stop, 2 * window
+            continue
         x = X[end - k, :n_p].copy()
         ctrl.x = X[end - k, n_p:].tolist()
         inside = 0
@@ -135,5 +145,5 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
             inside = inside + 1 if u_k == v_k else 0
             x = Phi @ x + Gam * u[k]
             k += 1
-        x0 = np.concatenate([x, ctrl.x])
+        x0, window = np.concatenate([x, ctrl.x]), RESUME_WINDOW
     return LoopRecord(np.arange(N) * Ts, r, y, y + noise, u)

@@ -41,3 +41,20 @@ def test_several_saturated_stretches_equal_stepwise():
     sat = (np.abs(u) >= 0.4 - 1e-12).astype(int)
     assert np.count_nonzero(np.diff(sat) == 1) >= 4           # four separate saturated stretches
     assert np.max(np.abs(rec.y - y)) < 1e-9 and np.max(np.abs(rec.u - u)) < 1e-9
+
+
+def test_many_saturated_stretches_cost_linear_work(monkeypatch):
+    """After each saturated stretch the linear simulation goes on in growing windows, not over
+    the whole rest of the record: the samples simulated at once stay O(N) however many
+    stretches there are (a count of work, not a timing)."""
+    import pyid.model_loop as ml
+    done = []
+    real = ml.simulate_states
+    monkeypatch.setattr(ml, "simulate_states", lambda A, B, v, *a: done.append(len(v)) or real(A, B, v, *a))
+    k = np.arange(40000)
+    r = np.where((k // 500) % 2 == 1, 0.6, -0.6)
+    limits = (-0.4, 0.4)
+    rec = ml.simulate_loop(A, B, discretise(CTRL, 1.0, *limits), r, 1.0)
+    y, u = stepwise(discretise(CTRL, 1.0, *limits), r, np.zeros(r.size))
+    assert len(done) > 80 and sum(done) - r.size <= 2 * r.size     # 80 stretches, ~linear work
+    assert np.max(np.abs(rec.u - u)) < 1e-9
