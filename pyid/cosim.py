@@ -489,15 +489,34 @@ class Record:
     def __len__(self) -> int:
         return len(self.rows)
 
+    def __iter__(self):
+        """The column names (as iterating a DataFrame gives them)."""
+        return iter(self.columns)
+
+    def __contains__(self, name) -> bool:
+        return name in self._index
+
     def __getitem__(self, name: str) -> np.ndarray:
+        if not isinstance(name, str):
+            raise TypeError(f"record columns are read one at a time by name (a str), got "
+                            f"{type(name).__name__}; record.frame() gives a DataFrame")
         j = self._index.get(name)
         if j is None:
             raise KeyError(f"record has no column {name!r} (columns: {', '.join(self.columns)})")
         if self._array is None:
-            a = np.array(self.rows, dtype=float).reshape(len(self.rows), len(self.columns))
-            a.flags.writeable = False          # shared by every reader of the record
+            a = np.array(self.rows, dtype=float)
+            if a.shape != (len(self.rows), len(self.columns)):    # no rows
+                a = np.zeros((len(self.rows), len(self.columns)))
+            a.flags.writeable = False          # one array for every reader: its views stay read-only
             self._array = a
         return self._array[:, j]
+
+    def __getstate__(self):
+        # the rows are the record; the array is rebuilt (read-only) when a column is read
+        return {"columns": self.columns, "rows": self.rows}
+
+    def __setstate__(self, state):
+        self.__init__(state["columns"], state["rows"])
 
     def frame(self):
         """The record as a pandas DataFrame (k as integers, the signals as floats)."""

@@ -68,10 +68,20 @@ def test_record_columns_are_the_frames_and_read_only():
     assert len(record) == 50 and record.columns == list(df.columns)
     for c in df.columns:
         assert np.array_equal(record[c], df[c].to_numpy(dtype=float)), c
+    col = record["y_meas"]
     with pytest.raises(ValueError):
-        record["y_meas"][0] = 1.0               # one array shared by every reader
+        col[0] = 1.0                            # one array shared by every reader
+    with pytest.raises(ValueError):
+        col.flags.writeable = True              # nor can a reader make its view writeable
     with pytest.raises(KeyError, match="no column 'y' .*columns: k, t, r, y_meas, u_dev"):
         record["y"]
+    with pytest.raises(TypeError, match="one at a time by name"):
+        record[["t", "r"]]
+    assert "y_meas" in record and "y" not in record and list(record) == list(df.columns)
+    import pickle
+    again = pickle.loads(pickle.dumps(record))  # read before pickling: the array is not pickled
+    assert np.array_equal(again["y_meas"], col) and not again["y_meas"].flags.writeable
+    assert len(pickle.dumps(record)) < 1.2 * len(pickle.dumps(record.rows))   # rows only
 
 
 def test_wiring_errors_name_the_block_and_signal():
