@@ -72,28 +72,51 @@ class SweepInterrupted(SweepError):
 
 
 EXIT_TERMINATED = 143
-_STOP = {"by": "SIGINT"}           # the signal of the last interruption (see _terminate_as_interrupt)
+# the sweep command's signals (see _signals_as_interrupt): which one stopped it, and whether the
+# sweep is closing and writing (a signal then only is noted: what finished gets written)
+_STOP = {"by": "SIGINT", "stopping": False, "defer": False, "pending": None}
 
 
-def _stop_code() -> int:
-    return EXIT_TERMINATED if _STOP["by"] == "SIGTERM" else EXIT_INTERRUPTED
+def _stop_code(name: str | None = None) -> int:
+    return EXIT_TERMINATED if (name or _STOP["by"]) == "SIGTERM" else EXIT_INTERRUPTED
 
 
-def _terminate_as_interrupt():
-    """While a sweep command runs (main thread), SIGTERM stops it the way Ctrl-C does: pending
-    variants cancelled, what finished written, the report saying so; exit code 143. Returns the
-    function that restores the previous handler."""
+def _signals_as_interrupt():
+    """While a sweep command runs (main thread), SIGINT and SIGTERM stop it the same way:
+    pending variants cancelled, what finished written, the report saying so and by which
+    signal; exit code 130 / 143. While the sweep closes its cluster and writes its files
+    (:func:`_deferred`) a signal is only noted, so that what finished is written and the cluster
+    is closed. Returns the function that restores the previous handlers."""
     import signal
-    _STOP["by"] = "SIGINT"
+    _STOP.update(by="SIGINT", stopping=False, defer=False, pending=None)
     if threading.current_thread() is not threading.main_thread():
         return lambda: None
 
     def handler(signum, frame):
-        if _STOP["by"] != "SIGTERM":
-            _STOP["by"] = "SIGTERM"
+        name = signal.Signals(signum).name
+        if _STOP["defer"]:
+            _STOP["pending"] = _STOP["pending"] or name
+            return
+        if not _STOP["stopping"]:            # a second signal while stopping: the cleanup goes on
+            _STOP.update(by=name, stopping=True)
             raise KeyboardInterrupt
-    old = signal.signal(signal.SIGTERM, handler)
-    return lambda: signal.signal(signal.SIGTERM, old)
+    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+
+    def restore():
+        for sig, h in old.items():
+            signal.signal(sig, h)
+    return restore
+
+
+class _deferred:
+    """Within the block a signal of the sweep command is noted, not raised (closing, writing)."""
+
+    def __enter__(self):
+        self.outer = _STOP["defer"]
+        _STOP["defer"] = True
+
+    def __exit__(self, *exc):
+        _STOP["defer"] = self.outer
 
 
 def max_local_workers() -> int:
@@ -600,16 +623,21 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
             interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
                                    todo, rows, out, fp, checked, progress)
         finally:
-            if own:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-    table = _table(rows)
-    if len(table):
-        table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
-    if interrupted:
-        interrupted = _STOP["by"]
-    write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted)
+            with _deferred():               # a signal now: the cluster is still closed
+                if own:
+                    client.close()
+                    if cluster is not None:
+                        cluster.close()
+    with _deferred():                       # and what finished is written
+        table = _table(rows)
+        if len(table):
+            table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
+        if interrupted:
+            interrupted = _STOP["by"]
+        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted)
+    if _STOP["pending"] and not interrupted:
+        warnings.warn(f"sweep {spec.name}: {_STOP['pending']} came while the results were written; "
+                      f"every variant had finished, and all are in {out}/", stacklevel=2)
     if interrupted:
         exc = SweepInterrupted(f"sweep {spec.name}: interrupted ({interrupted}); {len(table)} of "
                                f"{spec.variants} variants finished and written to {out}/")
@@ -810,7 +838,7 @@ def main(argv=None) -> int:
     import argparse
     ap = argparse.ArgumentParser(prog="pyid sweep",
                                  epilog="exit codes: 0 all variants ok, 1 variants failed, "
-                                        "2 bad input or environment, 130 interrupted")
+                                        "2 bad input or environment, 130 / 143 interrupted by SIGINT / SIGTERM")
     ap.add_argument("sweep")
     ap.add_argument("--workers", type=int, help=f"local worker processes (1..{max_local_workers()})")
     ap.add_argument("--out")
@@ -821,7 +849,7 @@ def main(argv=None) -> int:
     ap.add_argument("--no-progress", dest="progress", action="store_false")
     args = ap.parse_args(argv)
     fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
-    restore = _terminate_as_interrupt()
+    restore = _signals_as_interrupt()
     try:
         return _main(args)
     finally:

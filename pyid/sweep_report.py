@@ -182,7 +182,8 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
     if has_sc:
         lines += ["![scatter](scatter.png)", ""]
     lines += ["Per variant: `sweep_summary.csv`, `variants/<i>.json` (with the traceback of a failed "
-              "variant), `variants/<i>.npz` (the last plant-loop record: t, r, y, u).", ""]
+              "variant)" + (", `variants/<i>.npz` (the last plant-loop record: t, r, y, u)."
+                            if spec.records else " (`records: false`: no plant-loop records)."), ""]
     failed = table[table["status"] != "ok"] if n else table
     if len(failed):
         lines += ["## Failed variants", ""] + [f"- {r.variant}: {r.error}" for r in failed.itertuples()]

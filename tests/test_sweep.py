@@ -285,6 +285,31 @@ def test_report_states_interval_and_marks_failed(tmp_path, client):
 
 
 @pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_while_the_results_are_written_does_not_lose_them(tmp_path, client, sig):
+    """A signal that comes after the last variant, while the client closes and writes, is noted
+    (a warning), not raised: the summary and the report are written, the exit code is 0."""
+    import os
+    import subprocess
+    import sys
+    spec = sweep_file(tmp_path, name="late", variants=2, records=False)
+    out = tmp_path / "o"
+    code = ("import os, signal, sys; import pyid.sweep_report as r; w = r.write_report\n"
+            "def late(*a, **k):\n"
+            f"    os.kill(os.getpid(), signal.{sig}); return w(*a, **k)\n"
+            "r.write_report = late\n"
+            "from pyid.sweep import main\n"
+            f"sys.exit(main([{spec.source!r}, '--out', {str(out)!r}, '--no-progress']))")
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    env["PYID_DASK_SCHEDULER"] = client.scheduler.address
+    p = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert f"warning: sweep late: {sig} came while the results were written" in p.stderr
+    assert "stabilised" in (out / "report.md").read_text()
+    assert len(pd.read_csv(out / "sweep_summary.csv")) == 2
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
 def test_ctrl_c_cancels_and_writes_what_finished(tmp_path, client, sig):
     import os
     import signal
