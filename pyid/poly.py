@@ -91,7 +91,7 @@ def _conv_matrix(p: np.ndarray, ncols: int, nrows: int) -> np.ndarray:
     return m
 
 
-def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False):
+def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False, _scaled: bool = False):
     """Solve a x + b y = c for x (degree deg_x) and y (degree deg_y) via the Sylvester matrix.
 
     This is the Bezout identity (7) a_N p + b_N q = m1 m2 of docs/method.md when c is the
@@ -119,11 +119,38 @@ def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False):
                               f"deg x={deg_x}, deg y={deg_y}")
     cond = np.linalg.cond(S)
     if not np.isfinite(cond) or cond > 1e14:
-        raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
+        if _scaled:
+            raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
+        return _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond)
     sol = np.linalg.solve(S, rhs)
     if monic_x:
         sol = np.concatenate([[1.0], sol])
     return as_poly(sol[:nx]) if nx else np.zeros(1), as_poly(sol[nx:])
+
+
+def _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond):
+    """The Diophantine equation in the time-scaled variable sigma = T0 s, T0 = 1 / geometric
+    mean of the nonzero root magnitudes of a, b and c: with time constants of hundreds of
+    seconds the coefficients of s^k span many decades and the Sylvester matrix is ill
+    conditioned in s (cond > 1e14 for coprime a and b), not in sigma. With
+    A = T0^deg(a) a(sigma / T0), X = T0^deg_x x(sigma / T0) (monic stays monic), and B, Y, C
+    alike, A X + B Y = C is the same equation; x and y are mapped back."""
+    r = np.concatenate([np.abs(np.roots(p)) for p in (a, b, c) if degree(p) > 0] or [np.ones(1)])
+    r = r[r > 0]
+    if not r.size:
+        raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
+    T0 = float(1.0 / np.exp(np.mean(np.log(r))))
+    na, k = degree(a), float(T0) ** (degree(a) + deg_x)
+    A = scale_s(a, 1.0 / T0) * T0 ** na
+    B = scale_s(b, 1.0 / T0) * T0 ** na
+    C = scale_s(c, 1.0 / T0) * k
+    try:
+        X, Y = diophantine(A, B, C, deg_x, deg_y, monic_x, _scaled=True)
+    except PolynomialError as exc:
+        raise PolynomialError(f"{exc} (also time-scaled by T0 = {T0:.3g} s; unscaled cond "
+                              f"{cond:.3g})") from None
+    back = T0 ** -deg_x
+    return as_poly(scale_s(X, T0) * back) if X.size else X, as_poly(scale_s(Y, T0) * back)
 
 
 def spectral_factor(c) -> np.ndarray:

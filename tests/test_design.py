@@ -47,3 +47,33 @@ def test_design_errors():
         lq_design([1, 0.01], [-1], 1.0, 1.0, 0.1)
     with pytest.raises(DesignError, match="deg b < deg a"):
         lq_design([1, 0.01], [1, 1], 1.0, 1.0, -0.1)
+
+
+def test_slow_third_order_plants_are_designed_in_time_scaled_coordinates():
+    """Time constants of 100-600 s make the Sylvester matrix in s ill conditioned (cond > 1e14
+    for coprime a and b: it used to fail as 'not coprime'); the Diophantine equation is then
+    solved in sigma = T0 s, and (7) holds to 1e-10 (check_factors)."""
+    import numpy as np
+    from pyid import poly
+    from pyid.design import closed_loop_poly, lq_design
+    a, b = [1, 1.8333e-2, 1e-4, 1.6667e-7], [1.5e-5, 1e-7]      # poles -1/100, -1/200, -1/300
+    sa = poly.mul([1.0, 0.0], a)
+    S = np.hstack([poly._conv_matrix(np.asarray(sa), 3, 7), poly._conv_matrix(np.asarray(b), 4, 7)])
+    assert np.linalg.cond(S[:, 1:]) > 1e14                        # the unscaled system
+    C = lq_design(a, b, mu=1.0, phi=1e4, observer=-0.01)
+    cl, mm = closed_loop_poly(a, b, C.p, C.q), np.polymul(C.m1, C.m2)
+    assert np.max(np.abs(cl - mm)) <= 1e-10 * np.max(np.abs(mm))
+    rng = np.random.default_rng(1)
+    for _ in range(20):                                           # random slow plants
+        taus, z = rng.uniform(30, 600, 3), rng.uniform(30, 600)
+        a = np.poly(-1 / taus)
+        lq_design(a, np.poly([-1 / z]) * a[-1] * z * 2, mu=1.0, phi=1e4, observer=-0.01)
+
+
+def test_time_scaled_diophantine_still_refuses_common_factors():
+    import pytest
+    from pyid import poly
+    a = poly.mul([1, 1e-3], [1, 2e-3], [1, 5e-3])
+    b = poly.mul([1, 2e-3], [1e-6])                               # shares the root -2e-3
+    with pytest.raises(poly.PolynomialError, match="not coprime"):
+        poly.diophantine(a, b, poly.mul(a, [1, 1e-2], [1, 1e-2]), 2, 2)
