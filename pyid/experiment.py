@@ -46,7 +46,7 @@ from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, chec
 from .campaign import stop_reason
 from .redesign import Outcome, choose_design, evidence_phi
 from .standard_yk import identify_standard
-from .results import ResultWriter
+from .results import ResultWriter, results_error
 from .validation import ValidationModel, validation_model
 from .scenario import Scenario
 from .yk import Identification, Model, identify
@@ -603,9 +603,12 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             stopped = stopped or f"max_estimations = {sc.max_estimations} reached"
         writer.stopped = stopped
     except Exception as exc:
+        err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
         where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
                  if isinstance(exc, RunError) and writer.plant_loop_path(i) else "")
-        writer.failed(f"estimation {i}: {exc}{where}" if i else f"before the first record: {exc}")
+        writer.failed(f"estimation {i}: {err}{where}" if i else f"before the first record: {err}")
+        if err is not exc:
+            raise err from exc
         raise
     finally:
         if plant is not None:
@@ -613,6 +616,13 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         if archive is not None:
             archive.close()
     from .export import after_run
-    after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
-    writer.finish(results)
+    try:
+        after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
+        writer.finish(results)
+    except OSError as exc:
+        err = results_error(exc, writer.dir)
+        if err is exc:
+            raise
+        writer.failed(f"report: {err}")
+        raise err from exc
     return results

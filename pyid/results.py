@@ -36,7 +36,7 @@ from . import interrupt
 from .errors import ResultsError, ResultsLockedError
 
 __all__ = ["ResultWriter", "fmt_poly", "parse_poly", "SUMMARY_COLUMNS", "ITERATION_COLUMNS",
-           "ResultsError", "ResultsLockedError", "LOCK_NAME", "MARKER_NAME"]
+           "ResultsError", "ResultsLockedError", "LOCK_NAME", "MARKER_NAME", "results_error"]
 
 LOCK_NAME = ".lock"
 MARKER_NAME = ".pyid-results"
@@ -265,8 +265,20 @@ class ResultWriter:
     # -- status ----------------------------------------------------------------------------------
     def _status(self, text: str) -> None:
         tmp = self.dir / ".status.txt.tmp"
-        tmp.write_text(text + "\n")
-        os.replace(tmp, self.dir / "status.txt")     # never a half-written status
+        try:
+            tmp.write_text(text + "\n")
+            os.replace(tmp, self.dir / "status.txt")     # never a half-written status
+        except OSError as exc:
+            named = OSError(exc.errno, exc.strerror, str(self.dir / "status.txt"))
+            raise results_error(named, self.dir) from None
+
+    def _last_status(self, text: str) -> None:
+        """The status of a run that is stopping on an error: written if the folder still takes
+        it (the error itself is what the caller reports)."""
+        try:
+            self._status(text)
+        except ResultsError:
+            pass
 
     def phase(self, estimation: int, name: str) -> None:
         """Mark the phase (for an interruption's status) and show it in status.txt."""
@@ -278,7 +290,7 @@ class ResultWriter:
         """Status 'interrupted at estimation i, <phase> (SIGTERM)'."""
         self._stop_figures()
         self.final = f"interrupted at {exc.where} ({exc.signame})"
-        self._status(self.final)
+        self._last_status(self.final)
 
     def start(self, nominal, u_op: float, prep=None) -> None:
         if not self._locked:
@@ -387,7 +399,7 @@ class ResultWriter:
     def failed(self, message: str) -> None:
         self._stop_figures()
         self.final = f"failed: {message}"
-        self._status(self.final)
+        self._last_status(self.final)
         if self._opened_by_start:
             self.close()
 
@@ -412,6 +424,21 @@ class ResultWriter:
         self._status(text)
         if self._opened_by_start:
             self.close()
+
+
+def results_error(exc: OSError, folder: Path) -> ResultsError | OSError:
+    """A ResultsError for an OSError on a file of the results folder (the folder removed during
+    the run, a full disk, permissions), naming the file; any other OSError as it is."""
+    folder = Path(folder)
+    name = getattr(exc, "filename", None)
+    try:
+        rel = Path(os.path.abspath(name)).relative_to(os.path.abspath(folder)) if name else None
+    except ValueError:
+        rel = None
+    if rel is None:
+        return exc
+    gone = "" if folder.is_dir() else " (the results folder is gone: removed during the run?)"
+    return ResultsError(f"{folder}: cannot write {rel}: {exc.strerror or exc}{gone}")
 
 
 def goal_problem(missed, scenario) -> str:

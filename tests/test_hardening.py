@@ -626,3 +626,25 @@ def test_a_signal_never_duplicates_or_drops_recorded_rows(tmp_path):
         if not (len(k) == len(rec.rows) and (k == range(len(k))).all()):
             bad.append((i, len(k), len(rec.rows)))
     assert bad == []
+
+
+@pytest.mark.parametrize("when", ["identify", "write_report"])
+def test_results_folder_removed_during_the_run_is_one_error_naming_the_file(tmp_path, monkeypatch, when):
+    """A results folder removed by someone else during a run (or a disk that stops taking
+    files) ends it with a ResultsError (exit 2) naming the file it could not write, not with an
+    OSError traceback; the status cannot be recorded in a folder that is gone."""
+    import pyid
+    import pyid.experiment as exp
+    import pyid.report as rep
+    out = tmp_path / "run"
+    mod, name = (exp, "identify") if when == "identify" else (rep, "write_report")
+    real = getattr(mod, name)
+
+    def remove_then(*a, **k):
+        shutil.rmtree(out, ignore_errors=True)
+        return real(*a, **k)
+    monkeypatch.setattr(mod, name, remove_then)
+    with pytest.raises(ResultsError, match=r"cannot write \S+: No such file or directory \(the "
+                                           r"results folder is gone"):
+        pyid.run_experiment(load_scenario("scenarios/short.yaml"), out, progress=False)
+    assert not out.exists()
