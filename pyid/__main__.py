@@ -132,24 +132,47 @@ def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
     args = sys.argv[1:] if argv is None else list(argv)
     prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
+    early = {"sig": "SIGINT"}
+    old_term = _early_sigterm(early)
     try:
         if prestarted:
             from .figures import prestart      # matplotlib's import overlaps ours
             prestart()
         _import_toolchain()
+        _restore_sigterm(old_term)             # the commands install their own handling
         return _main(argv)
     except KeyboardInterrupt:            # before the run's own signal handling is in place
-        print("stopped: interrupted (SIGINT) before the run started; nothing was written",
+        print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
               file=sys.stderr)
         sys.stdout.flush()
         sys.stderr.flush()
         # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
         # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
         _end_figure_child()
-        os._exit(130)
+        os._exit(143 if early["sig"] == "SIGTERM" else 130)
     finally:
         if prestarted:
             _end_figure_child()
+
+
+def _early_sigterm(early: dict):
+    """SIGTERM during the imports stops the command as Ctrl-C does there (one line, exit 143),
+    not silently; returns the previous handler (None outside the main thread)."""
+    import signal
+    import threading
+    if threading.current_thread() is not threading.main_thread():
+        return None
+
+    def handler(signum, frame):
+        early["sig"] = "SIGTERM"
+        raise KeyboardInterrupt
+    return signal.signal(signal.SIGTERM, handler)
+
+
+def _restore_sigterm(old) -> None:
+    if old is not None:
+        import signal
+        signal.signal(signal.SIGTERM, old)
 
 
 def _end_figure_child() -> None:

@@ -648,3 +648,25 @@ def test_results_folder_removed_during_the_run_is_one_error_naming_the_file(tmp_
                                            r"results folder is gone"):
         pyid.run_experiment(load_scenario("scenarios/short.yaml"), out, progress=False)
     assert not out.exists()
+
+
+@pytest.mark.parametrize("sig, code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
+def test_a_signal_during_the_imports_is_one_line_and_its_exit_code(tmp_path, sig, code):
+    """SIGINT or SIGTERM before the run's own handling is in place (the toolchain's imports,
+    made slow here by a module that sleeps) stops the command with one line, not a
+    traceback or a silent -15."""
+    slow = tmp_path / "slow"
+    slow.mkdir()
+    (slow / "slowimport.py").write_text("import time\ntime.sleep(3)\n")
+    code_ = ("import sys, os; sys.path.insert(0, %r); import pyid.__main__ as m; real = m._import_toolchain\n"
+             "def slow():\n    import slowimport; real()\n"
+             "m._import_toolchain = slow\n"
+             "sys.exit(m.main(['run', 'scenarios/short.yaml', '--out', %r]))") % (str(slow), str(tmp_path / "o"))
+    p = subprocess.Popen([sys.executable, "-c", code_], cwd=ROOT, stderr=subprocess.PIPE, text=True,
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    time.sleep(1.5)
+    p.send_signal(sig)
+    _, err = p.communicate(timeout=60)
+    assert p.returncode == code, err
+    assert err.strip().splitlines() == [f"stopped: interrupted ({sig.name}) before the run started; "
+                                        "nothing was written"]
