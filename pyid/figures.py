@@ -17,8 +17,8 @@ The child renders each figure in a forked process of its own (Linux), at most tw
 during the run one beside the run's own process, after the last record the last loop figure and
 the three summary figures two by two, on both cores, while the run's process waits for them.
 A forked process dies with the child (PR_SET_PDEATHSIG); a figure whose process failed is
-reported like any other failed figure. Elsewhere, or on one core, the child renders them one
-after another.
+reported like any other failed figure. Elsewhere, on one core, or with the environment variable
+``PYID_FIGURE_PROCESSES=1``, the child renders them one after another.
 
 Every figure the report lists exists when :meth:`FigureWorker.finish` returns: a figure the
 child could not render (or all of them, when the child died) is rendered in-process then. The
@@ -68,6 +68,10 @@ if jobs.empty():              # warm-up while the run goes on: fonts, the Agg ca
 # the run's own process; after the last record the loop and summary figures side by side.
 # Linux only (fork of a process with threads; elsewhere, and with one core, one after another)
 PARALLEL = min(2, os.cpu_count() or 1) if sys.platform.startswith("linux") else 1
+try:                          # PYID_FIGURE_PROCESSES=1: every figure in this process, in turn
+    PARALLEL = max(1, min(PARALLEL, int(os.environ.get("PYID_FIGURE_PROCESSES", PARALLEL))))
+except ValueError:
+    pass
 if PARALLEL > 1:
     import ctypes, warnings
     warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)

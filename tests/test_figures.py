@@ -6,6 +6,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 import pyid
 from pyid.figures import FigureWorker
 
@@ -51,11 +53,13 @@ def test_figures_are_rendered_in_process_when_the_worker_died(tmp_path):
     assert worker.proc.poll() is not None
 
 
-def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path):
+@pytest.mark.parametrize("processes", ["2", "1"])
+def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path, monkeypatch, processes):
     """The worker renders each figure in a forked process (Linux): one that fails is named in
     the worker's reply, and finish renders it again in-process; the summary figures drawn side
     by side are the ones an in-process report draws."""
     import pickle
+    monkeypatch.setenv("PYID_FIGURE_PROCESSES", processes)           # forked, or in turn
     sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
     est = pyid.run_experiment(sc, tmp_path / "run", progress=False)
     worker = FigureWorker(sc.operating_point.y)
