@@ -788,6 +788,8 @@ class FMUPlant:
             self.time = t + h                      # as do_step's self.time += h
             self.step_index += 1
 
+        # one read() per output count; their first lines (rebind, getReal, status) repeat on
+        # purpose: a shared helper would be one more Python call in every step
         if len(idx) == 1:
             (j0,), ((i0, o0),) = idx, scales
 
