@@ -7,6 +7,7 @@ process never imports it.
 from __future__ import annotations
 
 import hashlib
+import os
 import platform
 from pathlib import Path
 
@@ -65,6 +66,18 @@ def _figure(figsize, rows: int = 1, sharex: bool = False):
     return fig, fig.subplots(rows, 1, sharex=sharex)
 
 
+def _save(fig, path: Path) -> None:
+    """The figure as PNG at ``path``, written under a temporary name first: a run stopped while
+    it draws leaves no half-written PNG (the next run in the folder removes the temporary)."""
+    path = Path(path)
+    tmp = path.with_name(f".{path.name}.tmp")
+    try:
+        fig.savefig(tmp, dpi=110, format="png")
+        os.replace(tmp, path)
+    except OSError as exc:                  # named by the figure, not by its temporary
+        raise OSError(exc.errno, exc.strerror, str(path)) from exc
+
+
 def _label(spec, fallback: str) -> str:
     """Axis label of a mapped signal: its FMU name and the scenario's unit (if given)."""
     unit = getattr(spec, "unit", None)
@@ -89,7 +102,7 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float, sc=None) -> str:
     ax2.legend(fontsize=8)
     fig.subplots_adjust(left=0.1, right=0.97, top=0.94, bottom=0.08, hspace=0.12)
     name = f"estimation_{est.index}_loops.png"
-    fig.savefig(d / name, dpi=110)
+    _save(fig, d / name)
     return name
 
 
@@ -147,7 +160,7 @@ def _fig_campaign(d: Path, rows) -> str:
         ax.grid(True, which="both", alpha=0.3)
     axs[-1].set_xticks(idx); axs[-1].set_xlabel("estimation")
     fig.subplots_adjust(left=0.16, right=0.97, top=0.98, bottom=0.08, hspace=0.1)
-    fig.savefig(d / "campaign.png", dpi=110)
+    _save(fig, d / "campaign.png")
     return "campaign.png"
 
 
@@ -186,7 +199,7 @@ def _fig_nR(d: Path, results) -> str:
     ax.set_xlabel("iteration"); ax.set_ylabel("max |n_R| / max |model coefficient|")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.14, right=0.97, top=0.96, bottom=0.12)
-    fig.savefig(d / "nR_iterations.png", dpi=110)
+    _save(fig, d / "nR_iterations.png")
     return "nR_iterations.png"
 
 
@@ -200,7 +213,7 @@ def _fig_J(d: Path, results) -> str:
     ax.set_xticks(idx); ax.set_xlabel("estimation"); ax.set_ylabel("performance error (15)")
     ax.legend(); ax.grid(True, which="both", alpha=0.3)
     fig.subplots_adjust(left=0.15, right=0.97, top=0.96, bottom=0.13)
-    fig.savefig(d / "J_delta.png", dpi=110)
+    _save(fig, d / "J_delta.png")
     return "J_delta.png"
 
 

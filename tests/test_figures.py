@@ -76,3 +76,24 @@ def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path, mon
     assert worker.proc.poll() is not None
     for f in ["nR_iterations.png", "J_delta.png", "campaign.png"]:      # the run's own files
         assert (out / f).stat().st_size == (tmp_path / "run" / f).stat().st_size, f
+
+
+def test_a_figure_stopped_while_it_is_written_leaves_no_half_png(tmp_path, monkeypatch):
+    """A PNG appears under its name only once complete (written under a temporary name first):
+    a run stopped while a figure is written leaves no 0-byte or truncated PNG."""
+    from types import SimpleNamespace
+    from matplotlib.figure import Figure
+    from pyid import report
+
+    def half(self, fname, **kw):
+        open(fname, "wb").write(b"\x89PNG")            # a few bytes, then the stop
+        raise KeyboardInterrupt
+    monkeypatch.setattr(Figure, "savefig", half)
+    e = SimpleNamespace(index=1, J=SimpleNamespace(J=2.0, J_y=1.0, J_du=1.0))
+    with pytest.raises(KeyboardInterrupt):
+        report._fig_J(tmp_path, [e])
+    assert not (tmp_path / "J_delta.png").exists()
+    monkeypatch.undo()
+    report._fig_J(tmp_path, [e])
+    assert (tmp_path / "J_delta.png").read_bytes()[:4] == b"\x89PNG"
+    assert [p.name for p in tmp_path.iterdir()] == ["J_delta.png"]    # the temporary renamed
