@@ -213,19 +213,37 @@ def split_m1m2(cl, observer) -> tuple[np.ndarray, np.ndarray]:
 
     m1 takes the real roots nearest to the in-loop design's observer roots, so that for the
     design model the split reproduces the design's own m1, m2 (step 5: "re-split m1 m2").
+    When the model of an iteration moves the observer roots into complex pairs (a model of
+    order two or more: fewer real roots than the observer degree), m1 is completed with the
+    complex-conjugate pairs nearest to the remaining observer roots; m1 only has to be stable.
     """
     cl = poly.as_poly(cl)
     roots = poly.roots(cl)
     obs = np.atleast_1d(np.asarray(observer, float))
-    real_idx = [i for i, r in enumerate(roots) if abs(r.imag) <= 1e-9 * max(1.0, abs(r))]
+    is_real = np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots))
+    real_idx = [i for i in range(roots.size) if is_real[i]]
+    k = min(len(real_idx), obs.size)        # real roots for m1; pairs for the rest
+    if (obs.size - k) % 2:
+        k -= 1
     chosen = []
-    for o in obs:
+    for o in obs[:k]:
         cand = [i for i in real_idx if i not in chosen]
-        if not cand:
-            raise IdentificationError(
-                f"cannot split a_N p + b_N q = {cl}: fewer real roots than the observer degree")
         chosen.append(min(cand, key=lambda i: abs(roots[i].real - o)))
-    m1 = poly.from_roots(roots[chosen].real)
+    left = list(obs[k:])
+    while left:
+        upper = [i for i in range(roots.size) if not is_real[i] and roots[i].imag > 0
+                 and i not in chosen]
+        if len(left) < 2 or not upper:
+            raise IdentificationError(
+                f"cannot split a_N p + b_N q = {cl}: its real roots and complex pairs do not "
+                f"make a stable m1 of degree {obs.size} (observer roots {obs.tolist()})")
+        i = min(upper, key=lambda i: abs(roots[i] - left[0]))
+        j = min((k for k in range(roots.size) if k not in chosen and k != i),
+                key=lambda k: abs(roots[k] - np.conj(roots[i])))
+        chosen += [i, j]
+        left = left[2:]
+    picked = np.where(is_real[chosen], roots[chosen].real, roots[chosen])
+    m1 = poly.from_roots(picked)
     rest = np.delete(roots, chosen)
     m2 = poly.from_roots(rest, cl[0])
     return m1, m2

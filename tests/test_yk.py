@@ -91,3 +91,36 @@ def test_unstabilised_initial_model_is_an_error():
     rec = record(1.0)
     with pytest.raises(UnstableModelError, match="initial model"):
         identify(rec.u, rec.y, 1.0, CTRL, Model.of(TRUE.a, -TRUE.b))
+
+
+def test_split_completes_m1_with_the_nearest_complex_pair():
+    """An iteration's model can move the observer roots of a_N p + b_N q into a complex pair
+    (models of order two or more): m1 then takes the pair nearest to the observer roots, and
+    m1 m2 is the closed-loop polynomial; with enough real roots the split is the real one."""
+    pair = lambda re, im: np.array([1.0, -2 * re, re * re + im * im])        # noqa: E731
+    cl = np.polymul(np.polymul([1, 0.013], pair(-0.0044, 5e-4)), pair(-0.0019, 1.8e-3))
+    m1, m2 = yk.split_m1m2(cl, [-0.003, -0.003])
+    assert np.allclose(m1, pair(-0.0044, 5e-4), rtol=1e-9)
+    assert np.allclose(np.polymul(m1, m2), cl, rtol=1e-10, atol=1e-22)
+    # three real roots for a degree-3 observer: one real, then the nearest pair
+    m1, _ = yk.split_m1m2(np.polymul(cl, [1, 0.002]), [-0.003, -0.003, -0.003])
+    assert np.allclose(np.sort(np.roots(m1).real), np.sort([-0.002, -0.0044, -0.0044]), rtol=1e-6)
+    # real roots first, as before
+    real = np.polymul(np.polymul([1, 0.003], [1, 0.0031]), pair(-0.003, 1e-4))
+    m1, _ = yk.split_m1m2(real, [-0.003, -0.003])
+    assert np.allclose(np.sort(np.roots(m1)), [-0.0031, -0.003], rtol=1e-6)
+    with pytest.raises(yk.IdentificationError, match="do not make a stable m1 of degree 1"):
+        yk.split_m1m2(pair(-0.003, 1e-3), [-0.003])
+
+
+def test_second_order_plant_recovered_from_a_second_order_nominal():
+    """Exact recovery (noise-free) for a model of order two, whose iterations split m1 as a
+    complex pair (the nominal's observer double root moves off the real axis)."""
+    true = Model.of(np.polymul([1, 1 / 300], [1, 1 / 60]), [-2.0 / 300 / 60])
+    nom = Model.of(np.polymul([1, 1 / 250], [1, 1 / 40]), [-3.0 / 250 / 40])
+    ctrl = lq_design(nom.a, nom.b, 1.0, 1e6, -0.003)
+    r = np.where(np.arange(3000) >= 100, 3.0, 0.0)
+    rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0), r, 1.0)
+    res = identify(rec.u, rec.y_meas, 1.0, ctrl, nom, iterations=15)
+    err = np.max(np.abs(res.model.coefficients() - true.coefficients()) / np.abs(true.coefficients()))
+    assert err < 2e-5 and res.iterations[-1].n_R_rel < 1e-10
