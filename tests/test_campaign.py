@@ -256,3 +256,23 @@ def test_run_experiment_refuses_a_bad_estimations_set_without_validation(tmp_pat
     with pytest.raises(ExperimentError, match="estimations must be a whole number in 1..100 or 'auto'"):
         run_experiment(sc, tmp_path / "out", progress=False)
     assert not (tmp_path / "out").exists()
+
+
+def test_a_second_order_nominal_campaign_runs_and_improves_on_the_fmu(tmp_path):
+    """The paper's campaign from a second-order nominal model (time constants 250 and 40 s, a
+    repeated observer root): every estimation's identification converges (its observer split
+    is a complex pair in some iterations), V has order three, and the campaign settles sooner
+    without overshoot after the first record."""
+    import pyid
+    from pyid.scenario import NominalSpec, Polynomials
+    sc = pyid.load_scenario(Path(__file__).resolve().parents[1] / "scenarios" / "paper.yaml")
+    a = np.polymul([1, 1 / 250], [1, 1 / 40])
+    sc = sc.model_copy(update={
+        "nominal": NominalSpec(polynomials=Polynomials(den=a.tolist(), num=[float(-3.0 * a[-1])])),
+        "output": sc.output.model_copy(update={"figures": False})})
+    res = pyid.run_experiment(sc, tmp_path / "run", progress=False, comparison=False)
+    assert [e.model.a.size for e in res] == [3, 3, 3]
+    assert all(e.identification.iterations[-1].n_R_rel < 1e-9 for e in res)
+    assert all(e.validation.model.a.size == 4 for e in res)
+    assert res[-1].settling_time_s < 0.7 * res[0].settling_time_s
+    assert all(e.overshoot_pct <= 0.5 + OVERSHOOT_TOL_PCT for e in res[1:])
