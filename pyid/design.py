@@ -102,15 +102,34 @@ def closed_loop_poly(a, b, p, q) -> np.ndarray:
     return poly.add(poly.mul(a, p), poly.mul(b, q))
 
 
+ROOT_TOL = 1e-3     # relative distance of every designed root to a root of a p + b q (a root
+                    # repeated n times is computed to about eps^(1/n): 1e-4 for n = 4)
+
+
 def check_factors(a, b, ctrl: Controller, tol: float = 1e-10) -> None:
     """Raise DesignError unless (7) holds and A_N, B_N, P, Q are proper and stable."""
     cl = closed_loop_poly(a, b, ctrl.p, ctrl.q)
     mm = poly.mul(ctrl.m1, ctrl.m2)
-    if cl.size != mm.size or np.max(np.abs(cl - mm)) > tol * np.max(np.abs(mm)):
-        raise DesignError(f"Bezout identity (7) fails: a p + b q = {cl}, m1 m2 = {mm}")
+    # every coefficient on its own scale (poly.scaled_gap): relative to the largest one only,
+    # a wrong constant term of a model with slow and fast poles would pass
+    gap = poly.scaled_gap((poly.mul(a, ctrl.p), poly.mul(b, ctrl.q)), mm)
+    if cl.size != mm.size or gap > tol:
+        raise DesignError(f"Bezout identity (7) fails: a p + b q = {cl}, m1 m2 = {mm} (relative "
+                          f"gap {gap:.2g} in time-scaled coefficients)")
     for name, den in (("m1", ctrl.m1), ("m2", ctrl.m2)):
         if not poly.is_hurwitz(den):
             raise DesignError(f"{name} = {den} is not Hurwitz: roots {np.roots(den)}")
+    # the loop's own roots: a small coefficient gap can still move a cluster of slow roots far
+    # (observer roots decades slower than the plant's poles); every designed root must be met
+    designed = np.concatenate([poly.roots(ctrl.m1), poly.roots(ctrl.m2)])
+    got = poly.roots(cl)
+    miss = max((float(np.min(np.abs(got - r)) / abs(r)) for r in designed if r != 0), default=0.0)
+    if not poly.is_hurwitz(cl) or miss > ROOT_TOL:
+        worst = got[np.argmax(got.real)]
+        raise DesignError(f"the loop a p + b q of this design does not have the designed roots "
+                          f"(off by {miss:.2g} relative; rightmost root {worst:.3g}): numerically "
+                          "unreliable, e.g. observer roots decades slower than the model's poles; "
+                          "choose observer roots nearer the model's time scale")
     for name, num, den in (("A_N", a, ctrl.m1), ("B_N", b, ctrl.m1),
                            ("P", ctrl.p, ctrl.m2), ("Q", ctrl.q, ctrl.m2)):
         if not poly.is_proper(num, den):

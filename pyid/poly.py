@@ -120,12 +120,49 @@ def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False, _scaled:
     cond = np.linalg.cond(S)
     if not np.isfinite(cond) or cond > 1e14:
         if _scaled:
-            raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
+            raise PolynomialError(f"Sylvester matrix is singular or too ill conditioned (cond "
+                                  f"{cond:.3g}): a and b not coprime, or their roots too many "
+                                  "decades apart")
         return _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond)
     sol = np.linalg.solve(S, rhs)
     if monic_x:
         sol = np.concatenate([[1.0], sol])
-    return as_poly(sol[:nx]) if nx else np.zeros(1), as_poly(sol[nx:])
+    x, y = (as_poly(sol[:nx]) if nx else np.zeros(1)), as_poly(sol[nx:])
+    gap = scaled_gap((mul(a, x), mul(b, y)), c)
+    if gap > 1e-10:                  # accurate in s's largest coefficients only: solve in sigma
+        if _scaled:
+            raise PolynomialError(f"Diophantine solution inaccurate (relative gap {gap:.2g} in "
+                                  f"time-scaled coefficients, cond {cond:.3g})")
+        return _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond)
+    return x, y
+
+
+def time_scale_of(*ps) -> float:
+    """T0 = 1 / the geometric mean of the nonzero root magnitudes of the polynomials (1 if none)."""
+    r = np.concatenate([np.abs(roots(p)) for p in ps if degree(p) > 0] or [np.ones(1)])
+    r = r[r > 0]
+    return 1.0 if not r.size else float(1.0 / np.exp(np.mean(np.log(r))))
+
+
+def scaled_gap(terms, rhs, T0: float | None = None) -> float:
+    """Backward error of sum(terms) = rhs: max |sum(terms) - rhs| / the largest coefficient of
+    the terms and of rhs, all written in sigma = T0 s (default T0: :func:`time_scale_of` the
+    terms and rhs), so that every coefficient is weighed on its own scale. Coefficients in s
+    span many decades with time constants of seconds to hours, and a gap relative to the
+    largest one (the leading 1) does not see an error of 100 % in the constant term."""
+    terms = [as_poly(t) for t in terms]
+    rhs = as_poly(rhs)
+    n = max([rhs.size] + [t.size for t in terms])
+    T0 = time_scale_of(*terms, rhs) if T0 is None else float(T0)
+    k = (n - 1 - np.arange(n)).astype(float)     # the power of s of each coefficient
+    w = T0 ** -k                                 # in sigma = T0 s: coefficient of s^k / T0^k
+    gap = _pad(rhs, n).copy()
+    top = np.max(np.abs(gap * w))
+    for t in terms:
+        gap -= _pad(t, n)
+        top = max(top, float(np.max(np.abs(_pad(t, n) * w))))
+    g = float(np.max(np.abs(gap * w)))
+    return g / top if top > 0 else g
 
 
 def _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond):
@@ -135,11 +172,7 @@ def _diophantine_time_scaled(a, b, c, deg_x, deg_y, monic_x, cond):
     conditioned in s (cond > 1e14 for coprime a and b), not in sigma. With
     A = T0^deg(a) a(sigma / T0), X = T0^deg_x x(sigma / T0) (monic stays monic), and B, Y, C
     alike, A X + B Y = C is the same equation; x and y are mapped back."""
-    r = np.concatenate([np.abs(np.roots(p)) for p in (a, b, c) if degree(p) > 0] or [np.ones(1)])
-    r = r[r > 0]
-    if not r.size:
-        raise PolynomialError(f"Sylvester matrix is singular (cond {cond:.3g}): a and b not coprime")
-    T0 = float(1.0 / np.exp(np.mean(np.log(r))))
+    T0 = time_scale_of(a, b, c)
     na, k = degree(a), float(T0) ** (degree(a) + deg_x)
     A = scale_s(a, 1.0 / T0) * T0 ** na
     B = scale_s(b, 1.0 / T0) * T0 ** na
@@ -168,8 +201,10 @@ def spectral_factor(c) -> np.ndarray:
     n = n2 // 2
     roots = np.roots(c)
     left = roots[roots.real < 0]
-    # double roots on the axis split by ~sqrt(eps): a relative margin of 1e-6 catches them
-    if left.size != n or np.min(np.abs(roots.real), initial=np.inf) < 1e-6 * max(1e-300, np.max(np.abs(roots))):
+    # double roots on the axis split by ~sqrt(eps) of their own magnitude: a margin of 1e-6 of
+    # each root's magnitude catches them (not of the largest root's: LQ poles can be 1e6 times
+    # slower than the plant's fastest pole)
+    if left.size != n or np.any(np.abs(roots.real) < 1e-6 * np.maximum(1e-300, np.abs(roots))):
         raise PolynomialError("spectral factor: c(s) has roots on the imaginary axis")
     lead = np.sqrt(abs(c[0]))
     d = from_roots(left, lead)

@@ -77,3 +77,29 @@ def test_time_scaled_diophantine_still_refuses_common_factors():
     b = poly.mul([1, 2e-3], [1e-6])                               # shares the root -2e-3
     with pytest.raises(poly.PolynomialError, match="not coprime"):
         poly.diophantine(a, b, poly.mul(a, [1, 1e-2], [1, 1e-2]), 2, 2)
+
+
+def test_a_design_whose_loop_misses_its_roots_is_refused_not_returned():
+    """Observer roots 1e5 times slower than the model's poles: the Bezout gap relative to the
+    leading coefficient is tiny, yet the loop a p + b q had two right-half-plane roots (probe:
+    an unstable loop returned silently). The check weighs every coefficient on its own scale
+    and compares the loop's roots with the designed ones."""
+    import numpy as np
+    import pytest
+    from pyid.design import DesignError, lq_design
+    r = [-1.0, -1.07, -1.14, -1.21]
+    zr = [-0.137, -0.00137]
+    a = np.poly(r)
+    b = -3.6 * np.prod([-x for x in r]) / np.prod([-z for z in zr]) * np.poly(zr)
+    with pytest.raises(DesignError, match="does not have the designed roots"):
+        lq_design(a, b, mu=1.0, phi=1e6, observer=[-1e-5, -1.31e-5, -1.62e-5, -1.93e-5])
+    C = lq_design(a, b, mu=1.0, phi=1e6, observer=-0.3)       # near the model's time scale
+    assert np.all(np.roots(np.polyadd(np.polymul(a, C.p), np.polymul(b, C.q))).real < 0)
+
+
+def test_lq_poles_a_million_times_slower_than_the_plant_are_not_taken_for_imaginary_ones():
+    import numpy as np
+    from pyid.design import lq_design
+    C = lq_design(np.poly([-1.0, -1e-7]), [2e-7], mu=1e-3, phi=1e8, observer=-1.0)
+    slow = np.roots(C.m2)[np.abs(np.roots(C.m2)) < 1e-3]
+    assert slow.size == 2 and np.all(slow.real < -0.5 * np.abs(slow))     # damping about 0.7
