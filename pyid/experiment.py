@@ -604,8 +604,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         writer.stopped = stopped
     except Exception as exc:
         err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
-        where = (f"; the record up to there is in {writer.plant_loop_path(i)}"
-                 if isinstance(exc, RunError) and writer.plant_loop_path(i) else "")
+        rec_path = writer.plant_loop_path(i, make=False)
+        where = (f"; the record up to there is in {rec_path}"
+                 if isinstance(exc, RunError) and rec_path else "")
         writer.failed(f"estimation {i}: {err}{where}" if i else f"before the first record: {err}")
         if err is not exc:
             raise err from exc
@@ -619,10 +620,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     try:
         after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
         writer.finish(results)
-    except OSError as exc:
-        err = results_error(exc, writer.dir)
-        if err is exc:
-            raise
-        writer.failed(f"report: {err}")
-        raise err from exc
+    except Exception as exc:
+        err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
+        if not (writer.final or "").startswith("failed"):     # after_run may have said it
+            writer.failed(f"report: {err}")
+        if err is not exc:
+            raise err from exc
+        raise
     return results

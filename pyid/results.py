@@ -82,7 +82,7 @@ def parse_poly(text: str) -> np.ndarray:
 RESULT_FILES = {"status.txt", ".status.txt.tmp", "summary.csv", "iterations.csv", "comparison.csv",
                 "steps.csv", "controllers.json", "report.md", MARKER_NAME, LOCK_NAME}
 _RESULT_DIRS = re.compile(r"^(estimation_\d+|controller)$")
-_RESULT_FIGURES = re.compile(r"^[A-Za-z0-9_]+\.png$")
+_RESULT_FIGURES = re.compile(r"^(\.)?[A-Za-z0-9_]+\.png(?(1)\.tmp)$")   # a figure, or one being written
 
 
 def _foreign_entries(d: Path) -> list[str]:
@@ -308,14 +308,28 @@ class ResultWriter:
             self._figures = FigureWorker.start(self.scenario.operating_point.y)
         self._status(f"running: scenario {self.scenario.name}")
 
-    def plant_loop_path(self, i: int) -> Path | None:
-        """Where the recorder streams estimation i's record (None: not written, ``series``)."""
-        return self.dir / f"estimation_{i}" / "plant_loop.csv" if self.series else None
+    def _estimation_dir(self, i: int) -> Path:
+        """estimation_<i>/, made inside the results folder only: a results folder removed during
+        the run is an error (exit 2, the file named), never made again (with parents) by a
+        recorder."""
+        d = self.dir / f"estimation_{i}"
+        try:
+            d.mkdir(exist_ok=True)
+        except OSError as exc:
+            raise results_error(exc, self.dir) from None
+        return d
+
+    def plant_loop_path(self, i: int, make: bool = True) -> Path | None:
+        """Where the recorder streams estimation i's record (None: not written, ``series``);
+        ``make``: create estimation_<i>/ (not when only naming the file)."""
+        if not self.series:
+            return None
+        return (self._estimation_dir(i) if make else self.dir / f"estimation_{i}") / "plant_loop.csv"
 
     def reference_path(self, i: int) -> Path | None:
         """The noise-free twin of record i (the reference response the metrics are taken on);
         None when the series are not written (``series``)."""
-        return self.dir / f"estimation_{i}" / "reference_response.csv" if self.series else None
+        return self._estimation_dir(i) / "reference_response.csv" if self.series else None
 
     def model_loop(self, i: int, ml) -> None:
         if not self.series:
@@ -403,6 +417,17 @@ class ResultWriter:
         if self._opened_by_start:
             self.close()
 
+    def _check_complete(self, results) -> None:
+        """ResultsError unless the folder still holds what the run wrote (someone removed files
+        from it while it ran: the run must not end as 'finished' with them gone)."""
+        want = [MARKER_NAME, "summary.csv", "iterations.csv", "comparison.csv", "steps.csv"]
+        if self.series:
+            want += [f"estimation_{e.index}/plant_loop.csv" for e in results]
+        missing = [w for w in want if not (self.dir / w).exists()]
+        if missing:
+            raise ResultsError(f"{self.dir}: {', '.join(missing[:3])}{' ...' if len(missing) > 3 else ''} "
+                               "removed while the run wrote the folder: the results are incomplete")
+
     def finish(self, results) -> None:
         from .report import write_report
         if self.scenario.output.figures:
@@ -414,6 +439,7 @@ class ResultWriter:
             finally:
                 if figures is not None:
                     figures.kill()        # no-op after finish; stops it if the report failed
+        self._check_complete(results)
         missed = [e for e in results if not e.converged]
         text = f"finished: scenario {self.scenario.name}, {len(results)} estimations"
         if self.stopped:

@@ -670,3 +670,34 @@ def test_a_signal_during_the_imports_is_one_line_and_its_exit_code(tmp_path, sig
     assert p.returncode == code, err
     assert err.strip().splitlines() == [f"stopped: interrupted ({sig.name}) before the run started; "
                                         "nothing was written"]
+
+
+def test_files_removed_from_the_folder_during_the_run_fail_it(tmp_path, monkeypatch):
+    """Files deleted from a run's folder while it writes it (an rm -rf racing the run leaves
+    the folder with some files gone and new ones made) end the run as failed, naming them,
+    never as 'finished'; a removed results folder is not made again by a recorder."""
+    import pyid
+    import pyid.report as rep
+    out = tmp_path / "run"
+    real = rep.write_report
+
+    def remove_then(d, *a, **k):
+        (out / "iterations.csv").unlink()
+        (out / ".pyid-results").unlink()
+        return real(d, *a, **k)
+    monkeypatch.setattr(rep, "write_report", remove_then)
+    with pytest.raises(ResultsError, match=r"\.pyid-results, iterations\.csv removed while the run"):
+        pyid.run_experiment(load_scenario("scenarios/short.yaml"), out, progress=False)
+    assert (out / "status.txt").read_text().startswith("failed:")
+
+
+def test_a_figure_left_being_written_does_not_block_the_next_run(tmp_path):
+    """A run stopped while a figure was written leaves .<name>.png.tmp; the folder is still
+    the toolchain's, and the next run takes it and removes the temporary."""
+    out = tmp_path / "run"
+    writer = ResultWriter(out, load_scenario("scenarios/short.yaml"))
+    writer.open()
+    writer.close()
+    (out / ".J_delta.png.tmp").write_bytes(b"\x89PNG")
+    ResultWriter(out, load_scenario("scenarios/short.yaml")).open().close()
+    assert not (out / ".J_delta.png.tmp").exists()
