@@ -752,15 +752,17 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     _check_late(client, sorted(new), checked)
             fill(info)
     except KeyboardInterrupt:
-        client.cancel(list(pending))
+        with _deferred():               # a second signal does not cut the cancelling short
+            client.cancel(list(pending))
         return True
     finally:
-        if bar is not None:
-            bar.close()
-        try:
-            client.unregister_worker_plugin(plugin)
-        except Exception:       # the cluster is gone or interrupted: nothing left to clean
-            pass
+        with _deferred():               # nor the clean-up, after the last variant or a stop
+            if bar is not None:
+                bar.close()
+            try:
+                client.unregister_worker_plugin(plugin)
+            except Exception:       # the cluster is gone or interrupted: nothing left to clean
+                pass
     return False
 
 
