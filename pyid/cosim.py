@@ -490,8 +490,13 @@ class Record:
         return len(self.rows)
 
     def __iter__(self):
-        """The column names (as iterating a DataFrame gives them)."""
+        """The column names, as iterating a DataFrame gives them (``len`` is the rows, as a
+        DataFrame's)."""
         return iter(self.columns)
+
+    def keys(self) -> list:
+        """The column names."""
+        return list(self.columns)
 
     def __contains__(self, name) -> bool:
         return name in self._index

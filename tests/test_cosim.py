@@ -78,6 +78,7 @@ def test_record_columns_are_the_frames_and_read_only():
     with pytest.raises(TypeError, match="one at a time by name"):
         record[["t", "r"]]
     assert "y_meas" in record and "y" not in record and list(record) == list(df.columns)
+    assert record.keys() == list(df.keys()) and len(record) == len(df)
     import pickle
     again = pickle.loads(pickle.dumps(record))  # read before pickling: the array is not pickled
     assert np.array_equal(again["y_meas"], col) and not again["y_meas"].flags.writeable
