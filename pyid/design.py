@@ -162,7 +162,8 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
     Minimises J = ∫ mu e² + phi u̇² dt: the LQ poles are the roots of the stable spectral
     factor d of eq. (18); the controller C = q/p has p = s p~ and solves
     a p + b q = m1 d (eq. (19)) with m1 = the observer polynomial. The result is checked:
-    Bezout identity (7) to 1e-10, A_N, B_N, P, Q proper and stable.
+    Bezout identity (7) to 1e-10 (every coefficient on its own scale), the designed roots
+    met by the loop a p + b q (1e-3 relative), A_N, B_N, P, Q proper and stable.
 
     Parameters
     ----------
