@@ -112,7 +112,7 @@ def check_factors(a, b, ctrl: Controller, tol: float = 1e-10) -> None:
     mm = poly.mul(ctrl.m1, ctrl.m2)
     # every coefficient on its own scale (poly.scaled_gap): relative to the largest one only,
     # a wrong constant term of a model with slow and fast poles would pass
-    gap = poly.scaled_gap((poly.mul(a, ctrl.p), poly.mul(b, ctrl.q)), mm)
+    gap = poly.scaled_gap((poly.mul(a, ctrl.p), poly.mul(b, ctrl.q)), mm, poly.time_scale_of(a, b))
     if cl.size != mm.size or gap > tol:
         raise DesignError(f"Bezout identity (7) fails: a p + b q = {cl}, m1 m2 = {mm} (relative "
                           f"gap {gap:.2g} in time-scaled coefficients)")

@@ -128,7 +128,7 @@ def diophantine(a, b, c, deg_x: int, deg_y: int, monic_x: bool = False, _scaled:
     if monic_x:
         sol = np.concatenate([[1.0], sol])
     x, y = (as_poly(sol[:nx]) if nx else np.zeros(1)), as_poly(sol[nx:])
-    gap = scaled_gap((mul(a, x), mul(b, y)), c)
+    gap = scaled_gap((mul(a, x), mul(b, y)), c, time_scale_of(a, b))
     if gap > 1e-10:                  # accurate in s's largest coefficients only: solve in sigma
         if _scaled:
             raise PolynomialError(f"Diophantine solution inaccurate (relative gap {gap:.2g} in "
