@@ -22,7 +22,7 @@ import threading
 
 from .errors import Interrupted
 
-__all__ = ["phase", "where", "handle_signals", "deferred", "Interrupted"]
+__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
 
@@ -69,20 +69,31 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     finally:
         for s, h in old.items():
             signal.signal(s, h)
+        _sig.update(fired=None, defer=0, pending=None)      # nothing carries over to the next
+
+
+def pending() -> str | None:
+    """The name of a signal held back by :func:`deferred` and not raised (None: none)."""
+    return None if _sig["pending"] is None else signal.Signals(_sig["pending"]).name
 
 
 @contextlib.contextmanager
-def deferred():
+def deferred(raise_after: bool = True):
     """Hold an interruption back while the block runs (a write and its bookkeeping) and raise it
     right after: a signal never lands between writing rows and counting them, so no row is
     written twice or lost. The Python-level handler runs in the main thread whatever thread
-    the OS delivered the signal to, so this works with worker threads too."""
+    the OS delivered the signal to, so this works with worker threads too.
+
+    ``raise_after=False``: the held signal is not raised at the end of the block but stays
+    noted (:func:`pending`): for what must be finished whatever comes (a sweep closing its
+    cluster and writing its report)."""
     _sig["defer"] += 1
     try:
         yield
     finally:
         _sig["defer"] -= 1
-        if _sig["defer"] == 0 and _sig["pending"] is not None and _sig["fired"] is None:
+        if (raise_after and _sig["defer"] == 0 and _sig["pending"] is not None
+                and _sig["fired"] is None):
             signum, _sig["pending"] = _sig["pending"], None
             _sig["fired"] = signum
             raise Interrupted(signum, where())

@@ -50,6 +50,7 @@ import pandas as pd
 import yaml
 from pydantic import Field, ValidationError
 
+from . import interrupt
 from .errors import PyidError, SweepError
 from .plant import PlantError, read_fmu
 from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_scenario
@@ -72,51 +73,16 @@ class SweepInterrupted(SweepError):
 
 
 EXIT_TERMINATED = 143
-# the sweep command's signals (see _signals_as_interrupt): which one stopped it, and whether the
-# sweep is closing and writing (a signal then only is noted: what finished gets written)
-_STOP = {"by": "SIGINT", "stopping": False, "defer": False, "pending": None}
 
 
-def _stop_code(name: str | None = None) -> int:
-    return EXIT_TERMINATED if (name or _STOP["by"]) == "SIGTERM" else EXIT_INTERRUPTED
+def _interrupt_name(exc: BaseException) -> str:
+    """SIGINT or SIGTERM: the signal of a stop (pyid.interrupt's Interrupted, or a plain
+    KeyboardInterrupt when the sweep runs without the command's signal handling)."""
+    return getattr(exc, "signame", "SIGINT")
 
 
-def _signals_as_interrupt():
-    """While a sweep command runs (main thread), SIGINT and SIGTERM stop it the same way:
-    pending variants cancelled, what finished written, the report saying so and by which
-    signal; exit code 130 / 143. While the sweep closes its cluster and writes its files
-    (:func:`_deferred`) a signal is only noted, so that what finished is written and the cluster
-    is closed. Returns the function that restores the previous handlers."""
-    import signal
-    _STOP.update(by="SIGINT", stopping=False, defer=False, pending=None)
-    if threading.current_thread() is not threading.main_thread():
-        return lambda: None
-
-    def handler(signum, frame):
-        name = signal.Signals(signum).name
-        if _STOP["defer"]:
-            _STOP["pending"] = _STOP["pending"] or name
-            return
-        if not _STOP["stopping"]:            # a second signal while stopping: the cleanup goes on
-            _STOP.update(by=name, stopping=True)
-            raise KeyboardInterrupt
-    old = {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
-
-    def restore():
-        for sig, h in old.items():
-            signal.signal(sig, h)
-    return restore
-
-
-class _deferred:
-    """Within the block a signal of the sweep command is noted, not raised (closing, writing)."""
-
-    def __enter__(self):
-        self.outer = _STOP["defer"]
-        _STOP["defer"] = True
-
-    def __exit__(self, *exc):
-        _STOP["defer"] = self.outer
+def _interrupt_code(name: str) -> int:
+    return EXIT_TERMINATED if name == "SIGTERM" else EXIT_INTERRUPTED
 
 
 def max_local_workers() -> int:
@@ -611,7 +577,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
 
     own = client is None
     cluster = None
-    interrupted = False
+    interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)
     if not todo:
         prepare_out()
     else:
@@ -623,25 +589,23 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
             interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
                                    todo, rows, out, fp, checked, progress)
         finally:
-            with _deferred():               # a signal now: the cluster is still closed
-                if own:
+            with interrupt.deferred(raise_after=False):     # a signal now: the cluster is
+                if own:                                      # still closed
                     client.close()
                     if cluster is not None:
                         cluster.close()
-    with _deferred():                       # and what finished is written
+    with interrupt.deferred(raise_after=False):             # and what finished is written
         table = _table(rows)
         if len(table):
             table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
-        if interrupted:
-            interrupted = _STOP["by"]
-        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted)
-    if _STOP["pending"] and not interrupted:
-        warnings.warn(f"sweep {spec.name}: {_STOP['pending']} came while the results were written; "
-                      f"every variant had finished, and all are in {out}/", stacklevel=2)
+        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False)
+    if interrupt.pending() and not interrupted:
+        warnings.warn(f"sweep {spec.name}: {interrupt.pending()} came while the results were "
+                      f"written; every variant had finished, and all are in {out}/", stacklevel=2)
     if interrupted:
         exc = SweepInterrupted(f"sweep {spec.name}: interrupted ({interrupted}); {len(table)} of "
                                f"{spec.variants} variants finished and written to {out}/")
-        exc.exit_code = _stop_code()
+        exc.exit_code = _interrupt_code(interrupted)
         raise exc
     return table
 
@@ -660,9 +624,10 @@ def _table(rows: dict) -> pd.DataFrame:
 
 
 def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, rows, out, fp,
-             checked: set, progress) -> bool:
+             checked: set, progress) -> str | None:
     """Submit ``todo``, write each result as it arrives, resubmit once a variant whose worker
-    died; check workers that join late. Returns True when interrupted by Ctrl-C."""
+    died; check workers that join late. Returns the signal's name (SIGINT, SIGTERM) when
+    interrupted, else None."""
     from dask.distributed import wait
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
     plugin = f"pyid-fmu-{fmu_sha[:16]}"
@@ -751,19 +716,19 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                 if new:
                     _check_late(client, sorted(new), checked)
             fill(info)
-    except KeyboardInterrupt:
-        with _deferred():               # a second signal does not cut the cancelling short
+    except (KeyboardInterrupt, interrupt.Interrupted) as exc:
+        with interrupt.deferred(raise_after=False):   # a second signal: the cancelling goes on
             client.cancel(list(pending))
-        return True
+        return _interrupt_name(exc)
     finally:
-        with _deferred():               # nor the clean-up, after the last variant or a stop
+        with interrupt.deferred(raise_after=False):   # and the clean-up, after the last variant
             if bar is not None:
                 bar.close()
             try:
                 client.unregister_worker_plugin(plugin)
             except Exception:       # the cluster is gone or interrupted: nothing left to clean
                 pass
-    return False
+    return None
 
 
 def _scheduler_info(client) -> dict:
@@ -851,11 +816,10 @@ def main(argv=None) -> int:
     ap.add_argument("--no-progress", dest="progress", action="store_false")
     args = ap.parse_args(argv)
     fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
-    restore = _signals_as_interrupt()
     try:
-        return _main(args)
+        with interrupt.handle_signals():     # SIGINT and SIGTERM: the same recorded stop
+            return _main(args)
     finally:
-        restore()
         warnings.formatwarning = fmt
 
 
@@ -877,9 +841,9 @@ def _main(args) -> int:
     except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return exc.exit_code
-    except KeyboardInterrupt:          # before or after the collection loop
-        print(f"error: sweep interrupted ({_STOP['by']})", file=sys.stderr)
-        return _stop_code()
+    except (KeyboardInterrupt, interrupt.Interrupted) as exc:   # before the collection loop
+        print(f"error: sweep interrupted ({_interrupt_name(exc)})", file=sys.stderr)
+        return _interrupt_code(_interrupt_name(exc))
     nominal = _read_nominal(out)
     st = table["stable"].astype(bool)
     n_failed = int((table["status"] != "ok").sum())
