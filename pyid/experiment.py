@@ -603,11 +603,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             stopped = stopped or f"max_estimations = {sc.max_estimations} reached"
         writer.stopped = stopped
     except Exception as exc:
-        err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
-        writer.failed(f"estimation {i}: {err}{where}" if i else f"before the first record: {err}")
+        err = _failed(writer, exc, lambda e: f"estimation {i}: {e}{where}" if i
+                      else f"before the first record: {e}")
         if err is not exc:
             raise err from exc
         raise
@@ -621,10 +621,18 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
         writer.finish(results)
     except Exception as exc:
-        err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
-        if not (writer.final or "").startswith("failed"):     # after_run may have said it
-            writer.failed(f"report: {err}")
+        err = _failed(writer, exc, lambda e: f"report: {e}")
         if err is not exc:
             raise err from exc
         raise
     return results
+
+
+def _failed(writer: ResultWriter, exc: Exception, message) -> Exception:
+    """Record a run's failure in its status (unless a failure is recorded already: export's own)
+    and return the exception to raise: a ResultsError naming the file for an OSError on the
+    results folder, else ``exc`` itself."""
+    err = results_error(exc, writer.dir) if isinstance(exc, OSError) else exc
+    if not (writer.final or "").startswith("failed"):
+        writer.failed(message(err))
+    return err
