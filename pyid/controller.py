@@ -24,6 +24,7 @@ from operator import mul
 import numpy as np
 
 from . import lti, poly
+from .memo import remember
 from .design import Controller
 from .errors import DesignError
 from .interop import is_tf, make_tf, tf_pair
@@ -144,15 +145,11 @@ _AW: dict = {}
 def _aw_polynomial(lam: np.ndarray, Ts: float) -> np.ndarray:
     """A(z) with the roots exp(lam Ts); remembered for the last few (a redesign discretises one
     controller per observer root with the same LQ poles; the same array, bit for bit)."""
-    key = (lam.tobytes(), Ts)
-    A_z = _AW.get(key)
-    if A_z is None:
+    def make():
         A_z = poly.from_roots(np.exp(lam * Ts))
         A_z.setflags(write=False)
-        if len(_AW) >= 16:
-            _AW.pop(next(iter(_AW)))
-        _AW[key] = A_z
-    return A_z
+        return A_z
+    return remember(_AW, (lam.tobytes(), Ts), make, 16)
 
 
 def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float = np.inf,

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import poly
+from .memo import remember
 from .interop import is_tf, make_tf, tf_pair
 
 __all__ = ["Controller", "lq_design", "DesignError", "closed_loop_poly", "check_factors"]
@@ -143,16 +144,12 @@ def _lq_poles(sa: np.ndarray, b: np.ndarray, mu: float, phi: float) -> np.ndarra
     """The stable spectral factor d of eq. (18) for s a(s), b(s) and the weights. The redesign
     rules design one controller per observer root for the same model and weights, so the last
     few are remembered (keyed by the exact coefficients; the same array, bit for bit)."""
-    key = (sa.tobytes(), b.tobytes(), mu, phi)
-    d = _LQ_POLES.get(key)
-    if d is None:
+    def make():
         spec = poly.add(phi * poly.mul(poly.reflect(sa), sa), mu * poly.mul(poly.reflect(b), b))
         d = poly.spectral_factor(spec)
         d.setflags(write=False)
-        if len(_LQ_POLES) >= 16:
-            _LQ_POLES.pop(next(iter(_LQ_POLES)))
-        _LQ_POLES[key] = d
-    return d
+        return d
+    return remember(_LQ_POLES, (sa.tobytes(), b.tobytes(), mu, phi), make, 16)
 
 
 def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,

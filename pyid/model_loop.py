@@ -14,6 +14,7 @@ import scipy.linalg
 from . import lti, poly
 from .controller import DiscreteController
 from .errors import PolynomialError
+from .memo import remember
 from .sampled import simulate_states
 
 __all__ = ["LoopRecord", "simulate_loop", "plant_ss", "loop_matrix", "loop_is_stable"]
@@ -46,21 +47,17 @@ def plant_ss(a, b, Ts: float):
     ``_PLANT_CACHE_SIZE`` discretisations are kept (keyed by the exact coefficients and Ts); the
     returned arrays are read-only."""
     a, b = poly.as_poly(a), poly.as_poly(b)
-    key = (a.tobytes(), b.tobytes(), float(Ts))
-    hit = _PLANT_CACHE.get(key)
-    if hit is not None:
-        return hit
     if poly.degree(b) >= poly.degree(a):
         raise PolynomialError(f"plant {b}/{a} must be strictly proper")
-    A, B, C, D = lti.tf2ss(b, a)
-    Phi, Gam, Cd, Dd, _ = lti.cont2discrete((A, B, C, D), Ts, method="zoh")
-    out = (Phi, Gam[:, 0].copy(), Cd[0].copy(), float(Dd[0, 0]))
-    for x in out[:3]:
-        x.setflags(write=False)
-    if len(_PLANT_CACHE) >= _PLANT_CACHE_SIZE:
-        _PLANT_CACHE.pop(next(iter(_PLANT_CACHE)))
-    _PLANT_CACHE[key] = out
-    return out
+
+    def make():
+        A, B, C, D = lti.tf2ss(b, a)
+        Phi, Gam, Cd, Dd, _ = lti.cont2discrete((A, B, C, D), Ts, method="zoh")
+        out = (Phi, Gam[:, 0].copy(), Cd[0].copy(), float(Dd[0, 0]))
+        for x in out[:3]:
+            x.setflags(write=False)
+        return out
+    return remember(_PLANT_CACHE, (a.tobytes(), b.tobytes(), float(Ts)), make, _PLANT_CACHE_SIZE)
 
 
 def loop_matrix(Phi, Gam, C, ctrl: DiscreteController):
@@ -115,12 +112,10 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     Cc = np.array(ctrl.C)
     A, B = loop_matrix(Phi, Gam, C, ctrl)
     v = r - noise
-    schur = None
+    schur = scipy.linalg.schur(A, output="real")     # one Schur form for every stretch
     y, u = np.empty(N), np.empty(N)
     k, x0, window = 0, None, N
     while k < N:
-        if schur is None:
-            schur = scipy.linalg.schur(A, output="real")
         stop = min(N, k + window)
         X = simulate_states(A, B, v[k:stop], x0, schur)
         y_lin, u_lin = X[:, :n_p] @ C, X[:, n_p:] @ Cc

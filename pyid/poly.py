@@ -16,6 +16,7 @@ __all__ = [
 
 
 from .errors import PolynomialError  # noqa: E402  (re-exported)
+from .memo import remember  # noqa: E402
 
 
 def as_poly(p) -> np.ndarray:
@@ -219,14 +220,7 @@ def roots(p) -> np.ndarray:
     iteration asks for the roots of the same denominator several times (stability check, time
     scale, the two holds' filter banks). The same array as np.roots, bit for bit."""
     a = as_poly(p)
-    key = a.tobytes()
-    r = _ROOTS.get(key)
-    if r is None:
-        r = np.roots(a)
-        if len(_ROOTS) >= 512:
-            _ROOTS.clear()
-        _ROOTS[key] = r
-    return r.copy()
+    return remember(_ROOTS, a.tobytes(), lambda: np.roots(a), 512).copy()
 
 
 def is_hurwitz(p, margin: float = 0.0) -> bool:

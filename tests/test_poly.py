@@ -62,3 +62,12 @@ def test_hurwitz_and_proper_against_roots():
     assert poly.is_proper([1, 2], [1, 2])
     assert not poly.is_proper([1, 2], [1, 2], strict=True)
     assert not poly.is_proper([1, 2, 3], [1, 2])
+
+
+def test_remember_makes_once_and_drops_the_oldest():
+    from pyid.memo import remember
+    cache, made = {}, []
+    for key in [1, 2, 1, 3, 1, 2]:
+        remember(cache, key, lambda k=key: made.append(k) or k * 10, 2)
+    # 1 is a hit once; 3 pushes the oldest (1) out, then 1 pushes 2 out, and 2 pushes 3 out
+    assert made == [1, 2, 3, 1, 2] and cache == {1: 10, 2: 20}
