@@ -46,6 +46,7 @@ DESCRIPTION = {
     "baselines_ms_per_record": "ARX, output error, N4SID on a 3000-sample record [ms/record]",
     "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (20 variants, the size of scenarios/paper_seeds.yaml)",
     "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: <= 2, affine with a fixed part: less)",
+    "redesign_screen_ratio": "the redesign searches of one variant of scenarios/robustness.yaml, screened grid / every candidate on the exact path (the same choices, checked)",
 }
 
 
@@ -250,6 +251,50 @@ def variant_s(repeats=5) -> dict:
         return _stats([one(i) for i in range(1, repeats + 1)])
 
 
+def redesign_screen_ratio(repeats=5) -> dict:
+    """The redesign searches (pyid.redesign.choose_design) of one variant of
+    scenarios/robustness.yaml, replayed with the grid screened and with every candidate on the
+    exact path, alternated; the choices must be the same, field by field."""
+    import dataclasses
+    from . import experiment, redesign
+    calls = []
+    real = experiment.choose_design
+
+    def capture(*a, **k):
+        out = real(*a, **k)
+        calls.append((a, k))
+        return out
+    with _WorkerEnv():
+        one = _variant_setup()
+        experiment.choose_design = capture
+        try:
+            one(0)
+        finally:
+            experiment.choose_design = real
+
+    def fields(c):
+        return [fields(v) if dataclasses.is_dataclass(v) else
+                (v.tobytes() if isinstance(v, np.ndarray) else repr(v))
+                for v in (getattr(c, f.name) for f in dataclasses.fields(c))]
+    times, choices = {True: [], False: []}, {}
+    try:
+        for _ in range(repeats):
+            for screen in (True, False):
+                redesign.SCREEN = screen
+                t0 = time.perf_counter()
+                out = [redesign.choose_design(*a, **k) for a, k in calls]
+                times[screen].append(time.perf_counter() - t0)
+                choices.setdefault(screen, [fields(c) for c in out])
+    finally:
+        redesign.SCREEN = True
+    if choices[True] != choices[False]:
+        raise RuntimeError("bench: the screened redesign search chose otherwise than the exact path")
+    ratios = [a / b for a, b in zip(times[True], times[False])]
+    out = _stats(ratios)
+    out.update(screened_s=_stats(times[True]), exact_s=_stats(times[False]), calls=len(calls))
+    return out
+
+
 SCALING_STEPS = (1500, 3000, 6000, 12000)
 
 
@@ -351,6 +396,7 @@ def main(out_dir: Path | None = None) -> dict:
                                                   identification_ms_per_iteration)
     res["baselines_ms_per_record"] = step("baselines_ms_per_record", baselines_ms_per_record)
     res["variant_s"] = step("variant_s", variant_s)
+    res["redesign_screen_ratio"] = step("redesign_screen_ratio", redesign_screen_ratio)
     scaling = step("variant scaling (1500 ... 12000 steps)", variant_scaling)
     res["variant_cost_doubling_ratio"] = scaling["doubling"]
     res["variant_scaling"] = scaling

@@ -55,6 +55,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import screening
 from .controller import discretise
 from .design import Controller, DesignError, lq_design
 from .metrics import overshoot_pct, performance_error, settling_time, step_metrics
@@ -80,6 +81,16 @@ GAIN = 0.02
 # step over the whole record -- is noise level: the J^Delta bounds never go below it (a model
 # that is exact, J^Delta ~ 0, must not forbid every new design)
 J_FLOOR_SHARE = 1e-3
+
+
+# the search over a grid of observer roots is screened (pyid.screening: the grid predicted at
+# once, every undecided candidate and the chosen one on the exact path); False: every candidate
+# on the exact path (the tests compare the two; the choices are the same, bit for bit)
+SCREEN = True
+
+
+class _ScreenMiss(Exception):
+    """The exact path contradicted a decision the screen was certain of: search again exactly."""
 
 
 def J_floor(mu: float, step: float, duration: float) -> float:
@@ -269,25 +280,27 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     phi_failed = max((history[j].phi for j in range(2, len(history))
                       if np.isfinite(history[j].validated_settling_s)
                       and judge(history[:j + 1], max_overshoot_pct, floor)[0]), default=0.0)
-    candidates = []
-    for phi_i in (hb.phi, hb.phi / factor):
-        for o in _observer_grid(a, b, mu, phi_i, grid):
-            try:
-                ctrl = lq_design(a, b, mu, phi_i, -o)
-            except DesignError:
-                continue
-            c = chk.check(ctrl, M, max_overshoot=max_overshoot_pct)
-            if (np.isfinite(c.validated_settling_s) and c.robustness < 1.0
-                    and c.predicted_overshoot_pct <= max_overshoot_pct
-                    and c.validated_overshoot_pct <= max_overshoot_pct and c.predicted_J_common <= J_max
-                    and not c.controller.phi <= phi_failed * (1 + 1e-9)):
-                candidates.append(c)
+    phis = (hb.phi, hb.phi / factor)
+    grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid)) for phi_i in phis]
+    search = dict(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_overshoot_pct,
+                  J_max=J_max, phi_failed=phi_failed)
+    found = None
+    if SCREEN:
+        try:
+            found = _screened_candidates(**search)
+        except _ScreenMiss:
+            screening.STATS["fallbacks"] += 1
+    if found is None:
+        candidates = _exact_candidates(**search)
+        top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+               if candidates else None)
+    else:
+        candidates, top = found
     if not candidates and keep is None:
         raise DesignError("rule model_aware: no record so far kept its overshoot bound and no new "
                           "design passes the checks on the validation model (stable, overshoot <= "
                           f"{max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
     if keep is None:
-        top = min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
         return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): no earlier record kept "
                                  f"its overshoot bound; settles in {top.validated_settling_s:.0f} s "
                                  "on the validation model")
@@ -295,7 +308,6 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
         return _with_reason(keep, f"keep the controller of estimation {best + 1} (best record): no "
                                   "new design passes the checks on the validation model (stable, "
                                   f"overshoot <= {max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
-    top = min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
     if top.validated_settling_s <= (1 - GAIN) * keep.validated_settling_s:
         return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): settles in "
                                  f"{top.validated_settling_s:.0f} s on the validation model against "
@@ -306,6 +318,197 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                               f"new design settles in {top.validated_settling_s:.0f} s on the "
                               f"validation model against {keep.validated_settling_s:.0f} s for the "
                               f"kept one, not at least {GAIN:.0%} sooner")
+
+
+def _passes(c: DesignChoice, max_ov, J_max, phi_failed) -> bool:
+    """A new candidate of rule model_aware passes its checks on V (see the module docstring)."""
+    return bool(np.isfinite(c.validated_settling_s) and c.robustness < 1.0
+                and c.predicted_overshoot_pct <= max_ov and c.validated_overshoot_pct <= max_ov
+                and c.predicted_J_common <= J_max and not c.controller.phi <= phi_failed * (1 + 1e-9))
+
+
+def _exact_check(chk, a, b, mu, phi_i, o, M, max_ov):
+    """The exact path's DesignChoice of one grid point, or None when its design fails."""
+    try:
+        ctrl = lq_design(a, b, mu, phi_i, -o)
+    except DesignError:
+        return None
+    return chk.check(ctrl, M, max_overshoot=max_ov)
+
+
+def _exact_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed) -> list:
+    """The passing new candidates, every grid point on the exact path, in grid order."""
+    out = []
+    for phi_i, obs in grids:
+        for o in obs:
+            c = _exact_check(chk, a, b, mu, phi_i, o, M, max_ov)
+            screening.STATS["exact"] += 1
+            if c is not None and _passes(c, max_ov, J_max, phi_failed):
+                out.append(c)
+    return out
+
+
+def _decide(value, margin, bound):
+    """True / False: value <= bound whatever the error within margin; None: undecided."""
+    if not np.isfinite(value) or not np.isfinite(margin):
+        return None if not np.isfinite(margin) else bool(value <= bound)
+    if value + margin <= bound:
+        return True
+    if value - margin > bound:
+        return False
+    return None
+
+
+def _screened_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed):
+    """(passing candidates, top) as :func:`_exact_candidates` and the rule's min would give
+    them: each grid predicted at once (:mod:`pyid.screening`), a grid point the screen cannot
+    decide on the exact path, the top (and any candidate it cannot be told from) on the exact
+    path. A candidate from the screen is (settling on V, J^Delta, its margin, phi, o)."""
+    V, Ts, limits, r = chk.V, chk.Ts, chk.limits, chk.r
+    (r0, r1, t_step), steps = chk.step, chk.steps
+    found = []                      # in grid order: DesignChoice (exact) or a screened tuple
+    for phi_i, obs in grids:
+        if phi_i <= phi_failed * (1 + 1e-9):     # no candidate of this weight can pass
+            continue
+        g = screening.design_grid(a, b, mu, phi_i, obs, Ts, limits)
+        if g is None:
+            found += [("exact", phi_i, o) for o in obs]
+            continue
+        all_ = np.arange(obs.size)
+        LM = screening.loop_grid(g, all_, M.a, M.b, r, Ts)
+        vm = screening.step_values(LM, Ts, r0, r1, t_step, steps)
+        if vm is None:
+            found += [("exact", phi_i, o) for o in obs]
+            continue
+        ov_m, dov_m = vm[0], vm[1]
+        todo = np.zeros(obs.size, bool)          # needs the exact path
+        alive = np.zeros(obs.size, bool)         # passed every check so far
+        for j in all_:
+            if not (g.ok[j] and LM.ok[j]):
+                todo[j] = True
+                continue
+            d = _decide(ov_m[j], dov_m[j], max_ov)
+            if d is None:
+                todo[j] = True
+            elif d:
+                alive[j] = True
+        idx = np.flatnonzero(alive)
+        rob = screening.robustness_grid(M, V, g.p[idx], g.q[idx], Ts)
+        keep = []
+        for k, j in enumerate(idx):       # the small-gain test: below 1 passes
+            if rob[k] < 1.0 - 1e-8:
+                keep.append(j)
+            elif not (np.isfinite(rob[k]) and rob[k] >= 1.0 + 1e-8):
+                todo[j] = True            # near 1, or not finite: the exact path decides
+        idx = np.array(keep, int)
+        LV = screening.loop_grid(g, idx, V.a, V.b, r, Ts)
+        LMi = screening.LoopGrid(idx, LM.y[idx], LM.u[idx], LM.dy[idx], LM.du[idx], LM.rho[idx],
+                                 LM.ok[idx])
+        vv = screening.step_values(LV, Ts, r0, r1, t_step, steps)
+        J, dJ = screening.performance_errors(LV, LMi, Ts, *chk.common)
+        for k, j in enumerate(idx):
+            if LV.rho[k] >= 1.0 + 1e-9:
+                continue                  # unstable with V: fails
+            if not LV.ok[k] or not vv[3][k]:
+                todo[j] = True
+                continue
+            if not np.isfinite(vv[2][k]):
+                continue                  # never settles on V: fails
+            d_ov = _decide(vv[0][k], vv[1][k], max_ov)
+            d_J = _decide(J[k], dJ[k], J_max)
+            if d_ov is False or d_J is False:
+                continue
+            if d_ov is None or d_J is None:
+                todo[j] = True
+                continue
+            found.append(("screened", phi_i, obs[j], float(vv[2][k]), float(J[k]), float(dJ[k])))
+        for j in np.flatnonzero(todo):
+            found.append(("exact", phi_i, obs[j]))
+        screening.STATS["screened"] += int(obs.size - todo.sum())
+    # the exact path for what the screen left open (in grid order: min keeps the first of ties)
+    order = {}
+    for n_, (phi_i, obs) in enumerate(grids):
+        for m_, o in enumerate(obs):
+            order[(phi_i, float(o))] = (n_, m_)
+    found.sort(key=lambda f: order[(f[1], float(f[2]))])
+    cands = []                      # (settling, J, margin, exact DesignChoice or None, phi, o)
+    for f in found:
+        if f[0] == "screened":
+            cands.append((f[3], f[4], f[5], None, f[1], f[2]))
+            continue
+        screening.STATS["exact"] += 1
+        c = _exact_check(chk, a, b, mu, f[1], f[2], M, max_ov)
+        if c is not None and _passes(c, max_ov, J_max, phi_failed):
+            cands.append((c.validated_settling_s, c.predicted_J_common, 0.0, c, f[1], f[2]))
+    if not cands:
+        return [], None
+    best_st = min(c[0] for c in cands)
+    near = [c for c in cands if c[0] == best_st]
+    c0 = min(near, key=lambda c: c[1])
+    exact = []
+    for c in near:                  # every candidate that could be the top: on the exact path
+        if c[1] - c[2] <= c0[1] + c0[2]:
+            e = c[3] or _exact_check(chk, a, b, mu, c[4], c[5], M, max_ov)
+            if e is None or not _passes(e, max_ov, J_max, phi_failed) or e.validated_settling_s != c[0]:
+                raise _ScreenMiss(f"screen and exact path disagree at phi {c[4]:g}, observer {c[5]:g}")
+            exact.append(e)
+    top = min(exact, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+    return cands, top
+
+
+_NOT_SCREENED = object()
+
+
+def _exact_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_ov):
+    """Rule zero_overshoot on one grid, every point on the exact path: the first grid point
+    with the shortest predicted settling among those within the overshoot bound, or None."""
+    best = None
+    for o in obs:
+        screening.STATS["exact"] += 1
+        try:
+            ctrl = lq_design(a, b, mu, phi_i, -o)
+        except DesignError:
+            continue
+        ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
+        if ov <= max_ov and (best is None or st < best.predicted_settling_s):
+            best = DesignChoice(ctrl, ov, st)
+    return best
+
+
+def _screened_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_ov):
+    """:func:`_exact_fastest` with the grid screened (:mod:`pyid.screening`): a point the
+    screen cannot decide, and the chosen one, on the exact path."""
+    g = screening.design_grid(a, b, mu, phi_i, obs, Ts, limits)
+    if g is None:
+        return _NOT_SCREENED
+    L = screening.loop_grid(g, np.arange(obs.size), a, b, r, Ts)
+    vals = screening.step_values(L, Ts, r0, r1, t_step, steps)
+    if vals is None:
+        return _NOT_SCREENED
+    ov, dov, st, sure = vals
+    best, best_st, best_exact = None, None, None
+    for j, o in enumerate(obs):
+        d = _decide(ov[j], dov[j], max_ov) if g.ok[j] and L.ok[j] and sure[j] else None
+        if d is None:                        # on the exact path
+            screening.STATS["exact"] += 1
+            try:
+                ctrl = lq_design(a, b, mu, phi_i, -o)
+            except DesignError:
+                continue
+            ov_j, st_j = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
+            if ov_j <= max_ov and (best is None or st_j < best_st):
+                best, best_st, best_exact = j, st_j, DesignChoice(ctrl, ov_j, st_j)
+            continue
+        screening.STATS["screened"] += 1
+        if d and (best is None or st[j] < best_st):
+            best, best_st, best_exact = j, float(st[j]), None
+    if best is None or best_exact is not None:
+        return best_exact
+    ctrl = lq_design(a, b, mu, phi_i, -obs[best])
+    ov_b, st_b = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
+    if not (ov_b <= max_ov and st_b == best_st):
+        raise _ScreenMiss(f"screen and exact path disagree at phi {phi_i:g}, observer {obs[best]:g}")
+    return DesignChoice(ctrl, ov_b, st_b)
 
 
 def _observer_grid(a, b, mu, phi_i, grid):
@@ -349,15 +552,16 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
     else:
         phi_i = phi / factor ** (redesign_index - 1)
     for _ in range(21):
-        best = None
-        for o in _observer_grid(a, b, mu, phi_i, grid):
+        obs = _observer_grid(a, b, mu, phi_i, grid)
+        args = (a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_overshoot_pct)
+        best = _NOT_SCREENED
+        if SCREEN:
             try:
-                ctrl = lq_design(a, b, mu, phi_i, -o)
-            except DesignError:
-                continue
-            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
-            if ov <= max_overshoot_pct and (best is None or st < best.predicted_settling_s):
-                best = DesignChoice(ctrl, ov, st)
+                best = _screened_fastest(*args)
+            except _ScreenMiss:
+                screening.STATS["fallbacks"] += 1
+        if best is _NOT_SCREENED:
+            best = _exact_fastest(*args)
         if best is not None:
             return best
         phi_i *= factor
