@@ -23,7 +23,8 @@ Methods, and what is a library and what is written here:
   :class:`_EconomyNFourSID`: nfoursid 1.0.2 takes a *full* SVD of the (block rows x N)
   observability estimate, whose N x N right factor costs seconds on a 3000-sample record; the
   override takes the economy SVD, which has the same leading singular triplets (the only ones
-  the state-space fit uses). A test checks it against the stock class. PO-MOESP treats the
+  the state-space fit uses); and its block Hankel matrices are built at once
+  (:func:`block_hankel`, the same arrays). A test checks it against the stock class. PO-MOESP treats the
   future inputs as exogenous; in closed loop they are correlated with past noise through the
   controller, so on closed-loop records it is biased (on the paper records its order-1 model has
   an unstable pole and is reported as failed, not fitted).
@@ -242,6 +243,15 @@ def _import_nfoursid():
                         setattr(mod, key, _Lazy(val.__name__))
 
 
+def block_hankel(matrix: np.ndarray, num_block_rows: int) -> np.ndarray:
+    """nfoursid's ``Utils.block_hankel_matrix`` (column j: rows j .. j + num_block_rows - 1 of
+    ``matrix``, flattened row by row), the same array, built at once instead of column by column
+    (36 000 Python-level copies on a paper run's records)."""
+    m = np.asarray(matrix, dtype=float)
+    win = np.lib.stride_tricks.sliding_window_view(m, (num_block_rows, m.shape[1]))[:, 0]
+    return np.ascontiguousarray(win.reshape(win.shape[0], -1).T)
+
+
 def _economy_nfoursid():
     _import_nfoursid()
     from nfoursid.nfoursid import NFourSID
@@ -262,11 +272,23 @@ def _economy_nfoursid():
             self.y_array = columns(self.y_columns, "Output")
             self.u_dim, self.y_dim = self.u_array.shape[1], self.y_array.shape[1]
 
+        def subspace_identification(self):
+            # nfoursid 1.0.2's, with the block Hankel matrices built at once (block_hankel)
+            k = self.num_block_rows
+            u_hankel, y_hankel = block_hankel(self.u_array, k), block_hankel(self.y_array, k)
+            self._u_and_y = np.concatenate([u_hankel, y_hankel])
+            u_instrumental_y = np.concatenate([u_hankel[:, k:], u_hankel[:, :-k], y_hankel[:, :-k],
+                                               y_hankel[:, k:]])
+            r = np.linalg.qr(u_instrumental_y.T, mode="reduced")[1].T
+            y_rows, u_rows = self.y_dim * k, self.u_dim * k
+            self.R32 = r[-y_rows:, u_rows:-y_rows]
+            self.R22 = r[u_rows:-y_rows, u_rows:-y_rows]
+            self.R32_decomposition = Utils.eigenvalue_decomposition(self.R32)
+
         def _get_observability_matrix_decomposition(self) -> Decomposition:
             if getattr(self, "_u_and_y", None) is None:      # the same for every rank: once
-                self._u_and_y = np.concatenate([
-                    Utils.block_hankel_matrix(self.u_array, self.num_block_rows),
-                    Utils.block_hankel_matrix(self.y_array, self.num_block_rows)])
+                self._u_and_y = np.concatenate([block_hankel(self.u_array, self.num_block_rows),
+                                                block_hankel(self.y_array, self.num_block_rows)])
             observability = self.R32 @ np.linalg.pinv(self.R22) @ self._u_and_y
             uu, s, vh = np.linalg.svd(observability, full_matrices=False)
             r = self.x_dim

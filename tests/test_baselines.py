@@ -73,6 +73,15 @@ def test_economy_svd_override_takes_arrays_and_refuses_nan():
         cls({"u": u, "y": np.r_[y[:-1], np.nan]}, ["y"], ["u"], num_block_rows=6)
 
 
+@pytest.mark.parametrize("shape, rows", [((50, 1), 6), ((37, 2), 5), ((9, 3), 9)])
+def test_block_hankel_is_nfoursids_array(shape, rows):
+    bl._import_nfoursid()
+    from nfoursid.utils import Utils
+    m = np.random.default_rng(sum(shape)).normal(size=shape)
+    got, want = bl.block_hankel(m, rows), Utils.block_hankel_matrix(m, rows)
+    assert got.shape == want.shape and np.array_equal(got, want)
+
+
 def test_economy_svd_override_equals_stock_nfoursid():
     import pandas as pd
     from nfoursid.nfoursid import NFourSID
@@ -82,12 +91,15 @@ def test_economy_svd_override_equals_stock_nfoursid():
     for cls in (NFourSID, bl._economy_nfoursid()):
         sid = cls(pd.DataFrame({"u": u, "y": y}), ["y"], ["u"], num_block_rows=6)
         sid.subspace_identification()
+        fits.append((sid.R32.copy(), sid.R22.copy()))
         ss, cov = sid.system_identification(rank=2)
         # a state basis is defined up to sign: compare invariants (eigenvalues, Markov parameters)
         fits.append((np.sort_complex(np.linalg.eigvals(ss.a)),
                      [(ss.c @ np.linalg.matrix_power(ss.a, k) @ ss.b).item() for k in range(4)],
                      ss.d.item(), cov[0, 0]))
-    for x, y_ in zip(*fits):
+    (r32_a, r22_a), a, (r32_b, r22_b), b = fits
+    assert np.array_equal(r32_a, r32_b) and np.array_equal(r22_a, r22_b)    # the same QR
+    for x, y_ in zip(a, b):
         assert np.allclose(x, y_, rtol=1e-9, atol=1e-12)
 
 
