@@ -21,6 +21,7 @@ Results are written as the run goes (see :mod:`pyid.results`); a failure says wh
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -575,23 +576,27 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             st5 = max((m.settling_time_s for m in step_metrics(t, y_dev, steps, band=0.05)),
                       default=float("nan"))
             step_size = abs(r1 - r0) or 1.0
+            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
+                             float(np.sqrt(np.mean((y_dev - ml.y) ** 2))), [],
+                             tail, tail < Estimation.CONVERGED_SHARE * step_size,
+                             choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
+                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, None,
+                             None if ref_df is df else ref_df)
+            # the figures read nothing of the validation model and the comparison: they are
+            # drawn while those are computed (after the last record, the summary figures too)
+            last = i == sc.max_records or (sc.estimations == "auto" and stop_reason(results + [est]))
+            writer.figures(est, results + [est] if last else None)
             V = None
             if rd.rule == "model_aware":
                 writer.phase(i, "validation model")
                 V = validation_model(u_dev, df["y_meas"], Ts, ident.model)
-            est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
-                             float(np.sqrt(np.mean((y_dev - ml.y) ** 2))),
-                             _compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev,
-                                              i, r_design, (r0, r1, t_step), profile, archive,
-                                              compare_designs,
-                                              {"history": [e.outcome for e in results]
-                                               + [Outcome.of(choice, model, st, ov, J_common.J)],
-                                               "validation": V.model, "common": common}
-                                              if V is not None else None) if comparison else [],
-                             tail, tail < Estimation.CONVERGED_SHARE * step_size,
-                             choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
-                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, V,
-                             None if ref_df is df else ref_df)
+            rows = (_compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, i, r_design,
+                                     (r0, r1, t_step), profile, archive, compare_designs,
+                                     {"history": [e.outcome for e in results]
+                                      + [Outcome.of(choice, model, st, ov, J_common.J)],
+                                      "validation": V.model, "common": common}
+                                     if V is not None else None) if comparison else [])
+            est = dataclasses.replace(est, comparison=rows, validation=V)
             writer.estimation(est)
             results.append(est)
             model = ident.model

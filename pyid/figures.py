@@ -3,8 +3,10 @@
 matplotlib's import (about 0.5 s) and the figures (about 0.1 s each) used to come after the
 last estimation, in the run's own process. A :class:`FigureWorker` is started when a run that
 writes figures begins (:meth:`pyid.results.ResultWriter.start`): a child process that imports
-matplotlib while the first record is taken, renders the loop figure of each estimation when it
-is written (:meth:`FigureWorker.loop`) and the summary figures at the end
+matplotlib while the first record is taken, renders the loop figure of each estimation as soon
+as its record is identified (:meth:`FigureWorker.loop`, while the run computes the record's
+validation model and comparison table, which no figure shows), the summary figures as soon as
+the last record is identified (:meth:`FigureWorker.summary`), and waits for them at the end
 (:meth:`FigureWorker.finish`), with the same functions of :mod:`pyid.report` as an in-process
 report.
 
@@ -169,6 +171,7 @@ class FigureWorker:
     def __init__(self, y_op: float, proc: subprocess.Popen | None = None):
         self.y_op = float(y_op)
         self.sent: dict = {}              # estimation index -> (estimation data, dir, u_op, sc)
+        self.summary_sent = None          # the estimations of the summary figures sent (summary())
         self.proc = proc if proc is not None else _spawn()
         self.broken = False
 
@@ -200,13 +203,21 @@ class FigureWorker:
         self.sent[est.index] = (e, Path(d), u_op, s)
         self._send(("loop", Path(d), e, self.y_op, u_op, s))
 
+    def summary(self, d: Path, results) -> None:
+        """Render the summary figures of ``results`` (every estimation of the run) in the child,
+        now (before :meth:`finish`, once the last estimation's figure data is known)."""
+        self.summary_sent = [e.index for e in results]
+        self._send(("summary", Path(d), [estimation_data(e) for e in results]))
+
     def finish(self, d: Path, sc, results, u_op: float) -> list:
-        """Render the summary figures, wait for every figure and return the loop figures'
-        names; whatever the child did not render is rendered here."""
+        """Render the summary figures (unless :meth:`summary` did for these estimations), wait
+        for every figure and return the loop figures' names; whatever the child did not render
+        is rendered here."""
         from . import report
         d = Path(d)
         lite = [estimation_data(e) for e in results]
-        self._send(("summary", d, lite))
+        if self.summary_sent != [e.index for e in results]:
+            self._send(("summary", d, lite))
         self._send(("sync",))
         failed = None
         if not self.broken:

@@ -141,6 +141,7 @@ class ResultWriter:
         self.notes: list[str] = []
         self.stopped = None            # estimations: auto -- why the campaign stopped
         self._figures = None           # pyid.figures.FigureWorker while the run writes figures
+        self._drawn = set()            # estimations whose loop figure was sent (figures())
 
     # -- ownership -------------------------------------------------------------------------------
     def open(self) -> "ResultWriter":
@@ -348,10 +349,21 @@ class ResultWriter:
             import pandas as pd                 # NaN and inf as DataFrame.to_csv writes them
             pd.DataFrame(cols).to_csv(path, index=False, float_format="%.12g")
 
+    def figures(self, est, last=None) -> None:
+        """Draw estimation ``est``'s loop figure now, and with ``last`` (every estimation of the
+        run, ``est`` the last) the summary figures: the figures read nothing that comes after
+        the identification, so they are drawn while the rest of the estimation is computed.
+        :meth:`estimation` draws the loop figure of an estimation not given here."""
+        self._drawn.add(est.index)
+        if self._figures is not None:
+            self._figures.loop(self.dir, est, self.u_op, self.scenario)
+            if last is not None:
+                self._figures.summary(self.dir, last)
+
     def estimation(self, est) -> None:
         with interrupt.deferred():    # an estimation's rows land in all three files or in none
             self._estimation(est)
-        if self._figures is not None:
+        if self._figures is not None and est.index not in self._drawn:
             self._figures.loop(self.dir, est, self.u_op, self.scenario)
 
     def _estimation(self, est) -> None:

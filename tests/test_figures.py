@@ -97,3 +97,30 @@ def test_a_figure_stopped_while_it_is_written_leaves_no_half_png(tmp_path, monke
     report._fig_J(tmp_path, [e])
     assert (tmp_path / "J_delta.png").read_bytes()[:4] == b"\x89PNG"
     assert [p.name for p in tmp_path.iterdir()] == ["J_delta.png"]    # the temporary renamed
+
+
+@pytest.mark.parametrize("estimations", [2, "auto"])
+def test_the_figures_are_drawn_while_the_validation_model_and_the_comparison_are_computed(
+        tmp_path, monkeypatch, estimations):
+    """The figures read nothing computed after the identification: each loop figure is sent
+    before the record's validation model and comparison, and after the last record the
+    summary figures too, once (finish only waits for them)."""
+    import pyid.experiment as ex
+    events = []
+    send = FigureWorker._send
+    monkeypatch.setattr(FigureWorker, "_send", lambda self, msg: (events.append(msg[0]), send(self, msg))[1])
+    for name in ("validation_model", "_compare_schemes"):
+        real = getattr(ex, name)
+        monkeypatch.setattr(ex, name, lambda *a, _real=real, _name=name, **k: (events.append(_name), _real(*a, **k))[1])
+    if estimations == "auto":                 # the campaign stops after 2 of at most 5 records
+        monkeypatch.setattr(ex, "stop_reason", lambda res: "test stop" if len(res) >= 2 else None)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
+    sc = sc.model_copy(update={"estimations": estimations, "max_estimations": 5})
+    est = pyid.run_experiment(sc, tmp_path, progress=False)
+    n = len(est)
+    assert n == 2
+    record = ["loop", "validation_model", "_compare_schemes"]
+    assert events == record + ["loop", "summary", "validation_model", "_compare_schemes", "sync"]
+    assert all(e.validation is not None and e.comparison for e in est)
+    for f in _listed_figures(tmp_path):
+        assert (tmp_path / f).stat().st_size > 1000
