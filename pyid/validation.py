@@ -78,11 +78,38 @@ def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
 def _simple_poles(a):
     """The roots of a when they are nonzero and well separated (a relative gap above 1e-3, so
     the partial-fraction expansion is accurate), else None."""
-    p = np.roots(a)
-    gaps = np.where(np.eye(p.size, dtype=bool), np.inf, np.abs(p[:, None] - p[None, :]))
-    if p.size and np.all(p != 0) and np.min(gaps) > 1e-3 * np.max(np.abs(p)):
-        return p
-    return None
+    p = _roots(a)
+    if not p.size or not np.all(p != 0):
+        return None
+    gaps = np.abs(p[:, None] - p[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    return p if np.min(gaps) > 1e-3 * np.max(np.abs(p)) else None
+
+
+def _roots(a) -> np.ndarray:
+    """``np.roots(a)``, the same floats: for a float a without leading or trailing zeros the
+    eigenvalues of np.roots' companion matrix, without its general set-up (a hot path of the
+    fit: one call per residual)."""
+    a = np.asarray(a)
+    if a.dtype != np.float64 or a.ndim != 1 or a.size < 2 or a[0] == 0 or a[-1] == 0:
+        return np.roots(a)
+    A = np.diag(np.ones((a.size - 2,), a.dtype), -1)
+    A[0, :] = -a[1:] / a[0]
+    return np.linalg.eigvals(A)
+
+
+def _poly(zeros: np.ndarray):
+    """``np.poly(zeros)`` for a 1-D float or complex array, the same floats (the same
+    convolutions; real when the zeros are closed under conjugation), without its set-up."""
+    if zeros.size == 0:
+        return 1.0
+    dt = zeros.dtype
+    a = np.ones((1,), dtype=dt)
+    for zero in zeros:
+        a = np.convolve(a, np.array([1, -zero], dtype=dt), mode="full")
+    if dt.kind == "c" and np.all(np.sort(zeros) == np.sort(zeros.conjugate())):
+        a = a.real.copy()
+    return a
 
 
 def _factors(roots) -> tuple[list, list]:
@@ -99,12 +126,14 @@ def _factors(roots) -> tuple[list, list]:
 
 
 def _denominator(quads, reals) -> np.ndarray:
-    a = np.array([1.0])
+    """prod (s^2 + 2 zeta w s + w^2) prod (s + p) for the (log w, log zeta) and log p (the same
+    floats as poly.mul of the factors: its convolutions, without its checks)."""
+    a = np.ones(1)
     for lw, lz in quads:
         w, z = np.exp(lw), np.exp(lz)
-        a = poly.mul(a, [1.0, 2 * z * w, w * w])
+        a = np.convolve(a, np.array([1.0, 2 * z * w, w * w]))
     for lp in reals:
-        a = poly.mul(a, [1.0, np.exp(lp)])
+        a = np.convolve(a, np.array([1.0, np.exp(lp)]))
     return a
 
 
@@ -154,12 +183,19 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
         def denominator(theta, nq=nq):
             return _denominator(theta[:2 * nq].reshape(nq, 2), theta[2 * nq:])
 
-        def resid(theta, denominator=denominator):
+        def resid(theta, denominator=denominator, last={}):
             # variable projection: for these poles the numerator is linear in the output, so it
-            # is solved exactly (least squares); the optimiser moves the poles only
-            B = _basis_outputs(denominator(theta), n, u, Ts)
-            c = np.linalg.lstsq(B, y, rcond=None)[0]
-            return B @ c - y
+            # is solved exactly (least squares); the optimiser moves the poles only. The
+            # optimiser asks again for points it has had (its start; its last Jacobian, once
+            # more for the result): the last eight are kept.
+            key = theta.tobytes()
+            if key not in last:
+                B = _basis_outputs(denominator(theta), n, u, Ts)
+                c = np.linalg.lstsq(B, y, rcond=None)[0]
+                if len(last) == 8:
+                    del last[next(iter(last))]
+                last[key] = B @ c - y
+            return last[key].copy()
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, method="lm", x_scale="jac",
@@ -191,11 +227,12 @@ def _basis_outputs(a, n: int, u, Ts: float) -> np.ndarray:
         return np.column_stack([open_loop_output(Model(a, np.r_[1.0, np.zeros(j)]), u, Ts)
                                 for j in range(n + 1)])
     z = np.exp(p * Ts)
-    den = np.poly(z).real
-    Q = np.array([np.poly(np.delete(z, i)) for i in range(z.size)])      # (n+1, n+1)
+    den = _poly(z).real
+    Q = np.array([_poly(np.concatenate((z[:i], z[i + 1:]))) for i in range(z.size)])  # (n+1, n+1)
     w = (z - 1.0) / (p * np.polyval(np.polyder(a), p))                  # ZOH step residues
-    cols = []
+    B = np.empty((np.shape(u)[0], n + 1))
+    num = np.zeros(n + 2)
     for j in range(n + 1):
-        num = np.r_[0.0, ((w * p ** j) @ Q).real]
-        cols.append(lti.lfilter(num, den, u))
-    return np.column_stack(cols)
+        num[1:] = ((w * p ** j) @ Q).real
+        B[:, j] = lti.lfilter(num, den, u)
+    return B
