@@ -179,34 +179,19 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
         quads, reals = _factors(list(roots) + [complex(-extra)])
         nq = len(quads)
         theta0 = np.r_[np.ravel(quads), reals]
-
-        def denominator(theta, nq=nq):
-            return _denominator(theta[:2 * nq].reshape(nq, 2), theta[2 * nq:])
-
-        def resid(theta, denominator=denominator, last={}):
-            # variable projection: for these poles the numerator is linear in the output, so it
-            # is solved exactly (least squares); the optimiser moves the poles only. The
-            # optimiser asks again for points it has had (its start; its last Jacobian, once
-            # more for the result): the last eight are kept.
-            key = theta.tobytes()
-            if key not in last:
-                B = _basis_outputs(denominator(theta), n, u, Ts)
-                c = np.linalg.lstsq(B, y, rcond=None)[0]
-                if len(last) == 8:
-                    del last[next(iter(last))]
-                last[key] = B @ c - y
-            return last[key].copy()
+        resid, jac = _fit_functions(nq, n, u, y, Ts)
         try:
             with np.errstate(all="ignore"):
-                res = scipy.optimize.least_squares(resid, theta0, method="lm", x_scale="jac",
-                                                   xtol=1e-10, ftol=1e-12, max_nfev=400)
+                res = scipy.optimize.least_squares(resid, theta0, jac=jac, method="lm",
+                                                   x_scale="jac", xtol=1e-10, ftol=1e-12,
+                                                   max_nfev=400)
         except (ValueError, np.linalg.LinAlgError):
             continue
         if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
-            best = (res, denominator)
+            best = (res, nq)
     if best is not None:
-        res, denominator = best
-        a_v = denominator(res.x)
+        res, nq = best
+        a_v = _theta_denominator(res.x, nq)
         c = np.linalg.lstsq(_basis_outputs(a_v, n, u, Ts), y, rcond=None)[0]
         best = (res, Model(a_v, c[::-1].copy()))
     if best is None:
@@ -236,3 +221,199 @@ def _basis_outputs(a, n: int, u, Ts: float) -> np.ndarray:
         num[1:] = ((w * p ** j) @ Q).real
         B[:, j] = lti.lfilter(num, den, u)
     return B
+
+
+# -- the fit: variable-projection residual and its analytic Jacobian ---------------------------
+#
+# For the pole parameters theta (nq quadratic factors (log w, log zeta), then the real factor
+# (log p), if any) V's output is B(theta) c, B's columns the outputs of s^j / a(s) (j = 0..n)
+# and c the numerator. Variable projection fits theta alone: c = B^+ y for every theta, and the
+# residual is r = B c - y = -P_perp y. With simple poles p_i (a'(p_i) = d_i) the columns are
+# sums of modal signals, B_j = sum_i p_i^j g_i / d_i x_i, with x_i = u / (z - e^{p_i Ts}) (one
+# first-order filter per pole, one per conjugate pair) and g_i = (e^{p_i Ts} - 1) / p_i, the
+# ZOH-exact discretisation of 1 / (s - p_i). Their derivatives are ZOH outputs of
+# -s^j a_k(s) / a(s)^2 (a_k = da/dtheta_k): double poles, whose ZOH discretisation is d/dp of
+# g(p) / (z - e^{p Ts}), a combination of x_i and x2_i = u / (z - e^{p_i Ts})^2. The Jacobian is
+# the exact (Golub-Pereyra) one, dr/dtheta_k = P_perp dB_k c + (B^+)^T dB_k^T P_perp y.
+# Poles that are not well separated (or a basis near rank deficiency) use the general path
+# instead: _basis_outputs and numpy's lstsq, and a central-difference Jacobian.
+
+_EPS = np.finfo(float).eps
+
+
+def _theta_denominator(theta, nq: int) -> np.ndarray:
+    """a(s) of V for the pole parameters theta (nq quadratic factors, then the real factor)."""
+    return _denominator(np.reshape(theta[:2 * nq], (nq, 2)), theta[2 * nq:])
+
+
+def _modes(theta, nq: int):
+    """V's poles for theta, one of each conjugate pair (Im > 0, weight 2) and the real ones
+    (weight 1): (p, weight, d = a'(p), sigma = a''(p) / (2 a'(p))), the products and sums over
+    all n + 1 poles; None when they are not finite, nonzero and well separated (the criterion
+    of :func:`_simple_poles`)."""
+    ps, wt = [], []
+    for k in range(nq):
+        w, zeta = np.exp(theta[2 * k]), np.exp(theta[2 * k + 1])
+        if zeta < 1.0:
+            ps.append(complex(-zeta * w, w * np.sqrt(1.0 - zeta * zeta)))
+            wt.append(2.0)
+        else:
+            r1 = -w * (zeta + np.sqrt(zeta * zeta - 1.0))
+            ps += [complex(r1), complex(w * w / r1)]
+            wt += [1.0, 1.0]
+    for lp in theta[2 * nq:]:
+        ps.append(complex(-np.exp(lp)))
+        wt.append(1.0)
+    p, wt = np.array(ps), np.array(wt)
+    full = np.r_[p, np.conj(p[wt == 2.0])]
+    if not (np.all(np.isfinite(full)) and np.all(full != 0)):
+        return None
+    D = p[:, None] - full[None, :]
+    own = np.arange(p.size)
+    gaps = np.abs(full[:, None] - full[None, :])
+    np.fill_diagonal(gaps, np.inf)
+    if not np.min(gaps) > 1e-3 * np.max(np.abs(full)):
+        return None
+    D[own, own] = 1.0
+    inv = 1.0 / D
+    inv[own, own] = 0.0
+    return p, wt, np.prod(D, axis=1), np.sum(inv, axis=1)
+
+
+def _orthonormal_rows(Bt):
+    """Q^T and R of B = Q R for the rows Bt = B^T (classical Gram-Schmidt, twice: as accurate
+    as Householder for these few columns); None when B is near rank deficiency (within a factor
+    10 of where numpy's lstsq, rcond = eps max(N, n + 1), would cut a singular value)."""
+    k, N = Bt.shape
+    Qt = np.empty_like(Bt)
+    R = np.zeros((k, k))
+    for j in range(k):
+        v = Bt[j].copy()
+        if j:
+            for _ in range(2):
+                h = Qt[:j] @ v
+                v -= h @ Qt[:j]
+                R[:j, j] += h
+        R[j, j] = np.sqrt(v @ v)
+        Qt[j] = v / R[j, j]
+    # B's singular values are R's; the cheap bound first (sigma_min >= prod |R_jj| /
+    # ||R||_F^(k-1), sigma_max <= ||R||_F), R's singular values when it fails
+    cut = 10.0 * _EPS * max(N, k)
+    if np.prod(np.abs(np.diag(R))) > cut * np.sqrt(np.sum(R * R)) ** k:
+        return Qt, R
+    if not np.all(np.isfinite(R)):
+        return None
+    sv = np.linalg.svd(R, compute_uv=False)
+    return (Qt, R) if sv[-1] > cut * sv[0] else None
+
+
+def _vp_state(theta, nq: int, n: int, u, uc, y, Ts: float):
+    """The variable-projection residual r = B c - y at theta and what its Jacobian reuses."""
+    modes = _modes(theta, nq)
+    if modes is not None:
+        p, wt, d, sig = modes
+        z = np.exp(p * Ts)
+        X = np.empty((p.size, u.size), complex)
+        for i in range(p.size):
+            if p[i].imag == 0.0:
+                X[i] = lti.lfilter(np.array([0.0, 1.0]), np.array([1.0, -z[i].real]), u)
+            else:
+                X[i] = lti.lfilter(np.array([0.0, 1.0 + 0j]), np.array([1.0, -z[i]]), uc)
+        g = (z - 1.0) / p
+        P = p[:, None] ** np.arange(n + 1)
+        Bt = ((wt * g / d)[:, None] * P).T @ X
+        Bt = np.ascontiguousarray(Bt.real)
+        qr = _orthonormal_rows(Bt) if np.all(np.isfinite(Bt)) else None
+        if qr is not None:
+            Qt, R = qr
+            h = Qt @ y
+            e = y - h @ Qt
+            return -e, (p, wt, d, sig, z, g, P, X, Qt, R, h, e)
+    B = _basis_outputs(_theta_denominator(theta, nq), n, u, Ts)
+    c = np.linalg.lstsq(B, y, rcond=None)[0]
+    return B @ c - y, None
+
+
+def _denominator_slopes(theta, nq: int, p):
+    """a_k(p_i) and a_k'(p_i) for a_k = da/dtheta_k, at the poles p (shape (p.size, K))."""
+    factors, slopes = [], []
+    for k in range(nq):
+        w, zeta = np.exp(theta[2 * k]), np.exp(theta[2 * k + 1])
+        factors.append(np.array([1.0, 2 * zeta * w, w * w]))
+        slopes.append([np.array([2 * zeta * w, 2 * w * w]), np.array([2 * zeta * w, 0.0])])
+    for lp in theta[2 * nq:]:
+        factors.append(np.array([1.0, np.exp(lp)]))
+        slopes.append([np.array([np.exp(lp)])])
+    A, Ad = [], []
+    for f, dfs in enumerate(slopes):
+        rest = np.array([1.0])
+        for g, q in enumerate(factors):
+            if g != f:
+                rest = np.convolve(rest, q)
+        for dq in dfs:
+            ak = np.convolve(dq, rest)
+            A.append(np.polyval(ak, p))
+            Ad.append(np.polyval(np.polyder(ak), p) if ak.size > 1 else np.zeros_like(p))
+    return np.array(A).T, np.array(Ad).T
+
+
+def _vp_jacobian(theta, nq: int, n: int, Ts: float, st) -> np.ndarray:
+    """dr/dtheta (N, K) at theta from its _vp_state parts (the exact Golub-Pereyra form)."""
+    p, wt, d, sig, z, g, P, X, Qt, R, h, e = st
+    X2 = np.empty_like(X)
+    for i in range(p.size):
+        if p[i].imag == 0.0:
+            X2[i] = lti.lfilter(np.array([0.0, 1.0]), np.array([1.0, -z[i].real]), X[i].real)
+        else:
+            X2[i] = lti.lfilter(np.array([0.0, 1.0 + 0j]), np.array([1.0, -z[i]]), X[i])
+    gd = (Ts * z * p - (z - 1.0)) / (p * p)             # dg/dp
+    hz = g * Ts * z                                      # ZOH of 1/(s-p)^2 = gd x + hz x2
+    A, Ad = _denominator_slopes(theta, nq, p)
+    j = np.arange(n + 1)
+    Pd = j * p[:, None] ** np.maximum(j - 1, 0)          # d p^j / dp
+    dd = (d * d)[:, None, None]
+    # -s^j a_k / a^2 = sum_i alpha / (s - p_i)^2 + beta / (s - p_i), indices (i, j, k)
+    alpha = -P[:, :, None] * A[:, None, :] / dd
+    beta = -(Pd[:, :, None] * A[:, None, :]
+             + P[:, :, None] * (Ad - 2.0 * sig[:, None] * A)[:, None, :]) / dd
+    k1 = wt[:, None, None] * (beta * g[:, None, None] + alpha * gd[:, None, None])
+    k2 = wt[:, None, None] * alpha * hz[:, None, None]
+    c = np.linalg.solve(R, h)
+    T = (np.einsum("ijk,j->ki", k1, c) @ X + np.einsum("ijk,j->ki", k2, c) @ X2).real
+    G = (np.einsum("ijk,i->jk", k1, X @ e) + np.einsum("ijk,i->jk", k2, X2 @ e)).real
+    Jt = T - (T @ Qt.T) @ Qt + np.linalg.solve(R.T, G).T @ Qt
+    return Jt.T
+
+
+def _fit_functions(nq: int, n: int, u, y, Ts: float):
+    """(residual, Jacobian) of the output-error fit of V over its pole parameters theta, for
+    scipy.optimize.least_squares; the Jacobian reuses the residual's work at the same theta."""
+    uc = u.astype(complex)
+    last = {}
+
+    def state(theta):
+        key = theta.tobytes()
+        if last.get("key") != key:
+            last.clear()
+            last["key"], last["state"] = key, _vp_state(theta, nq, n, u, uc, y, Ts)
+        return last["state"]
+
+    def resid(theta):
+        return state(theta)[0].copy()
+
+    def jac(theta):
+        r, st = state(theta)
+        if st is not None:
+            return _vp_jacobian(theta, nq, n, Ts, st)
+        # the general path (rare): central differences; its residual carries the rounding of
+        # one filter of order n + 1 per column, so the step is eps^(1/3), not eps^(1/2)
+        J = np.empty((r.size, theta.size))
+        for k in range(theta.size):
+            step = _EPS ** (1 / 3) * max(1.0, abs(theta[k]))
+            hi, lo = theta.copy(), theta.copy()
+            hi[k] += step
+            lo[k] -= step
+            J[:, k] = ((_vp_state(hi, nq, n, u, uc, y, Ts)[0] - _vp_state(lo, nq, n, u, uc, y, Ts)[0])
+                       / (hi[k] - lo[k]))
+        return J
+    return resid, jac

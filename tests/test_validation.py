@@ -1,8 +1,11 @@
 """The validation model's fit (pyid.validation) against the formulation it replaced.
 
-The reference below is the fit as it was written before its hot path was made cheaper
-(np.roots, np.poly, np.delete, poly.mul, one np.r_ and column_stack per basis): the helpers that
-replaced those calls must give the same floats, and so the same V.
+The reference below is the fit as it was first written: np.roots, np.poly, np.delete and
+poly.mul per basis, numpy's lstsq per residual and a forward-difference Jacobian. The helpers
+that replaced those calls give the same floats. The fit itself now uses the modal basis and the
+analytic variable-projection Jacobian: its residual is the reference's to rounding, its
+Jacobian the residual's derivative, and its V the reference's optimum, reached more closely
+(the reference's finite-difference Jacobian stops up to ~1e-4 short of it on these records).
 """
 import numpy as np
 import pytest
@@ -12,7 +15,7 @@ from pyid import poly
 from pyid import validation as val
 from pyid.controller import discretise
 from pyid.design import lq_design
-from pyid.model_loop import simulate_loop
+from pyid.model_loop import plant_ss, simulate_loop
 from pyid.validation import open_loop_output, validation_model
 from pyid.yk import Model
 
@@ -79,6 +82,15 @@ def _record(seed, order, sigma):
     """A 3000-sample closed-loop record of a random first- or second-order plant, and a random
     first-order M (the model the loop's controller was designed from)."""
     rng = np.random.default_rng(seed)
+    if order == "pair":                  # the paper's near-double pair (docs/method.md 7), M as C_1's
+        a = np.poly([-0.0048 + 0.0009j, -0.0048 - 0.0009j]).real
+        true = Model.of(a, np.array([1.0, 0.011]) * -3.6 * 0.0048 ** 2 / 0.011 * (1 + 0.1 * seed))
+        M = Model.of([250.0, 1.0], [-3.6])
+        ctrl = lq_design(M.a, M.b, 1.0, 1e6, -0.005)
+        rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0),
+                            np.where(np.arange(3000) >= 100, 3.0, 0.0), 1.0,
+                            np.random.default_rng(seed).normal(0, sigma, 3000))
+        return rec.u, rec.y_meas, M
     if order == 1:
         true = Model.of([rng.uniform(100, 600), 1.0], [rng.uniform(-5, -1)])
     else:
@@ -92,7 +104,8 @@ def _record(seed, order, sigma):
     return rec.u, rec.y_meas, M
 
 
-RECORDS = [(1, 2, 0.02), (2, 1, 0.1), (3, 2, 0.0), (4, 1, 0.0), (5, 2, 0.1)]
+RECORDS = [(1, 2, 0.02), (2, 1, 0.1), (3, 2, 0.0), (4, 1, 0.0), (5, 2, 0.1), (0, "pair", 0.02),
+           (1, "pair", 0.02)]
 
 
 # -- the helpers: the same floats as the numpy calls they replace --------------------------------
@@ -113,11 +126,75 @@ def test_roots_poly_denominator_and_basis_are_the_previous_floats():
     assert np.array_equal(val._roots([1.0, 3.0, 0.0]), np.roots([1.0, 3.0, 0.0]))   # a root at 0
 
 
+THETAS = [(1, [np.log(0.004), np.log(0.8)]),                     # a complex pair
+          (1, [np.log(0.004), np.log(1.3)]),                     # two real poles
+          (1, [np.log(0.01), np.log(0.3), np.log(0.02)]),        # a pair and a real pole
+          (2, [np.log(0.004), np.log(1.5), np.log(0.01), np.log(0.7)]),
+          (1, [np.log(0.004), 1e-9])]                            # near-double: general path
+
+
+def _reference_residual(theta, nq, n, u, y, exact=False):
+    """The reference's residual; ``exact``: its basis by the discretised state space instead (the
+    reference's one filter of order n + 1 per column loses digits as n grows, ~1e-7 at n = 3)."""
+    a = _ref_denominator(np.reshape(theta[:2 * nq], (nq, 2)), theta[2 * nq:])
+    if exact:
+        B = np.empty((u.size, n + 1))
+        for j in range(n + 1):
+            Phi, Gam, C, D = plant_ss(a, np.r_[1.0, np.zeros(j)], 1.0)
+            x = np.zeros(Phi.shape[0])
+            for t in range(u.size):
+                B[t, j] = C @ x + D * u[t]
+                x = Phi @ x + Gam * u[t]
+    else:
+        B = _ref_basis(a, n, u, 1.0)
+    return B @ np.linalg.lstsq(B, y, rcond=None)[0] - y
+
+
+@pytest.mark.parametrize("nq, theta", THETAS)
+def test_residual_is_the_reference_and_the_jacobian_its_derivative(nq, theta):
+    u, y, _ = _record(1, 2, 0.02)
+    theta = np.array(theta)
+    n = theta.size - 1
+    resid, jac = val._fit_functions(nq, n, u, y, 1.0)
+    r_ref, r_exact = _reference_residual(theta, nq, n, u, y), _reference_residual(theta, nq, n, u, y, True)
+    assert np.max(np.abs(resid(theta) - r_exact)) <= 1e-10 * np.max(np.abs(r_exact))
+    assert np.max(np.abs(resid(theta) - r_ref)) <= (1e-8 if n < 3 else 1e-5) * np.max(np.abs(r_ref))
+    J, Jc = jac(theta), np.empty((u.size, theta.size))
+    for k in range(theta.size):
+        h = np.zeros(theta.size)
+        h[k] = 1e-6
+        Jc[:, k] = (resid(theta + h) - resid(theta - h)) / 2e-6
+    general = val._vp_state(theta, nq, n, u, u.astype(complex), y, 1.0)[1] is None
+    assert general == (theta[1] == 1e-9)
+    # analytic; on the general path central differences of a residual rounded to ~1e-11
+    assert np.max(np.abs(J - Jc)) <= (1e-4 if general else 1e-6) * np.max(np.abs(Jc))
+
+
+def _theta(model):
+    quads, reals = val._factors(list(np.roots(model.a)))
+    return np.r_[np.ravel(quads), reals], len(quads)
+
+
+def _polished(u, y, V):
+    """The optimum of the fit near V, to the last digits (tolerances at their floor)."""
+    theta, nq = _theta(V)
+    resid, jac = val._fit_functions(nq, V.a.size - 2, u, y, 1.0)
+    res = scipy.optimize.least_squares(resid, theta, jac=jac, method="lm", x_scale="jac",
+                                       xtol=1e-15, ftol=1e-15, gtol=1e-15)
+    return val._theta_denominator(res.x, nq), res.cost
+
+
 @pytest.mark.parametrize("seed, order, sigma", RECORDS)
-def test_validation_model_is_the_previous_fit(seed, order, sigma):
+def test_validation_model_is_the_reference_fit_at_its_optimum(seed, order, sigma):
     u, y, M = _record(seed, order, sigma)
     v = validation_model(u, y, 1.0, M)
     V, rms, rms_m = _ref_validation_model(u, y, 1.0, M)
-    assert v.note == ""
-    assert np.array_equal(v.model.a, V.a) and np.array_equal(v.model.b, V.b)
-    assert (v.rms, v.rms_design) == (rms, rms_m)
+    assert v.note == "" and v.rms_design == rms_m
+    assert v.rms <= rms * (1 + 1e-9)                 # a fit at least as good as the reference's
+    a_opt, cost = _polished(u, y, v.model)
+    assert v.rms == pytest.approx(np.sqrt(2 * cost / y.size), rel=1e-12)
+    if order != 1:                                   # identifiable: one optimum, V is at it
+        # (on the "pair" records the reference's V is 1.8e-6 and 2.5e-6 away from it)
+        assert np.max(np.abs(v.model.a - a_opt) / a_opt) <= 1e-7
+        assert np.max(np.abs(v.model.a - V.a) / V.a) <= 1e-3
+        assert np.max(np.abs(v.model.b - V.b) / np.abs(V.b)) <= 1e-3
