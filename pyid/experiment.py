@@ -17,7 +17,13 @@ Estimation i (i = 1..E, or until the campaign stops under ``estimations: auto``)
      ``model_aware`` the validation model of the record (:mod:`pyid.validation`) is fitted;
   5. model_i is used to choose C_{i+1}, which is applied to the plant for the next record.
 
-Results are written as the run goes (see :mod:`pyid.results`); a failure says where it stopped.
+After the last record, the comparison table of every record (:mod:`pyid.comparison`: the
+standard scheme and the baselines on the same record) is computed, while the figure worker draws
+the last figures: no design depends on it. A run that fails computes the tables of its finished
+estimations before it stops; an interrupted one stops at once.
+
+Results are written as the run goes (see :mod:`pyid.results`), comparison.csv after the last
+record; a failure says where it stopped.
 """
 from __future__ import annotations
 
@@ -475,6 +481,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     plant = None
     archive = None
     results = []
+    pending = []                     # (position in results, _compare_schemes arguments)
     i = 0
     try:
         try:
@@ -590,14 +597,15 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             if rd.rule == "model_aware":
                 writer.phase(i, "validation model")
                 V = validation_model(u_dev, df["y_meas"], Ts, ident.model)
-            rows = (_compare_schemes(sc, df, ctrl, model, ident, Ts, limits, r, y_dev, i, r_design,
-                                     (r0, r1, t_step), profile, archive, compare_designs,
-                                     {"history": [e.outcome for e in results]
-                                      + [Outcome.of(choice, model, st, ov, J_common.J)],
-                                      "validation": V.model, "common": common}
-                                     if V is not None else None) if comparison else [])
-            est = dataclasses.replace(est, comparison=rows, validation=V)
+            est = dataclasses.replace(est, validation=V)
             writer.estimation(est)
+            if comparison:                # its table comes after the records (_add_comparisons)
+                pending.append((len(results), (
+                    sc, df, ctrl, model, ident, Ts, limits, r, y_dev, i, r_design,
+                    (r0, r1, t_step), profile, archive, compare_designs,
+                    {"history": [e.outcome for e in results]
+                     + [Outcome.of(choice, model, st, ov, J_common.J)],
+                     "validation": V.model, "common": common} if V is not None else None)))
             results.append(est)
             model = ident.model
             if sc.estimations == "auto":
@@ -607,7 +615,12 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         if sc.estimations == "auto":
             stopped = stopped or f"max_estimations = {sc.max_estimations} reached"
         writer.stopped = stopped
+        results[:] = _add_comparisons(results, pending, writer)
     except Exception as exc:
+        try:                          # the tables of the finished estimations, as far as they go
+            results[:] = _add_comparisons(results, pending, writer)
+        except Exception:
+            pass
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
@@ -631,6 +644,21 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             raise err from exc
         raise
     return results
+
+
+def _add_comparisons(results: list, pending: list, writer: ResultWriter) -> list:
+    """``results`` with the comparison table of each estimation in ``pending`` (computed by
+    :func:`_compare_schemes`, written to comparison.csv). The tables are computed after the
+    last record: no design depends on them, and the figure worker draws the last figures
+    meanwhile. ``pending`` is emptied as it goes."""
+    out = list(results)
+    while pending:
+        k, args = pending[0]
+        writer.phase(out[k].index, "comparison")
+        out[k] = dataclasses.replace(out[k], comparison=_compare_schemes(*args))
+        writer.comparison(out[k])
+        del pending[0]
+    return out
 
 
 def _failed(writer: ResultWriter, exc: Exception, message) -> Exception:

@@ -361,7 +361,7 @@ class ResultWriter:
                 self._figures.summary(self.dir, last)
 
     def estimation(self, est) -> None:
-        with interrupt.deferred():    # an estimation's rows land in all three files or in none
+        with interrupt.deferred():    # an estimation's rows land in all its files or in none
             self._estimation(est)
         if self._figures is not None and est.index not in self._drawn:
             self._figures.loop(self.dir, est, self.u_op, self.scenario)
@@ -402,6 +402,25 @@ class ResultWriter:
                 w.writerow([est.index, x.index, fmt_poly(x.n_R), fmt_float(x.n_R_rel),
                             fmt_poly(x.model.b), fmt_poly(x.model.a), fmt_poly(x.m3m4),
                             fmt_float(x.damping), fmt_float(x.excitation)])
+        if est.comparison:
+            self._comparison(est)
+        y_op = self.scenario.operating_point.y
+        with open(self.dir / "steps.csv", "a", newline="") as f:
+            w = csv.writer(f)
+            for j, m in enumerate(est.steps, 1):
+                w.writerow([est.index, j, fmt_float(m.step.time), fmt_float(m.step.r_from + y_op),
+                            fmt_float(m.step.r_to + y_op), fmt_float(m.overshoot_pct),
+                            fmt_float(m.settling_time_s), m.reached])
+        self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
+
+    def comparison(self, est) -> None:
+        """Append estimation ``est``'s comparison table to comparison.csv (the experiment computes
+        the tables after the records, while the figures are drawn; :meth:`estimation` writes the
+        table of an estimation that has it already)."""
+        with interrupt.deferred():    # a table lands whole or not at all
+            self._comparison(est)
+
+    def _comparison(self, est) -> None:
         with open(self.dir / "comparison.csv", "a", newline="") as f:
             w = csv.writer(f)
             for c in est.comparison:
@@ -413,14 +432,6 @@ class ResultWriter:
                                                      c.achieved_overshoot_pct, c.achieved_settling_s,
                                                      c.secant_gain)]
                            + [c.note])
-        y_op = self.scenario.operating_point.y
-        with open(self.dir / "steps.csv", "a", newline="") as f:
-            w = csv.writer(f)
-            for j, m in enumerate(est.steps, 1):
-                w.writerow([est.index, j, fmt_float(m.step.time), fmt_float(m.step.r_from + y_op),
-                            fmt_float(m.step.r_to + y_op), fmt_float(m.overshoot_pct),
-                            fmt_float(m.settling_time_s), m.reached])
-        self._status(f"running: scenario {self.scenario.name}, estimation {est.index} written")
 
     def failed(self, message: str) -> None:
         self._stop_figures()

@@ -103,8 +103,9 @@ def test_a_figure_stopped_while_it_is_written_leaves_no_half_png(tmp_path, monke
 def test_the_figures_are_drawn_while_the_validation_model_and_the_comparison_are_computed(
         tmp_path, monkeypatch, estimations):
     """The figures read nothing computed after the identification: each loop figure is sent
-    before the record's validation model and comparison, and after the last record the
-    summary figures too, once (finish only waits for them)."""
+    before the record's validation model, and after the last record the summary figures too,
+    once (finish only waits for them); the comparison tables are computed after the last
+    record, while those figures are drawn, and written in order."""
     import pyid.experiment as ex
     events = []
     send = FigureWorker._send
@@ -119,8 +120,31 @@ def test_the_figures_are_drawn_while_the_validation_model_and_the_comparison_are
     est = pyid.run_experiment(sc, tmp_path, progress=False)
     n = len(est)
     assert n == 2
-    record = ["loop", "validation_model", "_compare_schemes"]
-    assert events == record + ["loop", "summary", "validation_model", "_compare_schemes", "sync"]
+    assert events == ["loop", "validation_model", "loop", "summary", "validation_model",
+                      "_compare_schemes", "_compare_schemes", "sync"]
     assert all(e.validation is not None and e.comparison for e in est)
+    rows = (tmp_path / "comparison.csv").read_text().splitlines()[1:]
+    assert [int(r.split(",")[0]) for r in rows] == [1] * len(est[0].comparison) + [2] * len(est[1].comparison)
     for f in _listed_figures(tmp_path):
         assert (tmp_path / f).stat().st_size > 1000
+
+
+def test_a_run_that_fails_writes_the_comparison_tables_of_its_finished_estimations(tmp_path, monkeypatch):
+    """The tables come after the records; a run that fails in its second record still writes
+    the table of the first."""
+    import pyid.experiment as ex
+    from pyid.errors import ExperimentError
+    real, calls = ex.identify, []
+
+    def identify(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise ExperimentError("test: the second identification fails")
+        return real(*a, **k)
+    monkeypatch.setattr(ex, "identify", identify)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": 2})
+    with pytest.raises(ExperimentError, match="second identification"):
+        pyid.run_experiment(sc, tmp_path, progress=False)
+    rows = (tmp_path / "comparison.csv").read_text().splitlines()[1:]
+    assert rows and {r.split(",")[0] for r in rows} == {"1"}
+    assert (tmp_path / "status.txt").read_text().startswith("failed")
