@@ -209,8 +209,16 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     n = poly.degree(p)
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
-    num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")
-    num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
+    try:
+        with np.errstate(all="ignore"):
+            num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")
+            num, den = np.ravel(num) / den[0], np.ravel(den) / den[0]
+        finite = bool(np.all(np.isfinite(num)) and np.all(np.isfinite(den)))
+    except (np.linalg.LinAlgError, ValueError):
+        finite = False
+    if not finite:
+        raise DesignError(f"discretise: the ZOH equivalent of q/p at Ts = {Ts:g} s is not finite: "
+                          f"controller poles {np.roots(p)} are too fast for this sampling period")
     lam = poly.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
     if lam.size != n or np.any(lam.real >= 0):
         raise DesignError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")

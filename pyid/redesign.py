@@ -284,13 +284,8 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid)) for phi_i in phis]
     search = dict(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_overshoot_pct,
                   J_max=J_max, phi_failed=phi_failed)
-    found = None
-    if SCREEN:
-        try:
-            found = _screened_candidates(**search)
-        except _ScreenMiss:
-            screening.STATS["fallbacks"] += 1
-    if found is None:
+    found = _screened(_screened_candidates, **search) if SCREEN else _NOT_SCREENED
+    if found is _NOT_SCREENED:
         candidates = _exact_candidates(**search)
         top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
                if candidates else None)
@@ -329,11 +324,10 @@ def _passes(c: DesignChoice, max_ov, J_max, phi_failed) -> bool:
 
 def _exact_check(chk, a, b, mu, phi_i, o, M, max_ov):
     """The exact path's DesignChoice of one grid point, or None when its design fails."""
-    try:
-        ctrl = lq_design(a, b, mu, phi_i, -o)
+    try:                            # a design, or its discretisation, that fails is no candidate
+        return chk.check(lq_design(a, b, mu, phi_i, -o), M, max_overshoot=max_ov)
     except DesignError:
         return None
-    return chk.check(ctrl, M, max_overshoot=max_ov)
 
 
 def _exact_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed) -> list:
@@ -403,11 +397,11 @@ def _screened_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed):
         idx = np.array(keep, int)
         LV = screening.loop_grid(g, idx, V.a, V.b, r, Ts)
         LMi = screening.LoopGrid(idx, LM.y[idx], LM.u[idx], LM.dy[idx], LM.du[idx], LM.rho[idx],
-                                 LM.ok[idx])
+                                 LM.ok[idx], LM.sure[idx])
         vv = screening.step_values(LV, Ts, r0, r1, t_step, steps)
         J, dJ = screening.performance_errors(LV, LMi, Ts, *chk.common)
         for k, j in enumerate(idx):
-            if LV.rho[k] >= 1.0 + 1e-9:
+            if LV.sure[k] and LV.rho[k] >= 1.0 + 1e-9:
                 continue                  # unstable with V: fails
             if not LV.ok[k] or not vv[3][k]:
                 todo[j] = True
@@ -459,17 +453,28 @@ def _screened_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed):
 _NOT_SCREENED = object()
 
 
+def _screened(search, *args, **kwargs):
+    """``search(*args, **kwargs)`` (a screened search), or _NOT_SCREENED when the exact path must
+    decide: the exact path contradicted the screen (:class:`_ScreenMiss`), or the screen or an
+    input failed numerically (the exact path then gives its own result or its own error)."""
+    try:
+        return search(*args, **kwargs)
+    except Exception:               # _ScreenMiss included; the exact path decides
+        screening.STATS["fallbacks"] += 1
+        return _NOT_SCREENED
+
+
 def _exact_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_ov):
     """Rule zero_overshoot on one grid, every point on the exact path: the first grid point
     with the shortest predicted settling among those within the overshoot bound, or None."""
     best = None
     for o in obs:
         screening.STATS["exact"] += 1
-        try:
+        try:                        # a design, or its discretisation, that fails is no candidate
             ctrl = lq_design(a, b, mu, phi_i, -o)
+            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
         except DesignError:
             continue
-        ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
         if ov <= max_ov and (best is None or st < best.predicted_settling_s):
             best = DesignChoice(ctrl, ov, st)
     return best
@@ -493,9 +498,9 @@ def _screened_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps
             screening.STATS["exact"] += 1
             try:
                 ctrl = lq_design(a, b, mu, phi_i, -o)
+                ov_j, st_j = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
             except DesignError:
                 continue
-            ov_j, st_j = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
             if ov_j <= max_ov and (best is None or st_j < best_st):
                 best, best_st, best_exact = j, st_j, DesignChoice(ctrl, ov_j, st_j)
             continue
@@ -554,12 +559,7 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
     for _ in range(21):
         obs = _observer_grid(a, b, mu, phi_i, grid)
         args = (a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_overshoot_pct)
-        best = _NOT_SCREENED
-        if SCREEN:
-            try:
-                best = _screened_fastest(*args)
-            except _ScreenMiss:
-                screening.STATS["fallbacks"] += 1
+        best = _screened(_screened_fastest, *args) if SCREEN else _NOT_SCREENED
         if best is _NOT_SCREENED:
             best = _exact_fastest(*args)
         if best is not None:

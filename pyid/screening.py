@@ -19,16 +19,22 @@ Here a whole grid is computed together:
   loop matrix, the response to the reference record is a sum of first-order modal responses;
 * the metrics (overshoot, settling) and J^Delta on the stacked records.
 
-Every value comes with a margin: for a loop response, 1e-7 of the sum of the magnitudes of its
-modal terms (an upper bound on what rounding and cancellation can change; the exact path and
-this one agree to within 1e-2 of it on random models, tested). A decision that the margin does not settle -- a
+Every value comes with a margin. For a loop response it is 1e-7 of the sum of the magnitudes of
+its modal terms, which is what rounding and cancellation act on. The margin is chosen from
+measurements, not proven: the exact path and this one differ by at most 1 % of it on random
+first-order models, and by 11 % of it on the worst higher-order case found (both tested). The
+small-gain value is decided beyond 1e-8 of 1, a loop's stability beyond 1e-9 of 1 (and only from
+a well-conditioned eigen-decomposition). A decision that the margin does not settle -- a
 prediction within its margin of a bound, a settling time that a margin-wide change of the band
-would move, a valve limit within reach, a loop matrix whose eigenvectors are ill conditioned,
-a design check near its threshold -- is not taken here: the rule evaluates that candidate on
-the exact path. The rule also recomputes the candidate it chooses on the exact path, and
-checks that it agrees with the screen; otherwise it searches the whole grid on the exact path
-again. So the rule's choice and its predictions are those of the exact path, bit for bit,
-while a grid costs a fraction of it (``python -m pyid.bench``: ``redesign_screen_ratio``).
+would move, a valve limit within reach, a loop matrix whose eigenvectors are ill conditioned
+(the repeated observer root of a model of order 2 or more), a design check near its threshold
+-- is not taken here: the rule evaluates that candidate on the exact path. The rule also
+recomputes the candidate it chooses on the exact path, and checks that it agrees with the
+screen; otherwise, and when the screen fails numerically, it searches the whole grid on the
+exact path again. So the rule's choice and its predictions are those of the exact path, bit
+for bit, while a first-order model's grid costs a fraction of it (``python -m pyid.bench``:
+``redesign_screen_ratio``); a higher-order model's grid mostly goes to the exact path and costs
+about the same as before.
 """
 from __future__ import annotations
 
@@ -79,9 +85,11 @@ class LoopGrid:
     """Unsaturated loop responses of some controllers of a grid with one plant.
 
     Rows follow ``idx`` (indices into the grid). ``y``, ``u``: the records; ``dy``, ``du``:
-    their margins; ``rho``: the spectral radius of each loop matrix; ``ok``: the record is the
-    exact path's to within the margins (stable, well conditioned, the valve never within reach
-    of its limits); otherwise the row is not to be used."""
+    their margins; ``rho``: the spectral radius of each loop matrix (NaN for a design that did
+    not pass); ``sure``: its eigen-decomposition is well conditioned, so ``rho`` decides the
+    loop's stability (beyond 1e-9 of 1); ``ok``: the record is the exact path's to within the
+    margins (stable, well conditioned, the valve never within reach of its limits); otherwise
+    the row is not to be used."""
     idx: np.ndarray
     y: np.ndarray
     u: np.ndarray
@@ -89,6 +97,7 @@ class LoopGrid:
     du: np.ndarray
     rho: np.ndarray
     ok: np.ndarray
+    sure: np.ndarray
 
 
 def _poly_rows(roots: np.ndarray) -> np.ndarray:
@@ -180,23 +189,34 @@ def design_grid(a, b, mu: float, phi: float, obs, Ts: float, limits) -> DesignGr
     # (a leading coefficient of q within 1e-14 of zero is trimmed by the exact path's ZOH)
     ok = ((gap <= MAX_GAP) & (miss <= ROOT_TOL / 10) & hurwitz & np.all(np.isfinite(sol), axis=1)
           & (np.abs(q[:, 0]) > 1e-13))
-    # ZOH of q/p (controller canonical form, as pyid.lti.cont2discrete((q, p), Ts))
+    # ZOH of q/p (controller canonical form, as pyid.lti.cont2discrete((q, p), Ts)), of the
+    # designs that passed (a refused one can have fast unstable poles: its exponential overflows)
     m = n + 1
-    E = np.zeros((J, m + 1, m + 1))
-    E[:, 0, :m] = -p[:, 1:]
-    E[:, np.arange(1, m), np.arange(m - 1)] = 1.0
-    E[:, 0, m] = 1.0
-    ms = scipy.linalg.expm(E * Ts)
-    Ad, Bd = ms[:, :m, :m], ms[:, :m, m]
-    den = _charpoly(Ad)
-    num = _charpoly(Ad - Bd[:, :, None] * q[:, None, :]) - den
-    num, den = num / den[:, :1], den / den[:, :1]
     A_z = _aw_polynomial(poly.roots(m2), float(Ts))
+    Ge, Gv = np.full((J, m), np.nan), np.full((J, m), np.nan)
+    rows = np.flatnonzero(ok)
+    if rows.size:
+        E = np.zeros((rows.size, m + 1, m + 1))
+        E[:, 0, :m] = -p[rows, 1:]
+        E[:, np.arange(1, m), np.arange(m - 1)] = 1.0
+        E[:, 0, m] = 1.0
+        with np.errstate(all="ignore"):
+            ms = scipy.linalg.expm(E * Ts)
+        fin = np.all(np.isfinite(ms.reshape(rows.size, -1)), axis=1)
+        ok[rows[~fin]] = False
+        rows, ms = rows[fin], ms[fin]
+    if rows.size:
+        Ad, Bd = ms[:, :m, :m], ms[:, :m, m]
+        den = _charpoly(Ad)
+        num = _charpoly(Ad - Bd[:, :, None] * q[rows, None, :]) - den
+        num, den = num / den[:, :1], den / den[:, :1]
+        Ge[rows], Gv[rows] = num[:, 1:], (A_z - den)[:, 1:]
+        ok &= np.all(np.isfinite(Ge), axis=1) & np.all(np.isfinite(Gv), axis=1)
     Pc = np.zeros((m, m))
     Pc[:, 0] = -A_z[1:]
     Pc[:-1, 1:] = np.eye(m - 1)
     u_min, u_max = (float(x) for x in limits)
-    return DesignGrid(obs, ok, p, q, num[:, 1:].copy(), (A_z - den)[:, 1:].copy(), Pc, u_min, u_max)
+    return DesignGrid(obs, ok, p, q, Ge, Gv, Pc, u_min, u_max)
 
 
 def loop_grid(g: DesignGrid, idx, a, b, r, Ts: float) -> LoopGrid:
@@ -206,6 +226,12 @@ def loop_grid(g: DesignGrid, idx, a, b, r, Ts: float) -> LoopGrid:
     idx = np.asarray(idx, int)
     r = np.asarray(r, float)
     K, N = idx.size, r.size
+    y, u = np.zeros((K, N)), np.zeros((K, N))
+    dy, du = np.full(K, np.inf), np.full(K, np.inf)
+    rho, ok, sure = np.full(K, np.nan), np.zeros(K, bool), np.zeros(K, bool)
+    use = g.ok[idx] if K else np.zeros(0, bool)          # the designs that passed only
+    if not use.any() or not np.all(np.isfinite(r)):
+        return LoopGrid(idx, y, u, dy, du, rho, ok, sure)
     Phi, Gam, C, _ = plant_ss(a, b, Ts)
     n_p, m = Phi.shape[0], g.Pc.shape[0]
     n = n_p + m
@@ -218,16 +244,13 @@ def loop_grid(g: DesignGrid, idx, a, b, r, Ts: float) -> LoopGrid:
     A[:, n_p:, n_p] += Gv
     B = np.zeros((K, n))
     B[:, n_p:] = Ge
-    y, u = np.zeros((K, N)), np.zeros((K, N))
-    dy, du = np.full(K, np.inf), np.full(K, np.inf)
-    rho, ok = np.full(K, np.inf), np.zeros(K, bool)
-    if K == 0:
-        return LoopGrid(idx, y, u, dy, du, rho, ok)
+    A[~use], B[~use] = np.eye(n), 0.0                   # placeholders, not used
     lam, V = np.linalg.eig(A)
-    rho = np.max(np.abs(lam), axis=1)
+    rho = np.where(use, np.max(np.abs(lam), axis=1), np.nan)
     # eigenvectors' conditioning, free of the states' units (rows equilibrated)
     cond = np.linalg.cond(V / np.linalg.norm(V, axis=2, keepdims=True))
-    good = np.isfinite(cond) & (cond <= MAX_COND) & (rho < 1.0 - 1e-9)
+    sure = use & np.isfinite(cond) & (cond <= MAX_COND)
+    good = sure & (rho < 1.0 - 1e-9)
     beta = np.zeros((K, n), complex)
     beta[good] = np.linalg.solve(V[good], B[good].astype(complex)[:, :, None])[:, :, 0]
     cy = np.einsum("j,kji->ki", C.astype(complex), V[:, :n_p, :]) * beta       # (K, n)
@@ -237,7 +260,7 @@ def loop_grid(g: DesignGrid, idx, a, b, r, Ts: float) -> LoopGrid:
     _responses(lam, wt * cy, wt * cu, r, y, u, dy, du, np.flatnonzero(good))
     inside = (np.max(u, axis=1) < g.u_max - du) & (np.min(u, axis=1) > g.u_min + du)
     ok = good & inside
-    return LoopGrid(idx, y, u, dy, du, rho, ok)
+    return LoopGrid(idx, y, u, dy, du, rho, ok, sure)
 
 
 def _responses(lam, cy, cu, r, y, u, dy, du, rows) -> None:
@@ -284,7 +307,8 @@ def step_values(L: LoopGrid, Ts: float, r0: float, r1: float, t_step: float, ste
     """(overshoot [%], its margin, settling [s], settling certain) of each row of L, as
     :func:`pyid.redesign._metrics` gives them on the exact records: the single step r0 -> r1
     at t_step, or the worst over the steps of a profile. A settling time is certain when a
-    band narrower and wider by the margin give the same one."""
+    band narrower and wider by the margin give the same one; an overshoot is exactly 0 (margin
+    0) when the response stays below the set point by more than its margin."""
     N = L.y.shape[1]
     t = np.arange(N) * Ts
     windows = ([(r0, r1, t_step, np.inf)] if steps is None
@@ -301,13 +325,15 @@ def step_values(L: LoopGrid, Ts: float, r0: float, r1: float, t_step: float, ste
         dev = Y - to
         peak = np.max(dev, axis=1) if step > 0 else -np.min(dev, axis=1)
         o = np.maximum(0.0, peak) / abs(step) * 100.0
+        # no overshoot beyond the margin: the exact path's overshoot is exactly 0 (max(0, peak))
+        d_o = np.where(peak + L.dy < 0.0, 0.0, L.dy / abs(step) * 100.0)
         tol = 0.02 * abs(step)
         E = np.abs(dev)
         lo = _settling_rows(tt, E, tol + L.dy, ts)
         hi = _settling_rows(tt, E, np.maximum(tol - L.dy, 0.0), ts)
         certain &= lo == hi
         ov, st = np.maximum(ov, o), np.maximum(st, lo)
-        dov = np.maximum(dov, L.dy / abs(step) * 100.0)
+        dov = np.maximum(dov, d_o)
     return ov, dov, st, certain
 
 

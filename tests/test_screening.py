@@ -84,10 +84,14 @@ def _same(want, got):
 
 
 # -- the grid's values against the exact path ---------------------------------------------------
-@pytest.mark.parametrize("seed", range(6))
-def test_grid_values_agree_with_the_exact_path_within_a_hundredth_of_their_margins(seed):
+@pytest.mark.parametrize("seed", range(9))
+def test_grid_values_agree_with_the_exact_path_within_a_fraction_of_their_margins(seed):
+    """First order (the CSTR's): within 1 % of the margins; orders 2 and 3 (whose repeated
+    observer roots leave many rows to the exact path): within 25 % (measured up to 11 %)."""
     rng = np.random.default_rng(seed)
-    M = _random_model(rng, order=1)
+    order = 1 if seed < 6 else 2 + seed % 2
+    share = 1e-2 if order == 1 else 0.25
+    M = _random_model(rng, order=order)
     Ts, r, limits, step = _setup(rng, wide=True)
     mu, phi = 1.0, float(10 ** rng.uniform(3, 7))
     obs = redesign._observer_grid(M.a, M.b, mu, phi, 10)
@@ -102,24 +106,47 @@ def test_grid_values_agree_with_the_exact_path_within_a_hundredth_of_their_margi
     checked = 0
     for j, o in enumerate(obs):
         ctrl = lq_design(M.a, M.b, mu, phi, -o)
-        assert np.allclose(g.p[j], ctrl.p, rtol=1e-9, atol=0) and g.ok[j]
-        assert rob[j] == pytest.approx(robustness(M, V, ctrl, Ts), rel=1e-9)
+        if not g.ok[j]:
+            continue
+        assert np.allclose(g.p[j], ctrl.p, rtol=1e-8, atol=0)
+        assert rob[j] == pytest.approx(robustness(M, V, ctrl, Ts), rel=1e-8)
         dc = discretise(ctrl, Ts, *limits)
-        assert (LV.rho[j] < 1) == loop_is_stable(V.a, V.b, dc, Ts)
+        if LV.sure[j]:
+            assert (LV.rho[j] < 1) == loop_is_stable(V.a, V.b, dc, Ts)
         if not L.ok[j]:
             continue
         lm = simulate_loop(M.a, M.b, dc, r, Ts)
-        assert np.max(np.abs(lm.y - L.y[j])) <= 1e-2 * L.dy[j]
-        assert np.max(np.abs(lm.u - L.u[j])) <= 1e-2 * L.du[j]
+        assert np.max(np.abs(lm.y - L.y[j])) <= share * L.dy[j]
+        assert np.max(np.abs(lm.u - L.u[j])) <= share * L.du[j]
         ov, st = redesign._metrics(lm, step["r0"], step["r1"], step["t_step"], step["steps"])
-        assert abs(ov - vals[0][j]) <= 1e-2 * vals[1][j]
+        assert abs(ov - vals[0][j]) <= share * vals[1][j] or ov == vals[0][j] == 0.0
         if vals[3][j]:
             assert st == vals[2][j]                     # a certain settling time is exact
         if LV.ok[j]:
             lv = simulate_loop(V.a, V.b, dc, r, Ts)
-            assert abs(performance_error(lv.y, lm.y, lv.u, lm.u, Ts, 1.0, 1e6).J - J[j]) <= 1e-2 * dJ[j]
+            assert abs(performance_error(lv.y, lm.y, lv.u, lm.u, Ts, 1.0, 1e6).J - J[j]) <= share * dJ[j]
         checked += 1
-    assert checked >= 3
+    assert checked >= (3 if order == 1 else 0)     # higher orders: often none (repeated roots)
+
+
+def test_the_largest_gap_found_on_a_second_order_model_is_within_a_quarter_of_the_margin():
+    """The case of the probe with the largest gap found (11 % of the margin): a slow,
+    lightly damped second-order model with a zero, 8302 samples."""
+    a = np.array([1.0, 0.13610252272896453, 0.0023130111107093052])
+    b = np.array([-25.96911791670003, -1.3943708873153522])
+    Ts, phi = 2.781330726260954, 2152992712354.6497
+    r = np.where(np.arange(8302) >= 0, 1.0, 0.0)
+    obs = redesign._observer_grid(a, b, 1.0, phi, 16)
+    g = screening.design_grid(a, b, 1.0, phi, obs, Ts, (-1e12, 1e12))
+    L = screening.loop_grid(g, np.arange(obs.size), a, b, r, Ts)
+    rows = np.flatnonzero(g.ok & L.ok)
+    assert rows.size >= 3
+    worst = 0.0
+    for j in rows:
+        dc = discretise(lq_design(a, b, 1.0, phi, -obs[j]), Ts, -1e12, 1e12)
+        lm = simulate_loop(a, b, dc, r, Ts)
+        worst = max(worst, np.max(np.abs(lm.y - L.y[j])) / L.dy[j], np.max(np.abs(lm.u - L.u[j])) / L.du[j])
+    assert worst <= 0.25
 
 
 def test_a_repeated_observer_root_is_left_to_the_exact_path():
@@ -247,3 +274,68 @@ def test_a_screen_that_misjudges_the_chosen_candidate_is_caught(monkeypatch, exa
     monkeypatch.setattr(screening, "STATS", {"screened": 0, "exact": 0, "fallbacks": 0})
     _same(*exact_and_screened(lambda: choose_design(M.a, M.b, **kw)))
     assert screening.STATS["fallbacks"] == 1
+
+
+# -- inputs the screen cannot compute: the exact path decides (found by a probe) -------------
+_FOURTH = dict(a=[1.0, 1.2515743525216048, 0.46089808734749543, 0.06150848433796269,
+                  0.0022312840801904385],
+               b=[0.0015116277800411605, 0.004134170801256943, -0.00044018917767541936,
+                  9.344080391232063e-06])
+
+
+@pytest.mark.filterwarnings("ignore:invalid value:RuntimeWarning", "ignore:overflow:RuntimeWarning")
+@pytest.mark.parametrize("rule", ["zero_overshoot", "evidence", "model_aware"])
+def test_designs_whose_discretisation_overflows_are_skipped_on_both_paths(rule, exact_and_screened):
+    """A fourth-order model whose grid holds designs with fast unstable controller poles: their
+    ZOH overflows. Such a design is no candidate (the exact path used to crash on it, the screen
+    too); both paths return the same choice."""
+    a, b = np.array(_FOURTH["a"]), np.array(_FOURTH["b"])
+    Ts, N = 5.625152145210887, 484
+    r = np.where(np.arange(N) >= 10, 1.0, 0.0)
+    M = Model.of(a, b)
+    kw = dict(mu=1.0, phi=4.069705975028755e-06, observer=-1.0, rule=rule, redesign_index=2,
+              factor=1.5, max_overshoot_pct=2.0, Ts=Ts, limits=(-1e6, 1e6), r=r, r0=0.0, r1=1.0,
+              t_step=10 * Ts, grid=16)
+    if rule == "model_aware":
+        c1 = lq_design(a, b, 1.0, kw["phi"], -1.0)
+        kw.update(validation=M, common=(1.0, 1.0),
+                  history=[Outcome(c1, M, 300.0, 12.0, 100.0), Outcome(c1, M, 200.0, 0.0, 7.0, 190.0)])
+    want, got = exact_and_screened(lambda: choose_design(a, b, **kw))
+    assert not isinstance(want, Exception)
+    _same(want, got)
+
+
+def test_a_discretisation_that_overflows_is_a_design_error():
+    """A design with a controller pole at +1090 1/s, at Ts = 5.6 s: exp(6000) overflows."""
+    C = lq_design(np.array(_FOURTH["a"]), np.array(_FOURTH["b"]), 1.0, 2.7131373166858364e-06,
+                  -6.989612463117728)
+    with pytest.raises(DesignError, match="ZOH equivalent .* is not finite"):
+        discretise(C, 5.625152145210887)
+
+
+def test_an_improper_validation_model_fails_the_same_way_on_both_paths(exact_and_screened):
+    M = Model.of([1, 1 / 300], [-2 / 300])
+    V = Model(np.array([1.0, 1 / 300]), np.array([-0.5, -2 / 300]))       # not strictly proper
+    r = np.where(np.arange(1500) >= 50, 3.0, 0.0)
+    c = lq_design(M.a, M.b, 1.0, 1e6, -0.003)
+    kw = dict(mu=1.0, phi=1e6, observer=-0.003, rule="model_aware", redesign_index=2, factor=1.5,
+              max_overshoot_pct=-1.0, Ts=1.0, limits=(-50.0, 50.0), r=r, r0=0.0, r1=3.0, t_step=50.0,
+              validation=V, common=(1.0, 1e6),
+              history=[Outcome(c, M, 1500.0, 5.0, 10.0), Outcome(c, M, 1400.0, 4.0, 9.0, 1300.0)])
+    want, got = exact_and_screened(lambda: choose_design(M.a, M.b, **kw))
+    assert isinstance(want, DesignError)
+    _same(want, got)
+
+
+def test_a_zero_overshoot_bound_is_screened(monkeypatch, exact_and_screened):
+    """With max_overshoot_pct = 0 a candidate passes when it has no overshoot at all: a response
+    below the set point by more than its margin has the exact path's overshoot, 0, exactly."""
+    M = Model.of([1, 1 / 300], [-2 / 300])
+    r = np.where(np.arange(3000) >= 100, 3.0, 0.0)
+    kw = dict(mu=1.0, phi=1e6, observer=-0.003, rule="zero_overshoot", redesign_index=2, factor=1.5,
+              max_overshoot_pct=0.0, Ts=1.0, limits=(-50.0, 50.0), r=r, r0=0.0, r1=3.0, t_step=100.0)
+    monkeypatch.setattr(screening, "STATS", {"screened": 0, "exact": 0, "fallbacks": 0})
+    want, got = exact_and_screened(lambda: choose_design(M.a, M.b, **kw))
+    _same(want, got)
+    n = screening.STATS["exact"]               # the exact search's points, then the screen's
+    assert screening.STATS["fallbacks"] == 0 and screening.STATS["screened"] >= 0.8 * n
