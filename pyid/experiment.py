@@ -482,7 +482,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     archive = None
     results = []
     pending = []                     # (position in results, _compare_schemes arguments)
-    i = 0
+    i, stage = 0, ""
     try:
         try:
             archive = FMUArchive(sc.fmu_path)   # extracted once, shared by every FMU use of the run
@@ -615,16 +615,20 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         if sc.estimations == "auto":
             stopped = stopped or f"max_estimations = {sc.max_estimations} reached"
         writer.stopped = stopped
-        results[:] = _add_comparisons(results, pending, writer)
+        failed_at = _add_comparisons(results, pending, writer)
+        if failed_at:
+            i, stage = failed_at[0], ", comparison table"
+            raise failed_at[1]
     except Exception as exc:
-        try:                          # the tables of the finished estimations, as far as they go
-            results[:] = _add_comparisons(results, pending, writer)
-        except Exception:
-            pass
+        if pending:                   # the tables of the finished estimations, as far as they go
+            try:
+                _add_comparisons(results, pending, writer)
+            except Exception:         # the run's own error is the one reported
+                pass
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
-        err = _failed(writer, exc, lambda e: f"estimation {i}: {e}{where}" if i
+        err = _failed(writer, exc, lambda e: f"estimation {i}{stage}: {e}{where}" if i
                       else f"before the first record: {e}")
         if err is not exc:
             raise err from exc
@@ -646,19 +650,28 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     return results
 
 
-def _add_comparisons(results: list, pending: list, writer: ResultWriter) -> list:
-    """``results`` with the comparison table of each estimation in ``pending`` (computed by
-    :func:`_compare_schemes`, written to comparison.csv). The tables are computed after the
-    last record: no design depends on them, and the figure worker draws the last figures
-    meanwhile. ``pending`` is emptied as it goes."""
-    out = list(results)
+def _add_comparisons(results: list, pending: list, writer: ResultWriter):
+    """Compute the comparison table of each estimation in ``pending`` (:func:`_compare_schemes`),
+    put it in ``results`` and write it to comparison.csv; ``pending`` is emptied as it goes. The
+    tables are computed after the last record: no design depends on them, and the figure worker
+    draws the last figures meanwhile. A table that fails does not stop the others: the first
+    failure is returned, (estimation index, exception), else None; an error writing
+    comparison.csv (the results folder) is returned at once."""
+    first = None
     while pending:
-        k, args = pending[0]
-        writer.phase(out[k].index, "comparison")
-        out[k] = dataclasses.replace(out[k], comparison=_compare_schemes(*args))
-        writer.comparison(out[k])
-        del pending[0]
-    return out
+        k, args = pending.pop(0)
+        writer.phase(results[k].index, "comparison")
+        try:
+            rows = _compare_schemes(*args)
+        except Exception as exc:
+            first = first or (results[k].index, exc)
+            continue
+        results[k] = dataclasses.replace(results[k], comparison=rows)
+        try:
+            writer.comparison(results[k])
+        except OSError as exc:        # the results folder: no other table can be written either
+            return results[k].index, exc
+    return first
 
 
 def _failed(writer: ResultWriter, exc: Exception, message) -> Exception:

@@ -8,7 +8,8 @@ record, one that can show the error of M: a model V of order n + 1 with n zeros,
 
     V(s) = (c_n s^n + ... + c_0) / prod_j (s^2 + 2 zeta_j w_j s + w_j^2) [ (s + p) ]      (22b)
 
-with w_j, zeta_j, p > 0, so V is stable by construction, and with free numerator coefficients,
+with w_j, zeta_j, p > 0 (parametrised by their logarithms), so V is stable unless a damping or
+a pole underflows to zero (then V is refused), and with free numerator coefficients,
 so right-half-plane zeros are allowed. It is fitted to the record by output error: the
 open-loop simulation of V, driven by the applied input u from rest and ZOH-exact, is fitted
 to the measured output y. In closed loop the direct output-error fit is consistent when the
@@ -179,25 +180,34 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
         quads, reals = _factors(list(roots) + [complex(-extra)])
         nq = len(quads)
         theta0 = np.r_[np.ravel(quads), reals]
-        resid, jac = _fit_functions(nq, n, u, y, Ts)
+        resid, jac, seen = _fit_functions(nq, n, u, y, Ts)
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, jac=jac, method="lm",
                                                    x_scale="jac", xtol=1e-10, ftol=1e-12,
-                                                   max_nfev=400)
+                                                   max_nfev=MAX_EVALUATIONS)
+            x, cost = res.x, res.cost
+        except _Budget:               # the best point it reached, as max_nfev would end it
+            x, cost = seen["x"], seen["cost"]
         except (ValueError, np.linalg.LinAlgError):
             continue
-        if np.all(np.isfinite(res.x)) and (best is None or res.cost < best[0].cost):
-            best = (res, nq)
-    if best is not None:
-        res, nq = best
-        a_v = _theta_denominator(res.x, nq)
-        c = np.linalg.lstsq(_basis_outputs(a_v, n, u, Ts), y, rcond=None)[0]
-        best = (res, Model(a_v, c[::-1].copy()))
+        if np.all(np.isfinite(x)) and (best is None or cost < best[0]):
+            best = (cost, x, nq)
     if best is None:
         return ValidationModel(model, rms_m, rms_m, "no V could be fitted: V = M")
-    res, V = best
-    rms_v = float(np.sqrt(2.0 * res.cost / y.size))
+    _, x, nq = best
+    a_v = _theta_denominator(x, nq)
+    with np.errstate(all="ignore"):
+        c = np.linalg.lstsq(_basis_outputs(a_v, n, u, Ts), y, rcond=None)[0]
+    V = Model(a_v, c[::-1].copy())
+    p = np.roots(a_v)
+    # the parametrisation keeps V's poles in the open left half-plane, unless a damping or a
+    # real pole underflows to zero (a pole pair on the imaginary axis, a pole at 0): no V then
+    if not (np.all(np.isfinite(p)) and np.all(p.real < -1e-9 * np.abs(p)) and np.all(np.isfinite(c))):
+        return ValidationModel(model, rms_m, rms_m, f"the fitted V is not stable (poles {p}): V = M")
+    # V's rms from its own open-loop output, as M's: the same yardstick for both
+    with np.errstate(all="ignore"):
+        rms_v = float(np.sqrt(np.mean((open_loop_output(V, u, Ts) - y) ** 2)))
     if not rms_v < rms_m:
         return ValidationModel(model, rms_m, rms_m, "no V fits the record better than M: V = M")
     return ValidationModel(V, rms_v, rms_m)
@@ -385,17 +395,36 @@ def _vp_jacobian(theta, nq: int, n: int, Ts: float, st) -> np.ndarray:
     return Jt.T
 
 
+class _Budget(Exception):
+    """The fit used up its residual evaluations (those of the difference Jacobians included)."""
+
+
+# residual evaluations of one start, difference Jacobians included (the budget of the fit with
+# scipy's difference Jacobian, which counts them against max_nfev)
+MAX_EVALUATIONS = 400
+
+
 def _fit_functions(nq: int, n: int, u, y, Ts: float):
-    """(residual, Jacobian) of the output-error fit of V over its pole parameters theta, for
-    scipy.optimize.least_squares; the Jacobian reuses the residual's work at the same theta."""
+    """(residual, Jacobian, best) of the output-error fit of V over its pole parameters theta,
+    for scipy.optimize.least_squares; the Jacobian reuses the residual's work at the same theta.
+    ``best`` holds the best point evaluated ("x", "cost"); the general path's difference
+    Jacobian raises :class:`_Budget` once the start has used :data:`MAX_EVALUATIONS`."""
     uc = u.astype(complex)
-    last = {}
+    last, best, count = {}, {}, [0]
+
+    def evaluate(theta):
+        count[0] += 1
+        out = _vp_state(theta, nq, n, u, uc, y, Ts)
+        cost = 0.5 * float(out[0] @ out[0])
+        if np.isfinite(cost) and (not best or cost < best["cost"]):
+            best.update(x=theta.copy(), cost=cost)
+        return out
 
     def state(theta):
         key = theta.tobytes()
         if last.get("key") != key:
             last.clear()
-            last["key"], last["state"] = key, _vp_state(theta, nq, n, u, uc, y, Ts)
+            last["key"], last["state"] = key, evaluate(theta)
         return last["state"]
 
     def resid(theta):
@@ -407,13 +436,14 @@ def _fit_functions(nq: int, n: int, u, y, Ts: float):
             return _vp_jacobian(theta, nq, n, Ts, st)
         # the general path (rare): central differences; its residual carries the rounding of
         # one filter of order n + 1 per column, so the step is eps^(1/3), not eps^(1/2)
+        if count[0] + 2 * theta.size > MAX_EVALUATIONS:
+            raise _Budget
         J = np.empty((r.size, theta.size))
         for k in range(theta.size):
             step = _EPS ** (1 / 3) * max(1.0, abs(theta[k]))
             hi, lo = theta.copy(), theta.copy()
             hi[k] += step
             lo[k] -= step
-            J[:, k] = ((_vp_state(hi, nq, n, u, uc, y, Ts)[0] - _vp_state(lo, nq, n, u, uc, y, Ts)[0])
-                       / (hi[k] - lo[k]))
+            J[:, k] = (evaluate(hi)[0] - evaluate(lo)[0]) / (hi[k] - lo[k])
         return J
-    return resid, jac
+    return resid, jac, best

@@ -148,3 +148,27 @@ def test_a_run_that_fails_writes_the_comparison_tables_of_its_finished_estimatio
     rows = (tmp_path / "comparison.csv").read_text().splitlines()[1:]
     assert rows and {r.split(",")[0] for r in rows} == {"1"}
     assert (tmp_path / "status.txt").read_text().startswith("failed")
+
+
+@pytest.mark.parametrize("failing", [1, 2])
+def test_a_comparison_that_fails_is_not_retried_and_the_others_are_written(tmp_path, monkeypatch, failing):
+    """A comparison table that raises fails the run, naming its estimation and the phase; the
+    other estimations' tables are still written, and the failing one is computed once."""
+    import pyid.experiment as ex
+    from pyid.errors import ExperimentError
+    real, calls = ex._compare_schemes, []
+
+    def compare(*a, **k):
+        calls.append(a[9])                   # the estimation index
+        if a[9] == failing:
+            raise ExperimentError(f"test: comparison {failing} fails")
+        return real(*a, **k)
+    monkeypatch.setattr(ex, "_compare_schemes", compare)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": 2})
+    with pytest.raises(ExperimentError, match=f"comparison {failing} fails"):
+        pyid.run_experiment(sc, tmp_path, progress=False)
+    assert calls == [1, 2]
+    rows = (tmp_path / "comparison.csv").read_text().splitlines()[1:]
+    assert rows and {r.split(",")[0] for r in rows} == {str(3 - failing)}
+    assert (tmp_path / "status.txt").read_text().startswith(
+        f"failed: estimation {failing}, comparison table: test: comparison {failing} fails")

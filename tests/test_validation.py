@@ -155,7 +155,7 @@ def test_residual_is_the_reference_and_the_jacobian_its_derivative(nq, theta):
     u, y, _ = _record(1, 2, 0.02)
     theta = np.array(theta)
     n = theta.size - 1
-    resid, jac = val._fit_functions(nq, n, u, y, 1.0)
+    resid, jac, _ = val._fit_functions(nq, n, u, y, 1.0)
     r_ref, r_exact = _reference_residual(theta, nq, n, u, y), _reference_residual(theta, nq, n, u, y, True)
     assert np.max(np.abs(resid(theta) - r_exact)) <= 1e-10 * np.max(np.abs(r_exact))
     assert np.max(np.abs(resid(theta) - r_ref)) <= (1e-8 if n < 3 else 1e-5) * np.max(np.abs(r_ref))
@@ -178,7 +178,7 @@ def _theta(model):
 def _polished(u, y, V):
     """The optimum of the fit near V, to the last digits (tolerances at their floor)."""
     theta, nq = _theta(V)
-    resid, jac = val._fit_functions(nq, V.a.size - 2, u, y, 1.0)
+    resid, jac, _ = val._fit_functions(nq, V.a.size - 2, u, y, 1.0)
     res = scipy.optimize.least_squares(resid, theta, jac=jac, method="lm", x_scale="jac",
                                        xtol=1e-15, ftol=1e-15, gtol=1e-15)
     return val._theta_denominator(res.x, nq), res.cost
@@ -190,11 +190,52 @@ def test_validation_model_is_the_reference_fit_at_its_optimum(seed, order, sigma
     v = validation_model(u, y, 1.0, M)
     V, rms, rms_m = _ref_validation_model(u, y, 1.0, M)
     assert v.note == "" and v.rms_design == rms_m
-    assert v.rms <= rms * (1 + 1e-9)                 # a fit at least as good as the reference's
+    # V's rms is that of its own open-loop output (as M's): its simulation's rounding, about
+    # 1e-12 of the output, is the floor on the noise-free records
+    floor = 1e-11 * np.sqrt(np.mean(y ** 2))
+    assert v.rms <= rms * (1 + 1e-9) + floor         # a fit at least as good as the reference's
     a_opt, cost = _polished(u, y, v.model)
-    assert v.rms == pytest.approx(np.sqrt(2 * cost / y.size), rel=1e-12)
+    assert v.rms == pytest.approx(np.sqrt(2 * cost / y.size), rel=1e-9, abs=floor)
     if order != 1:                                   # identifiable: one optimum, V is at it
         # (on the "pair" records the reference's V is 1.8e-6 and 2.5e-6 away from it)
         assert np.max(np.abs(v.model.a - a_opt) / a_opt) <= 1e-7
         assert np.max(np.abs(v.model.a - V.a) / V.a) <= 1e-3
         assert np.max(np.abs(v.model.b - V.b) / np.abs(V.b)) <= 1e-3
+
+
+# -- what the fit returns is checked, not assumed (found by a probe) ------------------------------
+@pytest.mark.parametrize("seed, order, sigma", [(1, 1, 0.02), (2, 2, 0.02), (3, "pair", 0.05)])
+def test_the_reported_rms_is_that_of_the_returned_V(seed, order, sigma):
+    """V's rms is measured on V's own open-loop output, as M's is: the fit's internal residual
+    once reported a V better than M whose output was worse."""
+    u, y, M = _record(seed, order, sigma)
+    v = validation_model(u, y, 1.0, M)
+    assert v.rms == float(np.sqrt(np.mean((open_loop_output(v.model, u, 1.0) - y) ** 2)))
+    assert v.rms_design == float(np.sqrt(np.mean((open_loop_output(M, u, 1.0) - y) ** 2)))
+    assert v.rms < v.rms_design or v.model is M
+
+
+def test_a_fitted_V_with_a_pole_at_zero_is_refused(monkeypatch):
+    """A damping or a real pole can underflow to zero (exp of a very negative parameter): V is
+    then not stable and is refused, not used for the candidates' stability checks."""
+    u, y, M = _record(1, 1, 0.02)
+    real = val._theta_denominator
+    monkeypatch.setattr(val, "_theta_denominator",
+                        lambda theta, nq: np.r_[real(theta, nq)[:-1], 0.0])
+    v = validation_model(u, y, 1.0, M)
+    assert v.model is M and v.note.startswith("the fitted V is not stable")
+
+
+def test_the_general_paths_difference_jacobian_keeps_to_the_evaluation_budget(monkeypatch):
+    """Poles that are not well separated take the general path, whose difference Jacobian
+    costs 2 K residuals: a start ends at its best point once MAX_EVALUATIONS are used (an
+    unbounded fit once took 2 s on such a record)."""
+    u, y, M = _record(2, 2, 0.02)
+    monkeypatch.setattr(val, "_modes", lambda theta, nq: None)      # every point: general path
+    monkeypatch.setattr(val, "MAX_EVALUATIONS", 40)
+    calls = []
+    real = val._vp_state
+    monkeypatch.setattr(val, "_vp_state", lambda *a: (calls.append(1), real(*a))[1])
+    v = validation_model(u, y, 1.0, M)
+    assert len(calls) <= 2 * 40                  # two starts
+    assert v.rms <= v.rms_design
