@@ -132,16 +132,26 @@ def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
     args = sys.argv[1:] if argv is None else list(argv)
     prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
-    early = {"sig": "SIGINT"}
+    early = {"sig": "SIGINT", "phase": "imports"}
     old_term = _early_sigterm(early)
+    rc = None
     try:
         if prestarted:
             from .figures import prestart      # matplotlib's import overlaps ours
             prestart()
         _import_toolchain()
         _restore_sigterm(old_term)             # the commands install their own handling
-        return _main(argv)
-    except KeyboardInterrupt:            # before the run's own signal handling is in place
+        early["phase"] = "command"
+        rc = _main(argv)
+        _ignore_late_signals()   # the command is complete, its status written: nothing to stop
+        return rc
+    except KeyboardInterrupt:            # outside the command's own signal handling
+        if early["phase"] != "imports":
+            _ignore_late_signals()
+            if rc is not None:           # after the command had ended: its outcome stands
+                return rc
+            print("stopped: interrupted (SIGINT)", file=sys.stderr)
+            return 130
         print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
               file=sys.stderr)
         sys.stdout.flush()
@@ -153,6 +163,17 @@ def main(argv=None) -> int:
     finally:
         if prestarted:
             _end_figure_child()
+
+
+def _ignore_late_signals() -> None:
+    """SIGINT and SIGTERM ignored from here on (the process ends within a fraction of a second):
+    a signal after the command has written its final status would otherwise end the process
+    with another exit code, or a traceback, than the command's."""
+    import signal
+    import threading
+    if threading.current_thread() is threading.main_thread():
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, signal.SIG_IGN)
 
 
 def _early_sigterm(early: dict):
@@ -237,7 +258,9 @@ def _main(argv=None) -> int:
     guard = interrupt.handle_signals() if args.cmd in ("run", "bless", "check") else nullcontext()
     try:
         with guard:
-            return args.fn(args)
+            rc = args.fn(args)
+            interrupt.ignore_on_exit()    # complete: a signal from here on changes nothing
+            return rc
     except PyidError as exc:
         for line in str(exc).splitlines() or [type(exc).__name__]:   # several problems: one line each
             print(f"error: {line}", file=sys.stderr)

@@ -633,6 +633,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         if err is not exc:
             raise err from exc
         raise
+    except BaseException as exc:      # interrupted: a notebook's Ctrl-C, or a signal
+        _stopped(writer, exc)
+        raise
     finally:
         if plant is not None:
             plant.close()
@@ -646,6 +649,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         err = _failed(writer, exc, lambda e: f"report: {e}")
         if err is not exc:
             raise err from exc
+        raise
+    except BaseException as exc:
+        _stopped(writer, exc)
         raise
     return results
 
@@ -672,6 +678,14 @@ def _add_comparisons(results: list, pending: list, writer: ResultWriter):
         except OSError as exc:        # the results folder: no other table can be written either
             return results[k].index, exc
     return first
+
+
+def _stopped(writer: ResultWriter, exc: BaseException) -> None:
+    """A run stopped by an interruption (not an error): when this run opened the folder, record
+    where and give the folder up (its lock, the figure worker), so that a notebook user can run
+    again into it; a caller's own writer is the caller's to close (its ``with`` block)."""
+    if writer._opened_by_start and writer.final is None and writer._locked:
+        writer.__exit__(type(exc), exc, exc.__traceback__)
 
 
 def _failed(writer: ResultWriter, exc: Exception, message) -> Exception:

@@ -34,13 +34,14 @@ def phase(estimation: int, name: str) -> None:
 
 
 def where() -> str:
-    """'estimation i, <phase>' of the last :func:`phase` call."""
+    """'estimation i, <phase>' of the last :func:`phase` call ('the <phase>, before the first
+    record' before it)."""
     if _state["estimation"] == 0:
-        return f"before the first record, {_state['phase']}"
+        return f"the {_state['phase']}, before the first record"
     return f"estimation {_state['estimation']}, {_state['phase']}"
 
 
-_sig = {"fired": None, "defer": 0, "pending": None}
+_sig = {"fired": None, "defer": 0, "pending": None, "ignore_on_exit": False}
 
 
 @contextlib.contextmanager
@@ -51,7 +52,7 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    phase(1, "setup")
+    phase(0, "setup")
     _sig.update(fired=None, defer=0, pending=None)
 
     def handler(signum, frame):
@@ -67,9 +68,17 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     try:
         yield
     finally:
+        keep = _sig.get("ignore_on_exit")
         for s, h in old.items():
-            signal.signal(s, h)
-        _sig.update(fired=None, defer=0, pending=None)      # nothing carries over to the next
+            signal.signal(s, signal.SIG_IGN if keep else h)
+        _sig.update(fired=None, defer=0, pending=None, ignore_on_exit=False)   # nothing carries over
+
+
+def ignore_on_exit() -> None:
+    """The signals of the enclosing :func:`handle_signals` block are ignored after it instead of
+    restored: for a command whose work is complete (its final status written) in a process that
+    ends right after, so that a late signal does not change its exit code."""
+    _sig["ignore_on_exit"] = True
 
 
 def pending() -> str | None:

@@ -6,7 +6,8 @@ results/<scenario>/
   estimation_<i>/model_loop.csv      C_i with the model it was designed for
   summary.csv                        one row per estimation, appended when it ends
   iterations.csv                     one row per (estimation, iteration), appended likewise
-  figures, report.md                 at the end (pyid.report)
+  comparison.csv                     every estimation's comparison table, after the last record
+  figures, report.md                 as the run goes and at the end (pyid.figures, pyid.report)
   .lock                              PID of the run that owns the folder (removed at its end)
   .pyid-results                      marks a folder this toolchain may clean
 Polynomials are space-separated coefficients, highest power first.
@@ -18,6 +19,10 @@ released its flock) is taken over with a note. The folder is then emptied of
 everything of the previous run (only inside the folder; a symlink in it is removed, never
 followed), so no stale file survives a rerun. A folder that is not empty and is not a pyid
 results folder is refused rather than cleaned.
+
+A :class:`ResultWriter` subclass gets each estimation in :meth:`ResultWriter.estimation` with
+an empty ``comparison``; the comparison tables come after the last record, one
+:meth:`ResultWriter.comparison` call per estimation, in order.
 """
 from __future__ import annotations
 
@@ -256,7 +261,7 @@ class ResultWriter:
 
     def __exit__(self, et, exc, tb):
         if exc is not None and self.final is None and self._locked:
-            if isinstance(exc, interrupt.Interrupted):
+            if isinstance(exc, (interrupt.Interrupted, KeyboardInterrupt)):
                 self.interrupted(exc)
             else:
                 self.failed(f"{interrupt.where()}: {exc}")
@@ -288,9 +293,13 @@ class ResultWriter:
             self._status(f"running: scenario {self.scenario.name}, {interrupt.where()}")
 
     def interrupted(self, exc) -> None:
-        """Status 'interrupted at estimation i, <phase> (SIGTERM)'."""
+        """Status 'interrupted at estimation i, <phase> (SIGTERM)'; a KeyboardInterrupt (Ctrl-C in
+        a notebook, where no handler turns it into :class:`pyid.errors.Interrupted`) is named
+        as such."""
         self._stop_figures()
-        self.final = f"interrupted at {exc.where} ({exc.signame})"
+        where, name = ((exc.where, exc.signame) if isinstance(exc, interrupt.Interrupted)
+                       else (interrupt.where(), type(exc).__name__))
+        self.final = f"interrupted at {where} ({name})"
         self._last_status(self.final)
 
     def start(self, nominal, u_op: float, prep=None) -> None:

@@ -701,3 +701,48 @@ def test_a_figure_left_being_written_does_not_block_the_next_run(tmp_path):
     (out / ".J_delta.png.tmp").write_bytes(b"\x89PNG")
     ResultWriter(out, load_scenario("scenarios/short.yaml")).open().close()
     assert not (out / ".J_delta.png.tmp").exists()
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_after_the_run_has_finished_does_not_change_its_exit_code(tmp_path, sig):
+    """A signal in the last moments, after the run wrote 'finished' and its handling ended: the
+    process exits with the run's code (0), not 130/143, -2/-15 or a false 'nothing written'."""
+    code = (
+        "import contextlib, os, signal, sys\n"
+        "import pyid.interrupt as it, pyid.__main__ as m\n"
+        "orig = it.handle_signals\n"
+        "@contextlib.contextmanager\n"
+        "def late(*a, **k):\n"
+        "    with orig(*a, **k):\n"
+        "        yield\n"
+        f"    os.kill(os.getpid(), signal.{sig})\n"
+        "it.handle_signals = late\n"
+        f"sys.exit(m.main(['run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']))\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "stopped" not in p.stderr
+    assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
+
+
+def test_a_notebook_ctrl_c_records_the_stop_and_frees_the_folder(tmp_path, monkeypatch):
+    """KeyboardInterrupt inside run_experiment (a notebook's Ctrl-C: no CLI handler turns it into
+    Interrupted): status.txt says where, the folder's lock and figure worker are given up, and
+    the same session can run into the folder again."""
+    import pyid
+    import pyid.experiment as ex
+    real, calls = ex.identify, []
+
+    def identify(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise KeyboardInterrupt
+        return real(*a, **k)
+    monkeypatch.setattr(ex, "identify", identify)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": 2})
+    with pytest.raises(KeyboardInterrupt):
+        pyid.run_experiment(sc, tmp_path, progress=False)
+    assert (tmp_path / "status.txt").read_text().startswith(
+        "interrupted at estimation 2, identification (KeyboardInterrupt)")
+    assert not (tmp_path / ".lock").exists()
+    monkeypatch.setattr(ex, "identify", real)
+    assert len(pyid.run_experiment(sc, tmp_path, progress=False)) == 2
