@@ -23,7 +23,9 @@ reported like any other failed figure. Elsewhere, on one core, or with the envir
 ``PYID_FIGURE_PROCESSES=1``, the child renders them one after another.
 
 Every figure the report lists exists when :meth:`FigureWorker.finish` returns: a figure the
-child could not render (or all of them, when the child died) is rendered in-process then. The
+child could not render (or all of them, when the child died, or is stuck: it took no job for
+:data:`SEND_TIMEOUT` seconds, or had not finished :data:`SYNC_TIMEOUT` seconds after the last
+record, and is then ended) is rendered in-process then. The
 child ignores SIGINT (the run decides how a Ctrl-C ends) and ends at the end of its input; a
 run that fails or is interrupted ends it with :meth:`FigureWorker.close`, so it never outlives
 the run.
@@ -33,15 +35,25 @@ from __future__ import annotations
 import atexit
 import os
 import pickle
+import select
 import struct
 import subprocess
 import sys
+import time
 from pathlib import Path
 from types import SimpleNamespace
 
 import numpy as np
 
-__all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart", "end_prestarted"]
+__all__ = ["FigureWorker", "estimation_data", "scenario_data", "prestart", "end_prestarted",
+           "SEND_TIMEOUT", "SYNC_TIMEOUT"]
+
+# a child that takes no job for SEND_TIMEOUT seconds, or has not finished its figures
+# SYNC_TIMEOUT seconds after the last record, is stuck (stopped, deadlocked): it is ended and
+# the run draws the figures itself (POSIX; elsewhere the pipes are used blocking)
+SEND_TIMEOUT = 10.0
+SYNC_TIMEOUT = 30.0
+_TIMED = os.name == "posix"
 
 _CHILD = r'''
 import os, pickle, queue, signal, struct, sys, threading
@@ -127,7 +139,8 @@ while True:
     if msg[0] == "sync":
         while running:
             reap(True)
-        out.write(pickle.dumps(errors) + b"\n"); out.flush()
+        reply = pickle.dumps(errors)
+        out.write(struct.pack("<Q", len(reply)) + reply); out.flush()
         errors = []
     elif msg[0] == "loop":
         draw(("loop", msg[2].index), report._fig_loop, *msg[1:])
@@ -191,11 +204,31 @@ class FigureWorker:
         if self.broken:
             return
         data = pickle.dumps(msg, protocol=pickle.HIGHEST_PROTOCOL)
+        data = struct.pack("<Q", len(data)) + data
         try:
-            self.proc.stdin.write(struct.pack("<Q", len(data)) + data)
-            self.proc.stdin.flush()
+            if not _TIMED:
+                self.proc.stdin.write(data)
+                self.proc.stdin.flush()
+            elif not _write_all(self.proc.stdin.fileno(), data, SEND_TIMEOUT):
+                self.kill()                         # stuck: the figures are drawn in-process
         except (OSError, ValueError):
             self.broken = True
+
+    def _reply(self):
+        """The child's list of failed figures after a sync, or None (it died, or is stuck)."""
+        try:
+            if not _TIMED:
+                n, = struct.unpack("<Q", self.proc.stdout.read(8))
+                return pickle.loads(self.proc.stdout.read(n))
+            fd, deadline = self.proc.stdout.fileno(), time.monotonic() + SYNC_TIMEOUT
+            head = _read_exact(fd, 8, deadline)
+            body = _read_exact(fd, struct.unpack("<Q", head)[0], deadline) if head else None
+            if body is None:
+                self.kill()
+                return None
+            return pickle.loads(body)
+        except (OSError, EOFError, pickle.UnpicklingError, ValueError, struct.error):
+            return None
 
     def loop(self, d: Path, est, u_op: float, sc) -> None:
         """Render estimation ``est``'s loop figure (estimation_<i>_loops.png) in the child."""
@@ -219,12 +252,7 @@ class FigureWorker:
         if self.summary_sent != [e.index for e in results]:
             self._send(("summary", d, lite))
         self._send(("sync",))
-        failed = None
-        if not self.broken:
-            try:
-                failed = pickle.loads(self.proc.stdout.readline())
-            except (OSError, EOFError, pickle.UnpicklingError, ValueError):
-                failed = None
+        failed = None if self.broken else self._reply()
         self.close()
         names = []
         redo = failed is None
@@ -266,6 +294,37 @@ class FigureWorker:
         if self.proc.poll() is None:
             self.proc.kill()
         self.close()
+
+
+def _write_all(fd: int, data: bytes, timeout: float) -> bool:
+    """Write all of ``data`` to the pipe ``fd`` within ``timeout`` seconds (False: it did not
+    take it: the reader is stuck)."""
+    os.set_blocking(fd, False)
+    deadline, view = time.monotonic() + timeout, memoryview(data)
+    while view:
+        left = deadline - time.monotonic()
+        if left <= 0 or not select.select([], [fd], [], left)[1]:
+            return False
+        try:
+            view = view[os.write(fd, view):]
+        except BlockingIOError:
+            continue
+    return True
+
+
+def _read_exact(fd: int, n: int, deadline: float) -> bytes | None:
+    """n bytes from the pipe ``fd`` by ``deadline`` (time.monotonic), or None (end of file, or
+    nothing came in time)."""
+    buf = bytearray()
+    while len(buf) < n:
+        left = deadline - time.monotonic()
+        if left <= 0 or not select.select([fd], [], [], left)[0]:
+            return None
+        chunk = os.read(fd, n - len(buf))
+        if not chunk:
+            return None
+        buf += chunk
+    return bytes(buf)
 
 
 def _spawn() -> subprocess.Popen:

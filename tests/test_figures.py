@@ -1,6 +1,7 @@
 """The report's figures from the worker process: all on disk when the run returns, rendered
 in-process when the worker is gone, and a run imports neither matplotlib nor python-control nor
 pandas."""
+import os
 import re
 import subprocess
 import sys
@@ -65,7 +66,7 @@ def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path, mon
     worker = FigureWorker(sc.operating_point.y)
     worker.loop(tmp_path / "missing" / "folder", est[0], 1.5, sc)    # savefig fails
     worker._send(("sync",))
-    failed = pickle.loads(worker.proc.stdout.readline())
+    failed = worker._reply()
     assert [(kind, i) for kind, i, _ in failed] == [("loop", 1)] and failed[0][2]
     out = tmp_path / "out"
     out.mkdir()
@@ -172,3 +173,34 @@ def test_a_comparison_that_fails_is_not_retried_and_the_others_are_written(tmp_p
     assert rows and {r.split(",")[0] for r in rows} == {str(3 - failing)}
     assert (tmp_path / "status.txt").read_text().startswith(
         f"failed: estimation {failing}, comparison table: test: comparison {failing} fails")
+
+
+@pytest.mark.parametrize("stop", ["before the jobs", "before the reply"])
+def test_a_stuck_figure_worker_does_not_hang_the_run(tmp_path, monkeypatch, stop):
+    """A child that stops (SIGSTOP, a deadlock): before it takes the run's jobs (they fill the
+    pipe: the writes would block) or after (it never answers the final sync). The run does not
+    wait for it forever: after the timeouts it ends the child and draws the figures itself."""
+    import signal
+    import time
+    from pyid import figures
+    monkeypatch.setattr(figures, "SEND_TIMEOUT", 1.0)
+    monkeypatch.setattr(figures, "SYNC_TIMEOUT", 2.0)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
+    est = pyid.run_experiment(sc, tmp_path / "run", progress=False)
+    worker = FigureWorker(sc.operating_point.y)
+    out = tmp_path / "out"
+    out.mkdir()
+    t0 = time.monotonic()
+    if stop == "before the jobs":
+        os.kill(worker.proc.pid, signal.SIGSTOP)
+        for _ in range(3):                   # more than a pipe holds
+            worker.loop(out, est[0], 1.5, sc)
+    else:
+        worker.loop(out, est[0], 1.5, sc)
+        time.sleep(0.5)                      # its reader has taken the job
+        os.kill(worker.proc.pid, signal.SIGSTOP)
+    names = worker.finish(out, sc, est, 1.5)
+    assert time.monotonic() - t0 < 20
+    assert worker.proc.poll() is not None
+    for f in names + ["nR_iterations.png", "J_delta.png", "campaign.png"]:
+        assert (out / f).stat().st_size > 1000
