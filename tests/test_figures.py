@@ -59,7 +59,6 @@ def test_a_figure_that_fails_in_the_worker_is_reported_and_redrawn(tmp_path, mon
     """The worker renders each figure in a forked process (Linux): one that fails is named in
     the worker's reply, and finish renders it again in-process; the summary figures drawn side
     by side are the ones an in-process report draws."""
-    import pickle
     monkeypatch.setenv("PYID_FIGURE_PROCESSES", processes)           # forked, or in turn
     sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
     est = pyid.run_experiment(sc, tmp_path / "run", progress=False)
