@@ -143,11 +143,13 @@ def main(argv=None) -> int:
         _restore_sigterm(old_term)             # the commands install their own handling
         early["phase"] = "command"
         rc = _main(argv)
-        _ignore_late_signals()   # the command is complete, its status written: nothing to stop
+        if argv is None:         # the command is complete, its status written: nothing to stop
+            _ignore_late_signals()
         return rc
     except KeyboardInterrupt:            # outside the command's own signal handling
         if early["phase"] != "imports":
-            _ignore_late_signals()
+            if argv is None:
+                _ignore_late_signals()
             if rc is not None:           # after the command had ended: its outcome stands
                 return rc
             print("stopped: interrupted (SIGINT)", file=sys.stderr)
@@ -168,7 +170,8 @@ def main(argv=None) -> int:
 def _ignore_late_signals() -> None:
     """SIGINT and SIGTERM ignored from here on (the process ends within a fraction of a second):
     a signal after the command has written its final status would otherwise end the process
-    with another exit code, or a traceback, than the command's."""
+    with another exit code, or a traceback, than the command's. Only for the process's own
+    command line (``main()`` without ``argv``): a caller of ``main([...])`` keeps its handlers."""
     import signal
     import threading
     if threading.current_thread() is threading.main_thread():
@@ -259,7 +262,8 @@ def _main(argv=None) -> int:
     try:
         with guard:
             rc = args.fn(args)
-            interrupt.ignore_on_exit()    # complete: a signal from here on changes nothing
+            if argv is None:              # the process's own command line: it ends right after,
+                interrupt.ignore_on_exit()    # and a signal from here on changes nothing
             return rc
     except PyidError as exc:
         for line in str(exc).splitlines() or [type(exc).__name__]:   # several problems: one line each

@@ -717,11 +717,21 @@ def test_a_signal_after_the_run_has_finished_does_not_change_its_exit_code(tmp_p
         "        yield\n"
         f"    os.kill(os.getpid(), signal.{sig})\n"
         "it.handle_signals = late\n"
-        f"sys.exit(m.main(['run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']))\n")
+        f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']\n"
+        "sys.exit(m.main())\n")
     p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     assert "stopped" not in p.stderr
     assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
+
+
+def test_main_called_as_a_function_keeps_the_callers_signal_handlers(tmp_path):
+    """pyid.__main__.main([...]) from a program (a test runner, a notebook) leaves SIGINT and
+    SIGTERM as they were: only the command line's own process ignores late signals."""
+    from pyid.__main__ import main
+    before = (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM))
+    assert main(["run", "scenarios/short.yaml", "--out", str(tmp_path / "run"), "--quiet"]) == 0
+    assert (signal.getsignal(signal.SIGINT), signal.getsignal(signal.SIGTERM)) == before
 
 
 def test_a_notebook_ctrl_c_records_the_stop_and_frees_the_folder(tmp_path, monkeypatch):
