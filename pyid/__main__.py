@@ -146,7 +146,17 @@ def main(argv=None) -> int:
         if argv is None:         # the command is complete, its status written: nothing to stop
             _ignore_late_signals()
         return rc
-    except KeyboardInterrupt:            # outside the command's own signal handling
+    except (KeyboardInterrupt, ImportError) as exc:   # outside the command's own handling
+        # a signal inside a C extension's initialisation surfaces as an ImportError
+        # ("initialization failed") raised from the KeyboardInterrupt (or Interrupted)
+        cause = exc if isinstance(exc, KeyboardInterrupt) else _interruption(exc)
+        if cause is None:
+            raise
+        if isinstance(cause, Interrupted):   # the command's own stop, inside an import
+            if argv is None:
+                _ignore_late_signals()
+            print(f"stopped: {cause}", file=sys.stderr)
+            return cause.exit_code
         if early["phase"] != "imports":
             if argv is None:
                 _ignore_late_signals()
@@ -165,6 +175,17 @@ def main(argv=None) -> int:
     finally:
         if prestarted:
             _end_figure_child()
+
+
+def _interruption(exc: BaseException):
+    """The KeyboardInterrupt or Interrupted in ``exc``'s chain of causes, or None."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, (KeyboardInterrupt, Interrupted)):
+            return exc
+        seen.add(id(exc))
+        exc = exc.__cause__ or exc.__context__
+    return None
 
 
 def _ignore_late_signals() -> None:

@@ -54,3 +54,23 @@ def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
         _, err = p.communicate(timeout=60)
         assert p.returncode == 130, (delay, p.returncode, err)
         assert "Traceback" not in err and len(err.strip().splitlines()) == 1, (delay, err)
+
+
+def test_ctrl_c_inside_an_extensions_initialisation_is_one_line(tmp_path):
+    """A Ctrl-C that lands inside a C extension's initialisation reaches us as
+    'ImportError: initialization failed' raised from the KeyboardInterrupt: still one line
+    and exit 130, not a traceback and exit 1."""
+    code = ("import sys, pyid.__main__ as m\n"
+            "def imports():\n"
+            "    try:\n"
+            "        raise KeyboardInterrupt\n"
+            "    except KeyboardInterrupt as exc:\n"
+            "        raise ImportError('initialization failed') from exc\n"
+            "m._import_toolchain = imports\n"
+            f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'o')!r}]\n"
+            "sys.exit(m.main())\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 130, p.stderr
+    assert "Traceback" not in p.stderr and p.stderr.strip().startswith("stopped: interrupted")
+    assert len(p.stderr.strip().splitlines()) == 1
