@@ -144,22 +144,20 @@ def main(argv=None) -> int:
         early["phase"] = "command"
         rc = _main(argv)
         if argv is None:         # the command is complete, its status written: nothing to stop
-            _ignore_late_signals()
-        return rc
+            interrupt.ignore()   # (only the process's own command line: a caller of
+        return rc                # main([...]) keeps its handlers)
     except (KeyboardInterrupt, ImportError) as exc:   # outside the command's own handling
         # a signal inside a C extension's initialisation surfaces as an ImportError
         # ("initialization failed") raised from the KeyboardInterrupt (or Interrupted)
         cause = exc if isinstance(exc, KeyboardInterrupt) else _interruption(exc)
         if cause is None:
             raise
-        if isinstance(cause, Interrupted):   # the command's own stop, inside an import
+        if early["phase"] != "imports" or isinstance(cause, Interrupted):
             if argv is None:
-                _ignore_late_signals()
-            print(f"stopped: {cause}", file=sys.stderr)
-            return cause.exit_code
-        if early["phase"] != "imports":
-            if argv is None:
-                _ignore_late_signals()
+                interrupt.ignore()
+            if isinstance(cause, Interrupted):   # the command's own stop, inside an import
+                print(f"stopped: {cause}", file=sys.stderr)
+                return cause.exit_code
             if rc is not None:           # after the command had ended: its outcome stands
                 return rc
             print("stopped: interrupted (SIGINT)", file=sys.stderr)
@@ -186,18 +184,6 @@ def _interruption(exc: BaseException):
         seen.add(id(exc))
         exc = exc.__cause__ or exc.__context__
     return None
-
-
-def _ignore_late_signals() -> None:
-    """SIGINT and SIGTERM ignored from here on (the process ends within a fraction of a second):
-    a signal after the command has written its final status would otherwise end the process
-    with another exit code, or a traceback, than the command's. Only for the process's own
-    command line (``main()`` without ``argv``): a caller of ``main([...])`` keeps its handlers."""
-    import signal
-    import threading
-    if threading.current_thread() is threading.main_thread():
-        for sig in (signal.SIGINT, signal.SIGTERM):
-            signal.signal(sig, signal.SIG_IGN)
 
 
 def _early_sigterm(early: dict):

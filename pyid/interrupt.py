@@ -22,7 +22,8 @@ import threading
 
 from .errors import Interrupted
 
-__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "Interrupted"]
+__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "ignore", "ignore_on_exit",
+           "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
 
@@ -68,10 +69,21 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     try:
         yield
     finally:
-        keep = _sig.get("ignore_on_exit")
-        for s, h in old.items():
-            signal.signal(s, signal.SIG_IGN if keep else h)
+        if _sig["ignore_on_exit"]:
+            ignore(tuple(old))
+        else:
+            for s, h in old.items():
+                signal.signal(s, h)
         _sig.update(fired=None, defer=0, pending=None, ignore_on_exit=False)   # nothing carries over
+
+
+def ignore(signals=(signal.SIGINT, signal.SIGTERM)) -> None:
+    """Ignore the signals from here on (in the main thread; elsewhere nothing): for a process
+    whose command is complete, its final status written, and that ends right after, so that a
+    late signal does not change its exit code (or print a traceback)."""
+    if threading.current_thread() is threading.main_thread():
+        for s in signals:
+            signal.signal(s, signal.SIG_IGN)
 
 
 def ignore_on_exit() -> None:

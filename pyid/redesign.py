@@ -344,8 +344,10 @@ def _exact_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed) -> lis
 
 def _decide(value, margin, bound):
     """True / False: value <= bound whatever the error within margin; None: undecided."""
-    if not np.isfinite(value) or not np.isfinite(margin):
-        return None if not np.isfinite(margin) else bool(value <= bound)
+    if not np.isfinite(margin):
+        return None
+    if not np.isfinite(value):
+        return bool(value <= bound)
     if value + margin <= bound:
         return True
     if value - margin > bound:
@@ -464,19 +466,26 @@ def _screened(search, *args, **kwargs):
         return _NOT_SCREENED
 
 
+def _exact_prediction(a, b, mu, phi_i, o, Ts, limits, r, r0, r1, t_step, steps):
+    """The exact path's DesignChoice (predictions on the model loop) of one grid point of rule
+    zero_overshoot, or None when its design, or its discretisation, fails."""
+    try:                            # a design, or its discretisation, that fails is no candidate
+        ctrl = lq_design(a, b, mu, phi_i, -o)
+        return DesignChoice(ctrl, *_predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps))
+    except DesignError:
+        return None
+
+
 def _exact_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_ov):
     """Rule zero_overshoot on one grid, every point on the exact path: the first grid point
     with the shortest predicted settling among those within the overshoot bound, or None."""
     best = None
     for o in obs:
         screening.STATS["exact"] += 1
-        try:                        # a design, or its discretisation, that fails is no candidate
-            ctrl = lq_design(a, b, mu, phi_i, -o)
-            ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
-        except DesignError:
-            continue
-        if ov <= max_ov and (best is None or st < best.predicted_settling_s):
-            best = DesignChoice(ctrl, ov, st)
+        c = _exact_prediction(a, b, mu, phi_i, o, Ts, limits, r, r0, r1, t_step, steps)
+        if c is not None and c.predicted_overshoot_pct <= max_ov and (
+                best is None or c.predicted_settling_s < best.predicted_settling_s):
+            best = c
     return best
 
 
@@ -491,29 +500,26 @@ def _screened_fastest(a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps
     if vals is None:
         return _NOT_SCREENED
     ov, dov, st, sure = vals
+    point = (Ts, limits, r, r0, r1, t_step, steps)
     best, best_st, best_exact = None, None, None
     for j, o in enumerate(obs):
         d = _decide(ov[j], dov[j], max_ov) if g.ok[j] and L.ok[j] and sure[j] else None
         if d is None:                        # on the exact path
             screening.STATS["exact"] += 1
-            try:
-                ctrl = lq_design(a, b, mu, phi_i, -o)
-                ov_j, st_j = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
-            except DesignError:
-                continue
-            if ov_j <= max_ov and (best is None or st_j < best_st):
-                best, best_st, best_exact = j, st_j, DesignChoice(ctrl, ov_j, st_j)
+            c = _exact_prediction(a, b, mu, phi_i, o, *point)
+            if c is not None and c.predicted_overshoot_pct <= max_ov and (
+                    best is None or c.predicted_settling_s < best_st):
+                best, best_st, best_exact = j, c.predicted_settling_s, c
             continue
         screening.STATS["screened"] += 1
         if d and (best is None or st[j] < best_st):
             best, best_st, best_exact = j, float(st[j]), None
     if best is None or best_exact is not None:
         return best_exact
-    ctrl = lq_design(a, b, mu, phi_i, -obs[best])
-    ov_b, st_b = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)
-    if not (ov_b <= max_ov and st_b == best_st):
+    c = _exact_prediction(a, b, mu, phi_i, obs[best], *point)
+    if c is None or not (c.predicted_overshoot_pct <= max_ov and c.predicted_settling_s == best_st):
         raise _ScreenMiss(f"screen and exact path disagree at phi {phi_i:g}, observer {obs[best]:g}")
-    return DesignChoice(ctrl, ov_b, st_b)
+    return c
 
 
 def _observer_grid(a, b, mu, phi_i, grid):

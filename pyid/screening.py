@@ -38,6 +38,7 @@ about the same as before.
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -150,9 +151,7 @@ def design_grid(a, b, mu: float, phi: float, obs, Ts: float, limits) -> DesignGr
     J = obs.size
     # m1 = (s + o)^n, c = m1 m2
     k = np.arange(n + 1)
-    binom = np.array([float(np.prod(np.arange(n - i + 1, n + 1)) / np.prod(np.arange(1, i + 1)))
-                      for i in k])
-    m1 = binom * obs[:, None] ** k
+    m1 = np.array([math.comb(n, i) for i in k], float) * obs[:, None] ** k
     c = _conv_rows(m1, m2)                                           # (J, 2n + 2)
     nx = ny = n + 1
     nrows = 2 * n + 2

@@ -80,11 +80,16 @@ def _simple_poles(a):
     """The roots of a when they are nonzero and well separated (a relative gap above 1e-3, so
     the partial-fraction expansion is accurate), else None."""
     p = _roots(a)
+    return p if _separated(p) else None
+
+
+def _separated(p) -> bool:
+    """The roots p are nonzero and well separated: a relative gap above 1e-3."""
     if not p.size or not np.all(p != 0):
-        return None
+        return False
     gaps = np.abs(p[:, None] - p[None, :])
     np.fill_diagonal(gaps, np.inf)
-    return p if np.min(gaps) > 1e-3 * np.max(np.abs(p)) else None
+    return bool(np.min(gaps) > 1e-3 * np.max(np.abs(p)))
 
 
 def _roots(a) -> np.ndarray:
@@ -259,8 +264,8 @@ def _theta_denominator(theta, nq: int) -> np.ndarray:
 def _modes(theta, nq: int):
     """V's poles for theta, one of each conjugate pair (Im > 0, weight 2) and the real ones
     (weight 1): (p, weight, d = a'(p), sigma = a''(p) / (2 a'(p))), the products and sums over
-    all n + 1 poles; None when they are not finite, nonzero and well separated (the criterion
-    of :func:`_simple_poles`)."""
+    all n + 1 poles; None when they are not finite, nonzero and well separated
+    (:func:`_separated`, as :func:`_simple_poles`)."""
     ps, wt = [], []
     for k in range(nq):
         w, zeta = np.exp(theta[2 * k]), np.exp(theta[2 * k + 1])
@@ -276,14 +281,10 @@ def _modes(theta, nq: int):
         wt.append(1.0)
     p, wt = np.array(ps), np.array(wt)
     full = np.r_[p, np.conj(p[wt == 2.0])]
-    if not (np.all(np.isfinite(full)) and np.all(full != 0)):
+    if not (np.all(np.isfinite(full)) and _separated(full)):
         return None
     D = p[:, None] - full[None, :]
     own = np.arange(p.size)
-    gaps = np.abs(full[:, None] - full[None, :])
-    np.fill_diagonal(gaps, np.inf)
-    if not np.min(gaps) > 1e-3 * np.max(np.abs(full)):
-        return None
     D[own, own] = 1.0
     inv = 1.0 / D
     inv[own, own] = 0.0
