@@ -145,7 +145,8 @@ def main(argv=None) -> int:
         rc = _main(argv)
         if argv is None:         # the command is complete, its status written: nothing to stop
             interrupt.ignore()   # (only the process's own command line: a caller of
-        return rc                # main([...]) keeps its handlers)
+            _end_now(rc)         # main([...]) keeps its handlers, and its interpreter)
+        return rc
     except (KeyboardInterrupt, ImportError) as exc:   # outside the command's own handling
         # a signal inside a C extension's initialisation surfaces as an ImportError
         # ("initialization failed") raised from the KeyboardInterrupt (or Interrupted)
@@ -173,6 +174,27 @@ def main(argv=None) -> int:
     finally:
         if prestarted:
             _end_figure_child()
+
+
+def _end_now(rc: int) -> None:
+    """End the command line's process now with exit code ``rc``, skipping the interpreter's
+    shutdown (0.1 s of module and object teardown with numpy, scipy and fmpy loaded): the
+    standard streams are flushed and the exit functions run (the figure and writer children are
+    ended, logging flushed) as at a normal exit; every file of the run is closed by then. Only
+    when nothing else could still need the interpreter: another non-daemon thread is alive, or a
+    stream cannot be flushed (a closed pipe), and the normal exit happens instead."""
+    import atexit
+    import threading
+    if any(t is not threading.current_thread() and t.is_alive() and not t.daemon
+           for t in threading.enumerate()):
+        return
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):
+        return
+    atexit._run_exitfuncs()
+    os._exit(rc)
 
 
 def _interruption(exc: BaseException):

@@ -186,7 +186,13 @@ def baselines_ms_per_record(repeats=5):
 
 
 def scenario_process_s(repeats=3) -> dict:
-    """The whole ``python -m pyid run scenarios/paper.yaml`` process, figures included [s]."""
+    """The whole ``python -m pyid run scenarios/paper.yaml`` process, figures included [s].
+
+    The package's bytecode is compiled first (:func:`compile_package`): the state of any
+    Python that writes bytecode after its first run, and of an installed copy (pip compiles
+    it). Without it a machine with PYTHONDONTWRITEBYTECODE set compiles every module of the
+    package from source in every process (about 0.1 s here)."""
+    compile_package()
     out = []
     with tempfile.TemporaryDirectory() as tmp:
         for rep in range(repeats):
@@ -196,6 +202,15 @@ def scenario_process_s(repeats=3) -> dict:
                            stdout=subprocess.DEVNULL)
             out.append(time.perf_counter() - t0)
     return _stats(out)
+
+
+def compile_package() -> bool:
+    """Compile the bytecode of the package's modules where it is missing or stale (as Python
+    does on import when it may write bytecode); False when it cannot be written (a read-only
+    install), and the processes then compile in memory as before."""
+    import compileall
+    return bool(compileall.compile_dir(str(Path(__file__).resolve().parent), quiet=1,
+                                       maxlevels=0))
 
 
 def _variant_setup(horizon: float | None = None):
@@ -337,6 +352,7 @@ def _machine() -> dict:
         pass
     return {"python": platform.python_version(), "processor": platform.processor() or model,
             "cpu_model": model, "cores": os.cpu_count(), "system": platform.platform(),
+            "writes_bytecode": not sys.flags.dont_write_bytecode,
             "load_average_start": list(os.getloadavg()) if hasattr(os, "getloadavg") else None}
 
 

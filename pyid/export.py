@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__, export_c
+from . import __version__
 from .controller import DiscreteController, discretise
 from .design import Controller
 from .errors import ExportError, PyidError
@@ -410,6 +410,7 @@ def _guid(parts: list[str]) -> str:
 
 def _fmu_layout(fmi: str, info: dict, rec: dict, dc, N, P, A) -> dict:
     """{path inside the FMU: text} of the source tree (the binary is added by the build)."""
+    from . import export_c       # (xml.sax.saxutils imports urllib and ssl: not at a run's end)
     values = {"NX": str(dc.n), "TS": _lit(rec["Ts"]), "N": _vec(N), "P": _vec(P), "A": _vec(A),
               "Y_OP": _lit(rec["y_op"]), "U_OP": _lit(rec["u_op"]), "U_MIN": _lit(rec["range"][0]),
               "U_MAX": _lit(rec["range"][1])}

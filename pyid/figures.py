@@ -87,7 +87,8 @@ try:                          # PYID_FIGURE_PROCESSES=1: every figure in this pr
 except ValueError:
     pass
 if PARALLEL > 1:
-    import ctypes, warnings
+    import ctypes, gc, warnings
+    gc.freeze()               # what the forks inherit is never scanned by their collector
     warnings.filterwarnings("ignore", message=".*fork.*", category=DeprecationWarning)
     _libc = ctypes.CDLL(None)
 running, errors = {}, []
@@ -115,6 +116,8 @@ def draw(key, fn, *args):
     if pid == 0:
         code = 1
         try:
+            gc.disable()       # one figure and out: no collection (it would touch, and so copy,
+                               # the inherited pages)
             _libc.prctl(1, signal.SIGKILL)            # PR_SET_PDEATHSIG: never outlive the worker
             if os.getppid() == parent:
                 fn(*args)
@@ -131,10 +134,11 @@ while True:
             continue
     else:
         data = jobs.get()
-    if data is None:
-        while running:
-            reap(True)
-        break
+    if data is None:          # the end of the input: every figure is written; end now (an
+        while running:        # interpreter's shutdown with matplotlib loaded takes 0.1-0.2 s,
+            reap(True)        # which the run would wait for)
+        out.flush()
+        os._exit(0)
     msg = pickle.loads(data)
     if msg[0] == "sync":
         while running:

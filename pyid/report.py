@@ -94,7 +94,7 @@ def _fig_loop(d: Path, est, y_op: float, u_op: float, sc=None) -> str:
     ax1.set_ylabel(_label(sc.plant.output, "output, user units") if sc else "output")
     ax1.legend(fontsize=8)
     ax1.set_title(f"Estimation {est.index}: overshoot {est.overshoot_pct:.1f} %, "
-                  f"settling {est.settling_time_s:.0f} s")
+                  f"settling {est.settling_time_s:.0f} s", y=1.0)
     ax2.step(df["t"], df["u"], where="post", label="plant loop")
     ax2.step(ml.t, ml.u + u_op, "--", where="post", label="model loop")
     ax2.set_ylabel(_label(sc.plant.input, "input, user units") if sc else "input")

@@ -203,3 +203,27 @@ def test_a_stuck_figure_worker_does_not_hang_the_run(tmp_path, monkeypatch, stop
     assert worker.proc.poll() is not None
     for f in names + ["nR_iterations.png", "J_delta.png", "campaign.png"]:
         assert (out / f).stat().st_size > 1000
+
+
+def test_a_worker_that_finished_its_figures_ends_by_itself_with_status_0(tmp_path, monkeypatch):
+    """At the end of its input the child ends at once (os._exit after its last figure, no
+    interpreter shutdown for the run to wait for: an exit function registered in the child
+    never runs): status 0, not killed by the run."""
+    site = tmp_path / "site"
+    site.mkdir()
+    marker = tmp_path / "shutdown-ran"
+    (site / "sitecustomize.py").write_text(
+        f"import atexit\natexit.register(lambda: open({str(marker)!r}, 'w').close())\n")
+    monkeypatch.setenv("PYTHONPATH", str(site))
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
+    est = pyid.run_experiment(sc, tmp_path / "run", progress=False)
+    worker = FigureWorker(sc.operating_point.y)
+    out = tmp_path / "out"
+    out.mkdir()
+    worker.loop(out, est[0], 1.5, sc)
+    worker.summary(out, est)
+    assert worker.finish(out, sc, est, 1.5) == ["estimation_1_loops.png"]
+    assert worker.proc.returncode == 0
+    assert not marker.exists()
+    for f in ("estimation_1_loops.png", "nR_iterations.png", "J_delta.png", "campaign.png"):
+        assert (out / f).stat().st_size > 1000

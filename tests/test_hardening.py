@@ -756,3 +756,58 @@ def test_a_notebook_ctrl_c_records_the_stop_and_frees_the_folder(tmp_path, monke
     assert not (tmp_path / ".lock").exists()
     monkeypatch.setattr(ex, "identify", real)
     assert len(pyid.run_experiment(sc, tmp_path, progress=False)) == 2
+
+
+def test_the_command_line_ends_its_process_after_flushing_and_running_the_exit_functions(monkeypatch):
+    """main() without argv ends the process with os._exit(rc) once the command is complete (no
+    interpreter shutdown), after the streams are flushed and the exit functions have run; not
+    while another non-daemon thread is alive, nor when a stream cannot be flushed."""
+    import atexit
+    import threading
+    import pyid.__main__ as m
+    calls = []
+
+    class Exit(Exception):
+        pass
+
+    def fake_exit(rc):
+        calls.append(("exit", rc))
+        raise Exit
+    monkeypatch.setattr(m.os, "_exit", fake_exit)
+    monkeypatch.setattr(atexit, "_run_exitfuncs", lambda: calls.append(("atexit",)))
+    with pytest.raises(Exit):
+        m._end_now(3)
+    assert calls == [("atexit",), ("exit", 3)]
+
+    calls.clear()
+    stop = threading.Event()
+    t = threading.Thread(target=stop.wait)            # a user's non-daemon thread
+    t.start()
+    try:
+        m._end_now(0)                                 # returns: the normal exit joins it
+    finally:
+        stop.set()
+        t.join()
+    assert calls == []
+
+    class Broken:
+        def flush(self):
+            raise BrokenPipeError(32, "Broken pipe")
+    monkeypatch.setattr(m.sys, "stdout", Broken())
+    m._end_now(0)
+    assert calls == []
+
+
+def test_the_command_line_process_writes_everything_before_it_ends(tmp_path):
+    """The ended-early process (os._exit) loses nothing: every line of output through a pipe,
+    the exit code, the finished status and every figure."""
+    p = subprocess.run([sys.executable, "-m", "pyid", "run", "scenarios/short.yaml", "--out",
+                        str(tmp_path / "run")], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines()[-1].startswith(f"results in {tmp_path / 'run'}/")
+    assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
+    for f in ("campaign.png", "estimation_1_loops.png", "nR_iterations.png", "J_delta.png"):
+        assert (tmp_path / "run" / f).stat().st_size > 1000
+    p = subprocess.run([sys.executable, "-m", "pyid", "run", str(tmp_path / "missing.yaml")],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2 and p.stderr.startswith("error: ") and "missing.yaml" in p.stderr
