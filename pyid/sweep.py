@@ -31,6 +31,7 @@ report.md says it was interrupted and by which signal).
 """
 from __future__ import annotations
 
+import csv
 import hashlib
 import io
 import json
@@ -425,6 +426,9 @@ def check_workers(n, origin: str = "workers", warn: bool = True) -> int:
     return int(n)
 
 
+# how old the client's view of the workers (their slots) may be when no task was lost [s]
+INFO_INTERVAL_S = 0.5
+
 # a worker death fails its variant at once (run_sweep resubmits it once)
 LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
 
@@ -611,8 +615,30 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
 
 
 def _append_csv(csv_path: Path, row: dict) -> None:
-    pd.DataFrame([row]).reindex(columns=_columns(row)).to_csv(
-        csv_path, mode="a", header=not csv_path.exists(), index=False)
+    """One row of sweep.csv (the header first when the file is new), as pandas' to_csv of the
+    one-row table writes it (tests/test_sweep.py compares them byte for byte), without building
+    a DataFrame per row: 1 ms of the client's CPU per variant, which a sweep on as many workers
+    as cores takes from the workers."""
+    cols = _columns(row)
+    new = not csv_path.exists()
+    with open(csv_path, "a", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        if new:
+            w.writerow(cols)
+        w.writerow([_csv_cell(row.get(c)) for c in cols])
+
+
+def _csv_cell(v) -> str:
+    """A value as pandas' to_csv writes it: missing and NaN empty, floats by repr."""
+    if v is None:
+        return ""
+    if isinstance(v, (bool, np.bool_)):
+        return str(bool(v))
+    if isinstance(v, (float, np.floating)):
+        return "" if v != v else repr(float(v))
+    if isinstance(v, (int, np.integer)):
+        return str(int(v))
+    return str(v)
 
 
 def _table(rows: dict) -> pd.DataFrame:
@@ -643,7 +669,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                              key=f"{spec.name}-variant-{name}-{run_id}-{attempts[name]}", pure=False)
 
     # At most as many variants in the cluster as it has worker threads (counted again as workers
-    # come and go): a worker that dies takes only the variant it runs with it, never queued ones,
+    # come and go: at once after a lost task, else every INFO_INTERVAL_S): a worker that dies takes only the variant it runs with it, never queued ones,
     # whatever the scheduler's queuing settings; a late worker's threads open more slots.
     queue = list(todo)
     pending: dict = {}
@@ -654,7 +680,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
             n = queue.pop(0)
             pending[submit(n)] = n
 
-    info = _scheduler_info(client)
+    info, info_t, lost = _scheduler_info(client), time.monotonic(), False
     fill(info)
     n_total = len([n for n in jobs if n != "nominal"])
     bar = None
@@ -688,6 +714,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     else:
                         exc = fut.exception()
                     deaths[name] += 1
+                    lost = True
                     if deaths[name] < 2:             # once more, on another (or a fresh) worker
                         queue.insert(0, name)
                         continue
@@ -709,7 +736,11 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     if bar is not None:
                         bar.set_postfix(failed=failed, refresh=False)
                         bar.update(1)
-            info = _scheduler_info(client)
+            # the workers (their slots) again after a lost task at once, else at most every
+            # INFO_INTERVAL_S: the call is a round trip to the scheduler, 1.5 ms of the client's
+            # CPU per variant when made after every result
+            if lost or time.monotonic() - info_t >= INFO_INTERVAL_S:
+                info, info_t, lost = _scheduler_info(client), time.monotonic(), False
             if time.monotonic() - last_check > 2.0:       # workers that joined since
                 last_check = time.monotonic()
                 new = set(info["workers"]) - checked
@@ -769,7 +800,7 @@ def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
     return EXIT_OK
 
 
-def bench_speedup(variants: int = 20, repeats: int = 2) -> dict:
+def bench_speedup(variants: int = 20, repeats: int = 3) -> dict:
     """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand,
     the client's report imports done once before: both timings then pay the same); the ratio
     is taken per repeat, alternating the order. 20 variants: the size of the smallest sweep of

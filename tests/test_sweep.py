@@ -367,3 +367,29 @@ def test_output_folder_that_is_a_file_is_one_line_error_before_any_work(tmp_path
     with pytest.raises(SweepError, match=r"^sweep: the output folder .*afile is a file$"):
         run_sweep(sweep_file(tmp_path), tmp_path / "afile", workers=1, progress=False)
     assert (tmp_path / "afile").read_text() == "keep"
+
+
+def test_sweep_csv_rows_are_written_as_pandas_writes_them(tmp_path):
+    """sweep.csv is appended per variant with the csv module; its bytes are those of pandas'
+    to_csv of each one-row table (header once), for ok and failed rows, numpy and Python
+    scalars, inf and NaN, missing columns, and text that needs quoting."""
+    import numpy as np
+    from pyid.sweep import _append_csv, _columns
+    ok = {"variant": 0, "param_k": np.float64(1.0370000000000001), "param_alpha": 0.95, "status": "ok",
+          "stable": np.bool_(True), "settled": False, "tail_error": 1e-17, "overshoot_pct": 12.0,
+          "settling_time_s": float("inf"), "J_delta": np.float64(7.178), "J_delta_first": 1021.3,
+          "paper_shape": True, "estimations": np.int64(3), "overshoot_first": -0.0,
+          "overshoot_later_max": float("nan"), "settling_time_first": 1.5e16,
+          "model_num": "-0.006667", "model_den": "1 0.003333", "noise_seed": 7, "error": "",
+          "wall_s": 0.2931, "worker": "tcp://127.0.0.1:1", "attempts": 1}
+    failed = {"variant": 1, "param_k": 1.1, "param_alpha": 0.9, "noise_seed": 8, "status": "failed",
+              "stable": False, "settled": False, "paper_shape": False,
+              "error": 'PlantError: fmi2DoStep failed, "status 3"\nat t = 12 s', "traceback": "x",
+              "wall_s": 0.01}
+    ref = tmp_path / "pandas.csv"
+    for row in (ok, failed, dict(ok, variant=2, J_delta=None, error="a, b")):
+        _append_csv(tmp_path / "sweep.csv", row)
+        pd.DataFrame([row]).reindex(columns=_columns(row)).to_csv(
+            ref, mode="a", header=not ref.exists(), index=False)
+    assert (tmp_path / "sweep.csv").read_bytes() == ref.read_bytes()
+    assert len(pd.read_csv(tmp_path / "sweep.csv")) == 3
