@@ -31,6 +31,7 @@ report.md says it was interrupted and by which signal).
 """
 from __future__ import annotations
 
+import copy
 import csv
 import hashlib
 import io
@@ -429,8 +430,11 @@ def check_workers(n, origin: str = "workers", warn: bool = True) -> int:
 # how old the client's view of the workers (their slots) may be when no task was lost [s]
 INFO_INTERVAL_S = 0.5
 
-# a worker death fails its variant at once (run_sweep resubmits it once)
-LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0}
+# a worker death fails its variant at once (run_sweep resubmits it once); no statistical
+# profiler in the workers: sampling the running variant every 10 ms made it 25 % slower
+# (docs/deployment.md, section 2)
+LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0,
+                          "distributed.worker.profile.enabled": False}
 
 
 def local_cluster(n_workers: int):
@@ -441,9 +445,11 @@ def local_cluster(n_workers: int):
     from dask.distributed import LocalCluster
     n_workers = check_workers(n_workers, warn=False)
     with dask.config.set(LOCAL_SCHEDULER_CONFIG):
+        # this configuration given to each nanny too: a worker the cluster starts later (a
+        # nanny made again after one died) gets the same, whatever this process's is by then
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
                             host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40,
-                            env=WORKER_ENV)
+                            env=WORKER_ENV, config=copy.deepcopy(dask.config.config))
 
 
 def scheduler_address(spec: SweepSpec) -> tuple[Optional[str], str]:

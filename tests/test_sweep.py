@@ -393,3 +393,34 @@ def test_sweep_csv_rows_are_written_as_pandas_writes_them(tmp_path):
             ref, mode="a", header=not ref.exists(), index=False)
     assert (tmp_path / "sweep.csv").read_bytes() == ref.read_bytes()
     assert len(pd.read_csv(tmp_path / "sweep.csv")) == 3
+
+
+def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
+    """Sampling the running variant every 10 ms made it 25 % slower (docs/deployment.md): the
+    local cluster's workers run without it, a worker that replaces a dead one too (it came
+    back with the profiler on when only this process's configuration was set); the docs'
+    environment setting turns it off as well."""
+    import os
+    import subprocess
+    import sys
+    import time
+    import dask
+    from dask.distributed import Client
+
+    def enabled(c):
+        return set(c.run(lambda: dask.config.get("distributed.worker.profile.enabled")).values())
+    with local_cluster(1) as cluster, Client(cluster) as c:
+        assert enabled(c) == {False}
+        old = list(c.scheduler_info()["workers"])
+        with pytest.raises(Exception):
+            c.run(lambda: os._exit(1))                      # the worker dies; its nanny restarts it
+        deadline = time.monotonic() + 60
+        while set(c.scheduler_info()["workers"]) in (set(), set(old)) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert set(c.scheduler_info()["workers"]) - set(old)
+        assert enabled(c) == {False}
+    out = subprocess.run([sys.executable, "-c", "import dask, distributed; print(dask.config.get("
+                          "'distributed.worker.profile.enabled'))"], capture_output=True, text=True,
+                         env=dict(os.environ, DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False"),
+                         check=True).stdout.strip()
+    assert out == "False"

@@ -36,7 +36,9 @@ def env_for(tmp: Path, **extra) -> dict:
     env.update({"TMPDIR": str(tmp), "OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1",
                 # the deployment docs' scheduler setting: a worker death fails its variant at
                 # once (the client resubmits it once)
-                "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0"}, **extra)
+                "DASK_DISTRIBUTED__SCHEDULER__ALLOWED_FAILURES": "0",
+                # and the workers' (no statistical profiler)
+                "DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED": "False"}, **extra)
     return env
 
 
