@@ -33,7 +33,9 @@ GOALS = {"scenario_process_s": ("<=", 1.5), "variant_s": ("<=", 0.4),
          "identification_ms_per_iteration": ("<=", 2.0), "sweep_speedup_2_workers": (">=", 1.9),
          "variant_cost_doubling_ratio": ("<=", 2.2)}
 DESCRIPTION = {
-    "scenario_process_s": "`python -m pyid run scenarios/paper.yaml` as a subprocess, figures included [s]",
+    "scenario_process_s": "`python -m pyid run scenarios/paper.yaml` as a subprocess, figures included, "
+                          "the package's bytecode compiled (machine.writes_bytecode: whether this "
+                          "Python would have written it itself) [s]",
     "variant_s": "one variant of scenarios/robustness.yaml in a warm worker (no figures) [s]",
     "closed_loop_ratio": "closed-loop step (batched identifier, writer process) / bare fmpy step, same FMU, same repeat",
     "closed_loop_per_step_ratio": "closed-loop step in per-step mode (identifier block=1, recorder inline) / bare step",

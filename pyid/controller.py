@@ -29,7 +29,13 @@ from .design import Controller
 from .errors import DesignError
 from .interop import is_tf, make_tf, tf_pair
 
-__all__ = ["DiscreteController", "discretise"]
+__all__ = ["DiscreteController", "discretise", "MAX_GROWTH"]
+
+# the largest Re(pole) * Ts of a controller pole that discretise accepts: an unstable pole
+# beyond it makes the discrete controller grow by more than e^36 (4e15, 1/eps of a double)
+# per sample: its coefficients span more than double precision holds, and its output is
+# useless for any plant
+MAX_GROWTH = 36.0
 
 
 @dataclass
@@ -180,7 +186,8 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     ------
     DesignError
         q/p not strictly proper, bad ``Ts`` or limits, anti-windup roots that are missing,
-        of the wrong number or not stable.
+        of the wrong number or not stable; an unstable controller pole p with
+        Re(p) Ts > :data:`MAX_GROWTH`, or a ZOH equivalent that is not finite.
 
     Examples
     --------
@@ -209,6 +216,12 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     n = poly.degree(p)
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
+    poles = np.roots(p)
+    if poles.size and np.all(np.isfinite(poles)) and np.max(poles.real) * Ts > MAX_GROWTH:
+        worst = poles[np.argmax(poles.real)]
+        raise DesignError(f"discretise: controller pole {worst:.4g} at Ts = {Ts:g} s grows by "
+                          f"e^{worst.real * Ts:.4g} per sample (more than e^{MAX_GROWTH:g}): the "
+                          "controller is unstable far beyond what this sampling period can hold")
     try:
         with np.errstate(all="ignore"):
             num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")

@@ -562,8 +562,15 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
         phi_i = phi_next                       # decided from the last record (evidence_phi)
     else:
         phi_i = phi / factor ** (redesign_index - 1)
-    for _ in range(21):
-        obs = _observer_grid(a, b, mu, phi_i, grid)
+    for k in range(21):
+        try:
+            obs = _observer_grid(a, b, mu, phi_i, grid)
+        except DesignError as exc:
+            if k == 0:
+                raise
+            raise DesignError(f"no design with predicted overshoot <= {max_overshoot_pct} % for "
+                              f"model {b}/{a}: none up to phi {phi_i / factor:g}, and at phi "
+                              f"{phi_i:g} {exc}") from exc
         args = (a, b, mu, phi_i, obs, Ts, limits, r, r0, r1, t_step, steps, max_overshoot_pct)
         best = _screened(_screened_fastest, *args) if SCREEN else _NOT_SCREENED
         if best is _NOT_SCREENED:

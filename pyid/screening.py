@@ -45,7 +45,7 @@ import numpy as np
 import scipy.linalg
 
 from . import lti, poly
-from .controller import _aw_polynomial
+from .controller import MAX_GROWTH, _aw_polynomial
 from .design import ROOT_TOL, _lq_poles
 from .model_loop import plant_ss
 
@@ -194,6 +194,17 @@ def design_grid(a, b, mu: float, phi: float, obs, Ts: float, limits) -> DesignGr
     A_z = _aw_polynomial(poly.roots(m2), float(Ts))
     Ge, Gv = np.full((J, m), np.nan), np.full((J, m), np.nan)
     rows = np.flatnonzero(ok)
+    if rows.size:                  # discretise's refusal of too fast unstable controller poles
+        cp = np.zeros((rows.size, m, m))
+        cp[:, 0, :] = -p[rows, 1:] / p[rows, :1]
+        cp[:, np.arange(1, m), np.arange(m - 1)] = 1.0
+        with np.errstate(all="ignore"):
+            growth = np.max(np.linalg.eigvals(cp).real, axis=1) * Ts
+        if np.any(np.abs(growth - MAX_GROWTH) <= 1e-9 * MAX_GROWTH):
+            raise ValueError("a controller pole at discretise's growth limit: the exact path decides")
+        fast = growth > MAX_GROWTH
+        ok[rows[fast]] = False
+        rows = rows[~fast]
     if rows.size:
         E = np.zeros((rows.size, m + 1, m + 1))
         E[:, 0, :m] = -p[rows, 1:]

@@ -35,3 +35,24 @@ def test_saturation_and_anti_windup():
         dc2.step(10.0, 0.0)
     back = [dc2.step(-10.0, 0.0) for _ in range(300)]
     assert max(back) == 0.8          # the integrator was not wound past the limit
+
+
+def test_a_controller_pole_growing_beyond_double_precision_per_sample_is_refused():
+    """An unstable controller pole p with Re(p) Ts > MAX_GROWTH (36: e^36 = 4e15 per sample) is
+    a DesignError naming it, not a controller with coefficients near 1e301 (a probe's pole +700
+    at Ts = 1 s passed); below the limit, the same controller is discretised."""
+    import control
+    import pytest
+    from pyid.controller import MAX_GROWTH
+    from pyid.errors import DesignError
+    for pole, Ts, refused in [(700.0, 1.0, True), (37.0, 1.0, True), (35.0, 1.0, False),
+                              (700.0, 0.01, False)]:
+        tf = control.tf([1.0], list(np.poly([pole, -0.01])))
+        if refused:
+            with pytest.raises(DesignError, match=rf"controller pole {pole:.4g}\S* at Ts = {Ts:g} s "
+                                                  rf"grows by e\^{pole * Ts:.4g} per sample"):
+                discretise(tf, Ts, aw_roots=[-0.01, -0.02])
+        else:
+            dc = discretise(tf, Ts, aw_roots=[-0.01, -0.02])
+            assert np.all(np.isfinite(dc.Ge)) and np.max(np.abs(dc.Ge + dc.Gv)) < 1e16
+    assert MAX_GROWTH == 36.0

@@ -287,8 +287,11 @@ _FOURTH = dict(a=[1.0, 1.2515743525216048, 0.46089808734749543, 0.06150848433796
 @pytest.mark.parametrize("rule", ["zero_overshoot", "evidence", "model_aware"])
 def test_designs_whose_discretisation_overflows_are_skipped_on_both_paths(rule, exact_and_screened):
     """A fourth-order model whose grid holds designs with fast unstable controller poles: their
-    ZOH overflows. Such a design is no candidate (the exact path used to crash on it, the screen
-    too); both paths return the same choice."""
+    ZOH overflows, or grows by more than e^36 per sample (discretise's MAX_GROWTH). Such a design
+    is no candidate on either path (the exact path used to crash on the first kind, and chose
+    one of the second: a controller pole growing by e^142 per sample, with a predicted settling
+    of one sample); both paths fail the same way, saying that no design was found (or, under
+    model_aware, that the history's controller is such a design)."""
     a, b = np.array(_FOURTH["a"]), np.array(_FOURTH["b"])
     Ts, N = 5.625152145210887, 484
     r = np.where(np.arange(N) >= 10, 1.0, 0.0)
@@ -301,15 +304,19 @@ def test_designs_whose_discretisation_overflows_are_skipped_on_both_paths(rule, 
         kw.update(validation=M, common=(1.0, 1.0),
                   history=[Outcome(c1, M, 300.0, 12.0, 100.0), Outcome(c1, M, 200.0, 0.0, 7.0, 190.0)])
     want, got = exact_and_screened(lambda: choose_design(a, b, **kw))
-    assert not isinstance(want, Exception)
+    # model_aware: the history's own controller (c1) is such a design, and says so
+    why = "grows by e^" if rule == "model_aware" else "no design"
+    assert isinstance(want, DesignError) and why in str(want), want
     _same(want, got)
 
 
 def test_a_discretisation_that_overflows_is_a_design_error():
-    """A design with a controller pole at +1090 1/s, at Ts = 5.6 s: exp(6000) overflows."""
+    """A design with a controller pole at +1090 1/s, at Ts = 5.6 s: exp(6000) would overflow;
+    discretise refuses it by its growth per sample, before the exponential."""
     C = lq_design(np.array(_FOURTH["a"]), np.array(_FOURTH["b"]), 1.0, 2.7131373166858364e-06,
                   -6.989612463117728)
-    with pytest.raises(DesignError, match="ZOH equivalent .* is not finite"):
+    with pytest.raises(DesignError, match=r"controller pole 1090\S* at Ts = 5.62515 s grows by "
+                                          r"e\^6130 per sample"):
         discretise(C, 5.625152145210887)
 
 
