@@ -133,14 +133,16 @@ def main(argv=None) -> int:
     args = sys.argv[1:] if argv is None else list(argv)
     prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
     early = {"sig": "SIGINT", "phase": "imports"}
-    old_term = _early_sigterm(early)
+    old_handlers = _early_signals(early)
     rc = None
     try:
         if prestarted:
             from .figures import prestart      # matplotlib's import overlaps ours
             prestart()
         _import_toolchain()
-        _restore_sigterm(old_term)             # the commands install their own handling
+        if early.get("held"):                  # came during an import: stop now
+            raise KeyboardInterrupt
+        _restore_signals(old_handlers)         # the commands install their own handling
         early["phase"] = "command"
         rc = _main(argv)
         if argv is None:         # the command is complete, its status written: nothing to stop
@@ -165,36 +167,50 @@ def main(argv=None) -> int:
             return 130
         print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
               file=sys.stderr)
-        sys.stdout.flush()
-        sys.stderr.flush()
+        _flush_std()
         # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
         # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
         _end_figure_child()
         os._exit(143 if early["sig"] == "SIGTERM" else 130)
     finally:
+        if early["phase"] == "imports":        # stopped before the command: a caller of
+            _restore_signals(old_handlers)     # main([...]) gets its handlers back
         if prestarted:
             _end_figure_child()
 
 
 def _end_now(rc: int) -> None:
     """End the command line's process now with exit code ``rc``, skipping the interpreter's
-    shutdown (0.1 s of module and object teardown with numpy, scipy and fmpy loaded): the
-    standard streams are flushed and the exit functions run (the figure and writer children are
-    ended, logging flushed) as at a normal exit; every file of the run is closed by then. Only
-    when nothing else could still need the interpreter: another non-daemon thread is alive, or a
-    stream cannot be flushed (a closed pipe), and the normal exit happens instead."""
+    shutdown (0.1 s of module and object teardown with numpy, scipy and fmpy loaded): the exit
+    functions run (the figure and writer children are ended, logging flushed) and the standard
+    streams are flushed after them, as at a normal exit; every file of the run is closed by
+    then. Only when this process is the ``pyid`` command and nothing else could still need the
+    interpreter: not when the command runs under another program's main (``python -m cProfile
+    -m pyid``, pdb, trace), a tracer or profiler is set, ``python -i``, or another non-daemon
+    thread is alive; then the normal exit happens instead. A standard stream that is closed
+    (None) or cannot be flushed (a closed pipe) is left as it is."""
     import atexit
     import threading
-    if any(t is not threading.current_thread() and t.is_alive() and not t.daemon
-           for t in threading.enumerate()):
-        return
-    try:
-        sys.stdout.flush()
-        sys.stderr.flush()
-    except (OSError, ValueError):
+    top = sys.modules.get("__main__")
+    if (getattr(top, "main", None) is not main or sys.gettrace() is not None
+            or sys.getprofile() is not None or sys.flags.inspect
+            or any(t is not threading.current_thread() and t.is_alive() and not t.daemon
+                   for t in threading.enumerate())):
         return
     atexit._run_exitfuncs()
+    _flush_std()
     os._exit(rc)
+
+
+def _flush_std() -> None:
+    """Flush stdout and stderr; a stream that is closed (None when the file descriptor was closed
+    at start) or whose flush fails (a closed pipe) is skipped."""
+    for f in (sys.stdout, sys.stderr):
+        try:
+            if f is not None:
+                f.flush()
+        except Exception:
+            pass
 
 
 def _interruption(exc: BaseException):
@@ -208,24 +224,32 @@ def _interruption(exc: BaseException):
     return None
 
 
-def _early_sigterm(early: dict):
-    """SIGTERM during the imports stops the command as Ctrl-C does there (one line, exit 143),
-    not silently; returns the previous handler (None outside the main thread)."""
+def _early_signals(early: dict):
+    """SIGINT and SIGTERM during the imports stop the command with one line (exit 130 / 143),
+    not silently. A signal that comes while a module is being imported is held and raised once
+    the imports are done (``early["held"]``): raised inside an import it can be swallowed (an
+    extension's initialisation turns it into an ImportError, which the optional imports of the
+    standard library and others catch), and the Ctrl-C would be lost. Returns the previous
+    handlers (None outside the main thread)."""
     import signal
     import threading
     if threading.current_thread() is not threading.main_thread():
         return None
 
     def handler(signum, frame):
-        early["sig"] = "SIGTERM"
+        early["sig"] = signal.Signals(signum).name
+        if interrupt.in_import(frame):
+            early["held"] = True
+            return
         raise KeyboardInterrupt
-    return signal.signal(signal.SIGTERM, handler)
+    return {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
 
 
-def _restore_sigterm(old) -> None:
+def _restore_signals(old) -> None:
     if old is not None:
         import signal
-        signal.signal(signal.SIGTERM, old)
+        for s, h in old.items():
+            signal.signal(s, h)
 
 
 def _end_figure_child() -> None:

@@ -23,15 +23,17 @@ import threading
 from .errors import Interrupted
 
 __all__ = ["phase", "where", "handle_signals", "deferred", "pending", "ignore", "ignore_on_exit",
-           "Interrupted"]
+           "settle", "in_import", "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
 
 
 def phase(estimation: int, name: str) -> None:
-    """Record that the run is now at ``estimation`` in phase ``name``."""
+    """Record that the run is now at ``estimation`` in phase ``name``; a signal held back
+    because it came during an import (see :func:`handle_signals`) is raised here."""
     _state["estimation"] = int(estimation)
     _state["phase"] = str(name)
+    _raise_held()
 
 
 def where() -> str:
@@ -42,7 +44,53 @@ def where() -> str:
     return f"estimation {_state['estimation']}, {_state['phase']}"
 
 
-_sig = {"fired": None, "defer": 0, "pending": None, "ignore_on_exit": False}
+_sig = {"fired": None, "defer": 0, "pending": None, "ignore_on_exit": False, "active": False,
+        "settled": False, "held": False}
+
+
+def in_import(frame) -> bool:
+    """Whether ``frame`` runs inside an import (the import machinery is among its callers).
+
+    An exception raised there can be turned into an ImportError by the extension module being
+    initialised ("initialization failed") and swallowed by the many optional imports written
+    ``try: import _accelerator except ImportError: ...`` (the standard library's among them):
+    a stop raised inside an import is lost."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
+            return True
+        frame = frame.f_back
+    return False
+
+
+def _raise_held() -> None:
+    """Raise the signal held back during an import, once no import and no deferred write is
+    running (from :func:`phase` and at the end of a :func:`deferred` block)."""
+    if (_sig["held"] and _sig["active"] and _sig["defer"] == 0 and _sig["fired"] is None
+            and _sig["pending"] is not None and not _sig["settled"]):
+        signum = _sig["pending"]
+        _sig.update(pending=None, held=False, fired=signum)
+        raise Interrupted(signum, where())
+
+
+def _redeliver_later(signum: int, delay: float = 0.05) -> None:
+    """Deliver the held signal to the main thread again after ``delay`` s (it is held again
+    while an import still runs)."""
+    import _thread
+
+    def again():
+        if _sig["held"] and _sig["active"] and _sig["pending"] == signum:
+            _sig.update(held=False, pending=None)
+            _thread.interrupt_main(signum)
+    t = threading.Timer(delay, again)
+    t.daemon = True
+    t.start()
+
+
+def settle() -> None:
+    """The command's outcome is recorded (its final status written: finished, failed or
+    interrupted): a signal from here to the end of the enclosing :func:`handle_signals` block
+    changes nothing, it is ignored, and the process ends with the recorded outcome's code."""
+    _sig["settled"] = True
 
 
 @contextlib.contextmanager
@@ -53,19 +101,24 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
     if threading.current_thread() is not threading.main_thread():
         yield
         return
+    _sig.update(fired=None, defer=0, pending=None, active=False, settled=False, held=False)
     phase(0, "setup")
-    _sig.update(fired=None, defer=0, pending=None)
 
     def handler(signum, frame):
-        if _sig["fired"] is not None:        # already stopping: let the cleanup finish
-            return
+        if _sig["fired"] is not None or _sig["settled"]:   # already stopping, or the outcome
+            return                                         # is recorded: nothing to stop
         if _sig["defer"] > 0:                # inside a write: raise when it is complete
             _sig["pending"] = signum
+            return
+        if in_import(frame):                 # raised there it could be swallowed: delivered
+            _sig.update(pending=signum, held=True)         # again in 50 ms (or raised at the
+            _redeliver_later(signum)                       # next phase)
             return
         _sig["fired"] = signum
         raise Interrupted(signum, where())
 
     old = {s: signal.signal(s, handler) for s in signals}
+    _sig["active"] = True
     try:
         yield
     finally:
@@ -74,7 +127,8 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         else:
             for s, h in old.items():
                 signal.signal(s, h)
-        _sig.update(fired=None, defer=0, pending=None, ignore_on_exit=False)   # nothing carries over
+        _sig.update(fired=None, defer=0, pending=None, ignore_on_exit=False, active=False,
+                    settled=False, held=False)                            # nothing carries over
 
 
 def ignore(signals=(signal.SIGINT, signal.SIGTERM)) -> None:
@@ -114,7 +168,7 @@ def deferred(raise_after: bool = True):
     finally:
         _sig["defer"] -= 1
         if (raise_after and _sig["defer"] == 0 and _sig["pending"] is not None
-                and _sig["fired"] is None):
+                and _sig["fired"] is None and not _sig["settled"]):
             signum, _sig["pending"] = _sig["pending"], None
-            _sig["fired"] = signum
+            _sig.update(fired=signum, held=False)
             raise Interrupted(signum, where())

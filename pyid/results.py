@@ -301,6 +301,7 @@ class ResultWriter:
                        else (interrupt.where(), type(exc).__name__))
         self.final = f"interrupted at {where} ({name})"
         self._last_status(self.final)
+        interrupt.settle()
 
     def start(self, nominal, u_op: float, prep=None) -> None:
         if not self._locked:
@@ -446,6 +447,7 @@ class ResultWriter:
         self._stop_figures()
         self.final = f"failed: {message}"
         self._last_status(self.final)
+        interrupt.settle()               # the outcome is recorded: a later signal changes nothing
         if self._opened_by_start:
             self.close()
 
@@ -478,8 +480,10 @@ class ResultWriter:
             text += f" (estimations: auto; stopped: {self.stopped})"
         if missed:
             text += "; " + goal_problem(missed, self.scenario)
-        self.final = text
-        self._status(text)
+        with interrupt.deferred(raise_after=False):   # recorded, or not at all: a signal from
+            self._status(text)                        # here on changes nothing (the command
+            self.final = text                         # exits with this outcome's code)
+            interrupt.settle()
         if self._opened_by_start:
             self.close()
 

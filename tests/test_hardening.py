@@ -758,26 +758,48 @@ def test_a_notebook_ctrl_c_records_the_stop_and_frees_the_folder(tmp_path, monke
     assert len(pyid.run_experiment(sc, tmp_path, progress=False)) == 2
 
 
-def test_the_command_line_ends_its_process_after_flushing_and_running_the_exit_functions(monkeypatch):
+def test_the_command_line_ends_its_process_after_running_the_exit_functions_and_flushing(monkeypatch):
     """main() without argv ends the process with os._exit(rc) once the command is complete (no
-    interpreter shutdown), after the streams are flushed and the exit functions have run; not
-    while another non-daemon thread is alive, nor when a stream cannot be flushed."""
+    interpreter shutdown): after the exit functions have run, then the streams are flushed
+    (what an exit function prints is not lost); with the exit code kept when a stream is closed
+    (None) or cannot be flushed. Not when another program's main runs pyid (cProfile, pdb), a
+    tracer or profiler is set, or another non-daemon thread is alive."""
     import atexit
     import threading
+    import types
     import pyid.__main__ as m
     calls = []
 
     class Exit(Exception):
         pass
 
+    class Stream:
+        def __init__(self, name, broken=False):
+            self.name, self.broken = name, broken
+
+        def flush(self):
+            calls.append(("flush", self.name))
+            if self.broken:
+                raise BrokenPipeError(32, "Broken pipe")
+
     def fake_exit(rc):
         calls.append(("exit", rc))
         raise Exit
     monkeypatch.setattr(m.os, "_exit", fake_exit)
     monkeypatch.setattr(atexit, "_run_exitfuncs", lambda: calls.append(("atexit",)))
+    monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=m.main))   # python -m pyid
+    monkeypatch.setattr(m.sys, "stdout", Stream("out"))
+    monkeypatch.setattr(m.sys, "stderr", Stream("err"))
     with pytest.raises(Exit):
         m._end_now(3)
-    assert calls == [("atexit",), ("exit", 3)]
+    assert calls == [("atexit",), ("flush", "out"), ("flush", "err"), ("exit", 3)]
+
+    for out in (None, Stream("out", broken=True)):           # closed, or a closed pipe
+        calls.clear()
+        monkeypatch.setattr(m.sys, "stdout", out)
+        with pytest.raises(Exit):
+            m._end_now(2)
+        assert calls[0] == ("atexit",) and calls[-1] == ("exit", 2)
 
     calls.clear()
     stop = threading.Event()
@@ -788,12 +810,10 @@ def test_the_command_line_ends_its_process_after_flushing_and_running_the_exit_f
     finally:
         stop.set()
         t.join()
-    assert calls == []
-
-    class Broken:
-        def flush(self):
-            raise BrokenPipeError(32, "Broken pipe")
-    monkeypatch.setattr(m.sys, "stdout", Broken())
+    monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=lambda: 0))  # cProfile's
+    m._end_now(0)
+    monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=m.main))
+    monkeypatch.setattr(m.sys, "gettrace", lambda: (lambda *a: None))                    # coverage, pdb
     m._end_now(0)
     assert calls == []
 
@@ -811,3 +831,108 @@ def test_the_command_line_process_writes_everything_before_it_ends(tmp_path):
     p = subprocess.run([sys.executable, "-m", "pyid", "run", str(tmp_path / "missing.yaml")],
                        cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode == 2 and p.stderr.startswith("error: ") and "missing.yaml" in p.stderr
+
+
+def test_the_command_keeps_its_exit_code_and_output_with_a_closed_stream(tmp_path):
+    """A standard stream closed at start (None in Python): the run's code (0; 2 for bad input)
+    and its output on the other stream, not 1 from an AttributeError in the final flush."""
+    py = sys.executable
+    run = f"{py} -m pyid run scenarios/short.yaml --quiet --out {tmp_path / 'r'}"
+    for redirect, code in [(">&-", 0), ("2>&-", 0)]:
+        p = subprocess.run(["bash", "-c", f"{run} {redirect}"], cwd=ROOT, capture_output=True,
+                           text=True, timeout=300)
+        assert p.returncode == code, (redirect, p.stdout, p.stderr)
+        assert "Traceback" not in p.stdout + p.stderr
+    p = subprocess.run(["bash", "-c", f"{py} -m pyid run {tmp_path / 'missing.yaml'} >&-"],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 2 and p.stderr.startswith("error: ")
+
+
+def test_what_runs_after_the_command_or_at_exit_is_not_lost(tmp_path):
+    """The command under another program's main (python -m cProfile -m pyid) returns to it:
+    the profile is written; an exit function that prints still prints (the streams are
+    flushed after the exit functions)."""
+    prof = tmp_path / "prof.out"
+    p = subprocess.run([sys.executable, "-m", "cProfile", "-o", str(prof), "-m", "pyid", "run",
+                        "scenarios/short.yaml", "--quiet", "--out", str(tmp_path / "a")],
+                       cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert prof.stat().st_size > 10000
+    code = ("from pyid.__main__ import main\nimport atexit, sys\n"
+            "atexit.register(lambda: print('exit function ran'))\n"
+            f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--quiet', '--out', {str(tmp_path / 'b')!r}]\n"
+            "sys.exit(main())\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines()[-1] == "exit function ran"
+
+
+def test_a_signal_during_an_import_is_held_and_raised_after_it(tmp_path, monkeypatch):
+    """Inside handle_signals a signal that comes while a module is imported is not raised there
+    (an extension's initialisation would turn it into an ImportError that an optional import
+    swallows): it is raised at the next phase, or delivered again once the import is over."""
+    from pyid import interrupt
+    monkeypatch.syspath_prepend(str(tmp_path))
+    for name in ("slow_a", "slow_b"):
+        (tmp_path / f"{name}.py").write_text(
+            "import os, signal, time\nos.kill(os.getpid(), signal.SIGINT)\ntime.sleep(0.2)\n")
+    with pytest.raises(interrupt.Interrupted) as ei:
+        with interrupt.handle_signals():
+            interrupt.phase(1, "identification")
+            try:
+                import slow_a  # noqa: F401   (the signal comes inside this import)
+            except BaseException:     # an optional import's "except ImportError" and worse
+                pass
+            interrupt.phase(1, "validation model")          # raised here
+    assert ei.value.where == "estimation 1, validation model"
+    with pytest.raises(interrupt.Interrupted) as ei:
+        with interrupt.handle_signals():
+            interrupt.phase(2, "comparison")
+            try:
+                import slow_b  # noqa: F401
+            except BaseException:
+                pass
+            time.sleep(2)                                   # delivered again within 50 ms
+    assert ei.value.where == "estimation 2, comparison"
+
+
+def test_a_ctrl_c_swallowed_by_an_import_during_the_commands_imports_still_stops_it(tmp_path):
+    """A Ctrl-C while the command imports its modules, inside an import that swallows
+    exceptions: held, and the command stops after its imports (one line, exit 130), instead of
+    running on as if nothing had been pressed."""
+    (tmp_path / "swallowing.py").write_text(
+        "import os, signal, time\nos.kill(os.getpid(), signal.SIGINT)\ntime.sleep(0.2)\n")
+    code = ("import sys\n"
+            f"sys.path.insert(0, {str(tmp_path)!r})\n"
+            "import pyid.__main__ as m\nreal = m._import_toolchain\n"
+            "def imports():\n    try:\n        import swallowing\n    except BaseException:\n        pass\n"
+            "    real()\n"
+            "m._import_toolchain = imports\n"
+            f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--quiet', '--out', {str(tmp_path / 'r')!r}]\n"
+            "sys.exit(m.main())\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       timeout=300)
+    assert p.returncode == 130, (p.returncode, p.stderr)
+    assert p.stderr.strip() == "stopped: interrupted (SIGINT) before the run started; nothing was written"
+    assert not (tmp_path / "r").exists()
+
+
+@pytest.mark.parametrize("sig", ["SIGINT", "SIGTERM"])
+def test_a_signal_right_after_the_final_status_is_written_changes_nothing(tmp_path, sig):
+    """Between status.txt saying 'finished' and the end of the command's signal handling a
+    signal is ignored: exit 0, no 'stopped' line (it used to be 130 in 2 of 8 probe runs)."""
+    code = (
+        "import os, signal, sys\n"
+        "import pyid.results as r, pyid.__main__ as m\n"
+        "real = r.ResultWriter.finish\n"
+        "def finish(self, results):\n"
+        "    real(self, results)\n"
+        f"    os.kill(os.getpid(), signal.{sig})\n"
+        "r.ResultWriter.finish = finish\n"
+        f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']\n"
+        "sys.exit(m.main())\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert "stopped" not in p.stderr
+    assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
