@@ -583,7 +583,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         else:
             _clean(out)
         for name in sorted((n for n in rows if n != "nominal"), key=int):
-            _append_csv(out / "sweep.csv", rows[name])
+            _append_csv(out / "sweep.csv", rows[name], sweep_parameters(spec))
 
     own = client is None
     cluster = None
@@ -605,7 +605,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
                     if cluster is not None:
                         cluster.close()
     with interrupt.deferred(raise_after=False):             # and what finished is written
-        table = _table(rows)
+        table = _table(rows, sweep_parameters(spec))
         if len(table):
             table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
         write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False)
@@ -620,12 +620,12 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     return table
 
 
-def _append_csv(csv_path: Path, row: dict) -> None:
+def _append_csv(csv_path: Path, row: dict, names=()) -> None:
     """One row of sweep.csv (the header first when the file is new), as pandas' to_csv of the
     one-row table writes it (tests/test_sweep.py compares them byte for byte), without building
     a DataFrame per row: 1 ms of the client's CPU per variant, which a sweep on as many workers
     as cores takes from the workers."""
-    cols = _columns(row)
+    cols = _columns(row, names)
     new = not csv_path.exists()
     with open(csv_path, "a", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
@@ -647,12 +647,13 @@ def _csv_cell(v) -> str:
     return str(v)
 
 
-def _table(rows: dict) -> pd.DataFrame:
+def _table(rows: dict, names=()) -> pd.DataFrame:
     vs = [rows[n] for n in sorted((n for n in rows if n != "nominal"), key=int)]
     table = pd.DataFrame(vs)
     if not len(table):
         return table
-    return table.reindex(columns=_columns(vs[0])).reset_index(drop=True)
+    names = set(names) | {k[len("param_"):] for v in vs for k in v if k.startswith("param_")}
+    return table.reindex(columns=_columns(vs[0], names)).reset_index(drop=True)
 
 
 def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, rows, out, fp,
@@ -737,7 +738,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                               (json.dumps(row, indent=1, default=float) + "\n").encode())
                 rows[name] = row
                 if name != "nominal":
-                    _append_csv(out / "sweep.csv", row)
+                    _append_csv(out / "sweep.csv", row, sweep_parameters(spec))
                     failed += row["status"] != "ok"
                     if bar is not None:
                         bar.set_postfix(failed=failed, refresh=False)
@@ -792,8 +793,17 @@ def _check_late(client, new: list, checked: set) -> None:
         pass
 
 
-def _columns(row: dict) -> list:
-    params = sorted(k for k in row if k.startswith("param_"))
+def sweep_parameters(spec: SweepSpec) -> list:
+    """Every FMU parameter a variant of the sweep can set: the perturbed ones and those an
+    override names (a column param_<name> of sweep.csv and sweep_summary.csv each)."""
+    return sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o})
+
+
+def _columns(row: dict, names=()) -> list:
+    """The columns of a row: the first ones, param_<name> of the row's own parameters and of
+    ``names`` (the sweep's, :func:`sweep_parameters`: every row of a file has the same columns,
+    empty where a variant does not set that parameter), the rest, wall_s."""
+    params = sorted({k for k in row if k.startswith("param_")} | {f"param_{n}" for n in names})
     return COLUMNS_FIRST[:1] + params + COLUMNS_FIRST[1:] + ["wall_s"]
 
 

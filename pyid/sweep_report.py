@@ -81,7 +81,10 @@ def _envelope(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict], plt
 
 
 def _scatter(out: Path, spec, table: pd.DataFrame, plt) -> bool:
-    params = [c for c in table.columns if c.startswith("param_")] if len(table) else []
+    # the perturbed parameters (one set by an override only has a value in that variant)
+    perturbed = {f"param_{n}" for n in getattr(spec, "perturb", {}) or {}}
+    params = [c for c in table.columns if c.startswith("param_")
+              and (c in perturbed or not perturbed)] if len(table) else []
     if not params:
         return False
     ok = table["status"] == "ok"

@@ -424,3 +424,21 @@ def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
                          env=dict(os.environ, DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False"),
                          check=True).stdout.strip()
     assert out == "False"
+
+
+def test_a_parameter_only_an_override_sets_is_a_column_of_every_row(tmp_path, client):
+    """An override naming a parameter that perturb does not: every row of sweep.csv has its
+    column (empty where the variant does not set it), so the file reads back (its rows had
+    different field counts), and sweep_summary.csv keeps it (it was dropped)."""
+    import csv
+    spec = sweep_file(tmp_path, perturb={"k": 0.2}, overrides={2: {"alpha": 650.0}})
+    t = run_sweep(spec, tmp_path / "o", progress=False, client=client)
+    with open(tmp_path / "o" / "sweep.csv", newline="") as f:
+        assert len({len(fields) for fields in csv.reader(f)}) == 1
+    back = pd.read_csv(tmp_path / "o" / "sweep.csv").sort_values("variant").reset_index(drop=True)
+    summary = pd.read_csv(tmp_path / "o" / "sweep_summary.csv")
+    for df in (back, summary, t):
+        assert "param_alpha" in df.columns
+        assert df["param_alpha"].isna().tolist() == [True, True, False, True]
+        assert float(df["param_alpha"][2]) == 650.0
+    assert list(back.columns) == list(summary.columns)
