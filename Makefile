@@ -12,7 +12,7 @@ STAMP   := $(VENV)/.requirements-installed
 $(STAMP): requirements.txt pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(VENV)/bin/pip install -q -c requirements.txt -e ".[test,dask,fmu-build]"
-	$(PY) -m compileall -q pyid    # the bytecode pip compiles for an installed copy
+	$(PY) -m compileall -q -f --invalidation-mode checked-hash pyid    # (as pip compiles an installed copy)
 	touch $@
 
 venv: $(STAMP)

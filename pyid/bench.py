@@ -207,12 +207,15 @@ def scenario_process_s(repeats=3) -> dict:
 
 
 def compile_package() -> bool:
-    """Compile the bytecode of the package's modules where it is missing or stale (as Python
-    does on import when it may write bytecode); False when it cannot be written (a read-only
-    install), and the processes then compile in memory as before."""
+    """Compile the bytecode of the package's modules (as Python does on import when it may
+    write bytecode), checked against the source's hash, not its time and size (a source edited
+    in the same second as the compile, to the same size, would run its old bytecode); False
+    when it cannot be written (a read-only install: the processes then compile in memory)."""
     import compileall
-    return bool(compileall.compile_dir(str(Path(__file__).resolve().parent), quiet=1,
-                                       maxlevels=0))
+    import py_compile
+    return bool(compileall.compile_dir(
+        str(Path(__file__).resolve().parent), quiet=2, maxlevels=0, force=True,
+        invalidation_mode=py_compile.PycInvalidationMode.CHECKED_HASH))
 
 
 def _variant_setup(horizon: float | None = None):

@@ -29,13 +29,21 @@ from .design import Controller
 from .errors import DesignError
 from .interop import is_tf, make_tf, tf_pair
 
-__all__ = ["DiscreteController", "discretise", "MAX_GROWTH"]
+__all__ = ["DiscreteController", "discretise", "MAX_GROWTH", "growth_per_sample"]
 
-# the largest Re(pole) * Ts of a controller pole that discretise accepts: an unstable pole
-# beyond it makes the discrete controller grow by more than e^36 (4e15, 1/eps of a double)
-# per sample: its coefficients span more than double precision holds, and its output is
-# useless for any plant
+# the largest growth per sample, sum of Re(p) Ts over the unstable poles p, of a controller
+# that discretise accepts: beyond it the discrete controller's free response grows by more
+# than e^36 (4e15, 1/eps of a double) per sample, the coefficients of its denominator span as
+# much (its constant term is the product of the poles' exp(p Ts)), and its output is useless
+# for any plant
 MAX_GROWTH = 36.0
+
+
+def growth_per_sample(poles, Ts: float) -> float:
+    """sum of Re(p) Ts over the unstable ``poles`` (0 for a stable controller): the exponent of
+    the discrete controller's growth per sample, checked against :data:`MAX_GROWTH`."""
+    re = np.real(np.asarray(poles, complex))
+    return float(np.sum(re[re > 0]) * Ts)
 
 
 @dataclass
@@ -186,8 +194,9 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     ------
     DesignError
         q/p not strictly proper, bad ``Ts`` or limits, anti-windup roots that are missing,
-        of the wrong number or not stable; an unstable controller pole p with
-        Re(p) Ts > :data:`MAX_GROWTH`, or a ZOH equivalent that is not finite.
+        of the wrong number or not stable; unstable controller poles whose growth per sample
+        (:func:`growth_per_sample`) exceeds :data:`MAX_GROWTH`, or a ZOH equivalent that is not
+        finite.
 
     Examples
     --------
@@ -217,11 +226,15 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     if poly.degree(q) >= n:
         raise DesignError("controller q/p must be strictly proper for the anti-windup form")
     poles = np.roots(p)
-    if poles.size and np.all(np.isfinite(poles)) and np.max(poles.real) * Ts > MAX_GROWTH:
-        worst = poles[np.argmax(poles.real)]
-        raise DesignError(f"discretise: controller pole {worst:.4g} at Ts = {Ts:g} s grows by "
-                          f"e^{worst.real * Ts:.4g} per sample (more than e^{MAX_GROWTH:g}): the "
-                          "controller is unstable far beyond what this sampling period can hold")
+    growth = growth_per_sample(poles, Ts) if np.all(np.isfinite(poles)) else 0.0
+    if growth > MAX_GROWTH:
+        unstable = ", ".join(f"{z:.4g}" for z in poles[poles.real > 0])
+        g = f"{growth:.4g}"
+        g = g if g != f"{MAX_GROWTH:g}" else repr(growth)        # at the limit: every digit
+        raise DesignError(f"discretise: controller poles with positive real part {unstable} at "
+                          f"Ts = {Ts:g} s grow by e^{g} per sample together (more than "
+                          f"e^{MAX_GROWTH:g}): the controller is unstable far beyond what this "
+                          "sampling period can hold")
     try:
         with np.errstate(all="ignore"):
             num, den, _ = lti.cont2discrete((q, p), Ts, method="zoh")

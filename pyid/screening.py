@@ -199,7 +199,8 @@ def design_grid(a, b, mu: float, phi: float, obs, Ts: float, limits) -> DesignGr
         cp[:, 0, :] = -p[rows, 1:] / p[rows, :1]
         cp[:, np.arange(1, m), np.arange(m - 1)] = 1.0
         with np.errstate(all="ignore"):
-            growth = np.max(np.linalg.eigvals(cp).real, axis=1) * Ts
+            re = np.linalg.eigvals(cp).real
+            growth = np.sum(np.where(re > 0, re, 0.0), axis=1) * Ts       # growth_per_sample
         if np.any(np.abs(growth - MAX_GROWTH) <= 1e-9 * MAX_GROWTH):
             raise ValueError("a controller pole at discretise's growth limit: the exact path decides")
         fast = growth > MAX_GROWTH

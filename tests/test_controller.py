@@ -38,21 +38,26 @@ def test_saturation_and_anti_windup():
 
 
 def test_a_controller_pole_growing_beyond_double_precision_per_sample_is_refused():
-    """An unstable controller pole p with Re(p) Ts > MAX_GROWTH (36: e^36 = 4e15 per sample) is
-    a DesignError naming it, not a controller with coefficients near 1e301 (a probe's pole +700
-    at Ts = 1 s passed); below the limit, the same controller is discretised."""
+    """Unstable controller poles whose growth per sample, sum of Re(p) Ts, exceeds MAX_GROWTH
+    (36: e^36 = 4e15) are a DesignError naming them, not a controller with coefficients near
+    1e301 (a probe's pole +700 at Ts = 1 s passed); a double pole or a complex pair counts
+    twice (35.9 twice gave coefficients of 1.5e31); at the limit the message shows every
+    digit; below it, the same controllers are discretised."""
     import control
     import pytest
-    from pyid.controller import MAX_GROWTH
+    from pyid.controller import MAX_GROWTH, growth_per_sample
     from pyid.errors import DesignError
-    for pole, Ts, refused in [(700.0, 1.0, True), (37.0, 1.0, True), (35.0, 1.0, False),
-                              (700.0, 0.01, False)]:
-        tf = control.tf([1.0], list(np.poly([pole, -0.01])))
-        if refused:
-            with pytest.raises(DesignError, match=rf"controller pole {pole:.4g}\S* at Ts = {Ts:g} s "
-                                                  rf"grows by e\^{pole * Ts:.4g} per sample"):
+    cases = [([700.0, -0.01], 1.0, "e\\^700 "), ([37.0, -0.01], 1.0, "e\\^37 "),
+             ([35.9, 35.9], 1.0, "e\\^71.8 "), ([30 + 500j, 30 - 500j], 1.0, "e\\^60 "),
+             ([3.6, -0.01], 10.0, "e\\^36.00000000000001 "),
+             ([35.0, -0.01], 1.0, None), ([700.0, -0.01], 0.01, None), ([17.9, 17.9], 1.0, None)]
+    for poles, Ts, growth in cases:
+        tf = control.tf([1.0], list(np.real(np.poly(poles))))
+        if growth:
+            with pytest.raises(DesignError, match=rf"controller poles with positive real part .* at "
+                                                  rf"Ts = {Ts:g} s grow by {growth}per sample"):
                 discretise(tf, Ts, aw_roots=[-0.01, -0.02])
         else:
             dc = discretise(tf, Ts, aw_roots=[-0.01, -0.02])
-            assert np.all(np.isfinite(dc.Ge)) and np.max(np.abs(dc.Ge + dc.Gv)) < 1e16
-    assert MAX_GROWTH == 36.0
+            assert np.all(np.isfinite(dc.Ge)) and np.max(np.abs(np.r_[dc.Phi[0], dc.Gv])) < 1e16
+    assert MAX_GROWTH == 36.0 and growth_per_sample([-1.0, 2.0, 3 + 1j, 3 - 1j], 2.0) == 16.0

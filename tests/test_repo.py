@@ -34,3 +34,20 @@ def test_commands_that_need_the_repository_refuse_an_installed_copy(tmp_path, mo
     with pytest.raises(repo.RepositoryError, match=r"^pyid bench .* needs the project's repository"):
         bench.main()
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_bench_compiles_the_package_bytecode_checked_against_the_source_hash():
+    """pyid.bench.compile_package (and make venv) write the bytecode of every module of the
+    package, validated by the source's hash (flags 3, PEP 552): a source edited within the same
+    second to the same size is not run from its old bytecode."""
+    import importlib.util
+    import struct
+    from pyid import bench
+    pkg = Path(bench.__file__).resolve().parent
+    assert bench.compile_package()
+    for src in pkg.glob("*.py"):
+        pyc = Path(importlib.util.cache_from_source(str(src)))
+        head = pyc.read_bytes()[:16]
+        assert head[:4] == importlib.util.MAGIC_NUMBER, src.name
+        assert struct.unpack("<I", head[4:8])[0] == 3, src.name       # checked hash
+        assert head[8:16] == importlib.util.source_hash(src.read_bytes()), src.name

@@ -305,7 +305,7 @@ def test_designs_whose_discretisation_overflows_are_skipped_on_both_paths(rule, 
                   history=[Outcome(c1, M, 300.0, 12.0, 100.0), Outcome(c1, M, 200.0, 0.0, 7.0, 190.0)])
     want, got = exact_and_screened(lambda: choose_design(a, b, **kw))
     # model_aware: the history's own controller (c1) is such a design, and says so
-    why = "grows by e^" if rule == "model_aware" else "no design"
+    why = "grow by e^" if rule == "model_aware" else "no design"
     assert isinstance(want, DesignError) and why in str(want), want
     _same(want, got)
 
@@ -315,8 +315,8 @@ def test_a_discretisation_that_overflows_is_a_design_error():
     discretise refuses it by its growth per sample, before the exponential."""
     C = lq_design(np.array(_FOURTH["a"]), np.array(_FOURTH["b"]), 1.0, 2.7131373166858364e-06,
                   -6.989612463117728)
-    with pytest.raises(DesignError, match=r"controller pole 1090\S* at Ts = 5.62515 s grows by "
-                                          r"e\^6130 per sample"):
+    with pytest.raises(DesignError, match=r"controller poles with positive real part 1090\S*, 0.117\S* at "
+                                          r"Ts = 5.62515 s grow by e\^6130 per sample"):
         discretise(C, 5.625152145210887)
 
 
