@@ -37,6 +37,17 @@ def _import_toolchain() -> None:
     from .scenario import load_scenario
 
 
+def _import_command(command) -> None:
+    """A sweep's modules, Dask's among them, in the early phase too (where a signal during the
+    imports is held until they are done: raised inside one, it could be swallowed)."""
+    if command == ["sweep"]:
+        try:
+            import dask.distributed  # noqa: F401
+            from . import sweep  # noqa: F401
+        except ImportError:          # the sweep command says what is missing (exit 2)
+            pass
+
+
 def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
     """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt."""
     with ResultWriter(out, sc) as writer:
@@ -128,8 +139,38 @@ def cmd_export(args) -> int:
     return 0
 
 
+class _Tolerant:
+    """A standard stream whose write and flush failures (a full disk, a closed pipe) are noted,
+    not raised: the command's outcome, recorded in its results folder and its exit code, does
+    not depend on whether its messages could be shown (the command line's own process only)."""
+
+    def __init__(self, stream):
+        self._stream, self.failed = stream, False
+
+    def write(self, text):
+        try:
+            return self._stream.write(text)
+        except (OSError, ValueError):
+            self.failed = True
+            return len(text)
+
+    def flush(self):
+        try:
+            self._stream.flush()
+        except (OSError, ValueError):
+            self.failed = True
+
+    def __getattr__(self, name):
+        return getattr(self._stream, name)
+
+
 def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
+    if argv is None:
+        for name in ("stdout", "stderr"):
+            stream = getattr(sys, name)
+            if stream is not None and not isinstance(stream, _Tolerant):
+                setattr(sys, name, _Tolerant(stream))
     args = sys.argv[1:] if argv is None else list(argv)
     prestarted = args[:1] in (["run"], ["bless"], ["check"]) and "--no-run" not in args
     early = {"sig": "SIGINT", "phase": "imports"}
@@ -140,6 +181,7 @@ def main(argv=None) -> int:
             from .figures import prestart      # matplotlib's import overlaps ours
             prestart()
         _import_toolchain()
+        _import_command(args[:1])
         if early.get("held"):                  # came during an import: stop now
             raise KeyboardInterrupt
         _restore_signals(old_handlers)         # the commands install their own handling
@@ -148,6 +190,8 @@ def main(argv=None) -> int:
         if argv is None:         # the command is complete, its status written: nothing to stop
             interrupt.ignore()   # (only the process's own command line: a caller of
             _end_now(rc)         # main([...]) keeps its handlers, and its interpreter)
+            if sys.flags.inspect:            # python -i: the prompt comes next, and its Ctrl-C
+                _default_signals()
         return rc
     except (KeyboardInterrupt, ImportError) as exc:   # outside the command's own handling
         # a signal inside a C extension's initialisation surfaces as an ImportError
@@ -167,11 +211,14 @@ def main(argv=None) -> int:
             return 130
         print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
               file=sys.stderr)
+        code = 143 if early["sig"] == "SIGTERM" else 130
+        if argv is not None:     # a program's call (a notebook): its process goes on
+            return code
         _flush_std()
         # an interrupt inside an import can leave CPython's "unhandled KeyboardInterrupt" flag set,
         # and the interpreter would then end itself by SIGINT (exit -2) despite this handler
         _end_figure_child()
-        os._exit(143 if early["sig"] == "SIGTERM" else 130)
+        os._exit(code)
     finally:
         if early["phase"] == "imports":        # stopped before the command: a caller of
             _restore_signals(old_handlers)     # main([...]) gets its handlers back
@@ -186,7 +233,8 @@ def _end_now(rc: int) -> None:
     streams are flushed after them, as at a normal exit; every file of the run is closed by
     then. Only when this process is the ``pyid`` command and nothing else could still need the
     interpreter: not when the command runs under another program's main (``python -m cProfile
-    -m pyid``, pdb, trace), a tracer or profiler is set, ``python -i``, or another non-daemon
+    -m pyid``, trace), a debugger is loaded (pdb, debugpy), a tracer or profiler is set,
+    ``python -i`` (its prompt gets Python's default signal handling back), or another non-daemon
     thread is alive; then the normal exit happens instead. A standard stream that is closed
     (None) or cannot be flushed (a closed pipe) is left as it is."""
     import atexit
@@ -194,12 +242,20 @@ def _end_now(rc: int) -> None:
     top = sys.modules.get("__main__")
     if (getattr(top, "main", None) is not main or sys.gettrace() is not None
             or sys.getprofile() is not None or sys.flags.inspect
+            or any(m in sys.modules for m in ("bdb", "pydevd", "debugpy"))   # a debugger
             or any(t is not threading.current_thread() and t.is_alive() and not t.daemon
                    for t in threading.enumerate())):
         return
     atexit._run_exitfuncs()
     _flush_std()
     os._exit(rc)
+
+
+def _default_signals() -> None:
+    """SIGINT raises KeyboardInterrupt again and SIGTERM ends the process (Python's defaults)."""
+    import signal
+    signal.signal(signal.SIGINT, signal.default_int_handler)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
 
 
 def _flush_std() -> None:
@@ -236,9 +292,11 @@ def _early_signals(early: dict):
     if threading.current_thread() is not threading.main_thread():
         return None
 
+    base = interrupt.import_depth(sys._getframe(1))     # main() itself may run in an import
+
     def handler(signum, frame):
         early["sig"] = signal.Signals(signum).name
-        if interrupt.in_import(frame):
+        if interrupt.in_import(frame, base):
             early["held"] = True
             return
         raise KeyboardInterrupt

@@ -610,7 +610,7 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     s: dict = {}
     bar = None
     if progress is None:
-        progress = sys.stderr.isatty()
+        progress = _isatty(sys.stderr)
     if progress:
         from tqdm import tqdm
         # appears only once the run has taken 2 s: short runs stay quiet
@@ -640,3 +640,11 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
             if close is not None:
                 close()
     return s
+
+
+def _isatty(stream) -> bool:
+    """Whether ``stream`` is a terminal (False when it is closed: None, or has no isatty)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False

@@ -336,8 +336,11 @@ def _spawn() -> subprocess.Popen:
     env = dict(os.environ)
     env["PYTHONPATH"] = root + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     env.setdefault("MPLBACKEND", "Agg")
+    # in a session of its own: a terminal's Ctrl-C goes to the run only (the run ends this
+    # child; caught in the child's own start-up it printed a "Fatal Python error" traceback)
     return subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
-                            stdout=subprocess.PIPE, env=env, close_fds=True)
+                            stdout=subprocess.PIPE, env=env, close_fds=True,
+                            start_new_session=True)
 
 
 _PRESTARTED: list = []

@@ -48,18 +48,26 @@ _sig = {"fired": None, "defer": 0, "pending": None, "ignore_on_exit": False, "ac
         "settled": False, "held": False}
 
 
-def in_import(frame) -> bool:
-    """Whether ``frame`` runs inside an import (the import machinery is among its callers).
+def import_depth(frame) -> int:
+    """How many frames of the import machinery are among ``frame``'s callers."""
+    n = 0
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
+            n += 1
+        frame = frame.f_back
+    return n
+
+
+def in_import(frame, base: int = 0) -> bool:
+    """Whether ``frame`` runs inside an import that started after the caller's ``base``
+    (:func:`import_depth` where its handling began: a command run from a module's top level
+    runs inside that import all along).
 
     An exception raised there can be turned into an ImportError by the extension module being
     initialised ("initialization failed") and swallowed by the many optional imports written
     ``try: import _accelerator except ImportError: ...`` (the standard library's among them):
     a stop raised inside an import is lost."""
-    while frame is not None:
-        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
-            return True
-        frame = frame.f_back
-    return False
+    return import_depth(frame) > base
 
 
 def _raise_held() -> None:
@@ -103,6 +111,8 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         return
     _sig.update(fired=None, defer=0, pending=None, active=False, settled=False, held=False)
     phase(0, "setup")
+    import sys
+    base = import_depth(sys._getframe())      # imports already running around this block
 
     def handler(signum, frame):
         if _sig["fired"] is not None or _sig["settled"]:   # already stopping, or the outcome
@@ -110,7 +120,7 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         if _sig["defer"] > 0:                # inside a write: raise when it is complete
             _sig["pending"] = signum
             return
-        if in_import(frame):                 # raised there it could be swallowed: delivered
+        if in_import(frame, base):           # raised there it could be swallowed: delivered
             _sig.update(pending=signum, held=True)         # again in 50 ms (or raised at the
             _redeliver_later(signum)                       # next phase)
             return

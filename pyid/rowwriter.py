@@ -84,7 +84,10 @@ class RowWriter:
     def __init__(self):
         self.proc = subprocess.Popen([sys.executable, "-c", _CHILD], stdin=subprocess.PIPE,
                                      stdout=subprocess.PIPE, close_fds=True,
-                                     start_new_session=False)
+                                     # a terminal's Ctrl-C goes to the run only (the run ends
+                                     # this child); caught in the child's own start-up it
+                                     # printed a "Fatal Python error" traceback
+                                     start_new_session=True)
         self._lock = threading.Lock()
         self._next = 0
         self.broken = False

@@ -131,6 +131,11 @@ def load_sweep(path) -> SweepSpec:
         spec = SweepSpec.model_validate({**data, "source": str(path)})
     except ValidationError as exc:
         raise ScenarioError(_format_errors(str(path), exc, SweepSpec)) from None
+    outside = sorted(i for i in spec.overrides if not 0 <= i < spec.variants)
+    if outside:                       # it would be silently ignored: no such variant runs
+        raise ScenarioError(f"{path}: key 'overrides': variant {outside[0]} is not one of the "
+                            f"sweep's variants 0 to {spec.variants - 1} (key 'variants' is "
+                            f"{spec.variants})")
     load_scenario(spec.path(spec.scenario))           # fail early on a bad base scenario
     return spec
 
@@ -692,7 +697,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     n_total = len([n for n in jobs if n != "nominal"])
     bar = None
     if progress is None:
-        progress = sys.stderr.isatty()
+        progress = _isatty(sys.stderr)
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=n_total, initial=len([n for n in rows if n != "nominal"]),
@@ -912,3 +917,11 @@ def _read_nominal(out: Path) -> Optional[dict]:
 
 if __name__ == "__main__":
     sys.exit(main())
+
+
+def _isatty(stream) -> bool:
+    """Whether ``stream`` is a terminal (False when it is closed: None, or has no isatty)."""
+    try:
+        return bool(stream.isatty())
+    except (AttributeError, ValueError, OSError):
+        return False

@@ -227,3 +227,18 @@ def test_a_worker_that_finished_its_figures_ends_by_itself_with_status_0(tmp_pat
     assert not marker.exists()
     for f in ("estimation_1_loops.png", "nR_iterations.png", "J_delta.png", "campaign.png"):
         assert (out / f).stat().st_size > 1000
+
+
+def test_the_helper_children_do_not_get_the_terminals_ctrl_c():
+    """The figure and writer children run in sessions of their own: a terminal's Ctrl-C (sent
+    to the foreground process group) reaches the run only, which ends them; caught in a
+    child's own start-up it printed a 'Fatal Python error' traceback."""
+    from pyid.rowwriter import RowWriter
+    w, f = RowWriter(), FigureWorker(300.0)
+    try:
+        for proc in (w.proc, f.proc):
+            assert os.getpgid(proc.pid) != os.getpgid(0)
+    finally:
+        w.shutdown()
+        f.close()
+    assert f.proc.returncode == 0 and w.proc.returncode == 0

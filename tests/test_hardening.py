@@ -788,6 +788,8 @@ def test_the_command_line_ends_its_process_after_running_the_exit_functions_and_
     monkeypatch.setattr(m.os, "_exit", fake_exit)
     monkeypatch.setattr(atexit, "_run_exitfuncs", lambda: calls.append(("atexit",)))
     monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=m.main))   # python -m pyid
+    for debugger in ("bdb", "pydevd", "debugpy"):             # (pytest itself loads pdb)
+        monkeypatch.delitem(sys.modules, debugger, raising=False)
     monkeypatch.setattr(m.sys, "stdout", Stream("out"))
     monkeypatch.setattr(m.sys, "stderr", Stream("err"))
     with pytest.raises(Exit):
@@ -813,7 +815,10 @@ def test_the_command_line_ends_its_process_after_running_the_exit_functions_and_
     monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=lambda: 0))  # cProfile's
     m._end_now(0)
     monkeypatch.setitem(sys.modules, "__main__", types.SimpleNamespace(main=m.main))
-    monkeypatch.setattr(m.sys, "gettrace", lambda: (lambda *a: None))                    # coverage, pdb
+    monkeypatch.setitem(sys.modules, "bdb", types.SimpleNamespace())                      # pdb
+    m._end_now(0)
+    monkeypatch.delitem(sys.modules, "bdb")
+    monkeypatch.setattr(m.sys, "gettrace", lambda: (lambda *a: None))                    # coverage
     m._end_now(0)
     assert calls == []
 
@@ -936,3 +941,64 @@ def test_a_signal_right_after_the_final_status_is_written_changes_nothing(tmp_pa
     assert p.returncode == 0, p.stderr
     assert "stopped" not in p.stderr
     assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
+
+
+def test_output_that_cannot_be_written_does_not_change_the_outcome(tmp_path):
+    """stdout to a full disk or a pipe closed at once, stderr to a full disk: the run's own code
+    (0; 2 for bad input) and no traceback, its results complete; stderr closed: the run does
+    not fail on its progress check (it failed with "'NoneType' object has no attribute
+    'isatty'")."""
+    py = sys.executable
+    run = f"{py} -m pyid run scenarios/short.yaml --out {tmp_path}/r"
+    for cmd, code in [(f"{run}1 > /dev/full", 0), (f"{run}2 | true", 0), (f"{run}3 2>&-", 0),
+                      (f"{py} -m pyid run {tmp_path}/missing.yaml 2>/dev/full", 2)]:
+        p = subprocess.run(["bash", "-o", "pipefail", "-c", cmd], cwd=ROOT, capture_output=True,
+                           text=True, timeout=300)
+        assert p.returncode == code, (cmd, p.stdout, p.stderr)
+        assert "Traceback" not in p.stdout + p.stderr, cmd
+    for k in (1, 2, 3):
+        assert (tmp_path / f"r{k}" / "status.txt").read_text().startswith("finished")
+
+
+def test_a_command_run_from_a_modules_top_level_still_stops_on_a_signal(tmp_path):
+    """main() called while a module is imported (its top level), here a sweep, which marks no
+    phases: a signal is not held for ever as if it came inside an import (the sweep ran to the
+    end and returned 0): it stops it, 143."""
+    (tmp_path / "runner.py").write_text(
+        "import os, signal, sys, threading\n"
+        "from pyid.__main__ import main\n"
+        "threading.Timer(4.0, lambda: os.kill(os.getpid(), signal.SIGTERM)).start()\n"
+        f"sys.exit(main(['sweep', {str(ROOT / 'scenarios' / 'robustness.yaml')!r}, '--workers', '1', "
+        f"'--out', {str(tmp_path / 'out')!r}, '--no-progress']))\n")
+    p = subprocess.run([sys.executable, "-c", "import runner"], cwd=tmp_path, capture_output=True,
+                       text=True, timeout=300, env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert p.returncode == 143, (p.returncode, p.stderr[-2000:])
+
+
+def test_a_ctrl_c_during_a_programs_call_of_main_returns_to_it(tmp_path):
+    """main([...]) from a program (a notebook) stopped during its first imports returns 130 to
+    it, with the one line, instead of ending the program's process (it killed a kernel)."""
+    code = ("import pyid.__main__ as m\n"
+            "def imports():\n    raise KeyboardInterrupt\n"
+            "m._import_toolchain = imports\n"
+            f"print('returned', m.main(['run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'o')!r}]))\n"
+            "print('still alive')\n")
+    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                       timeout=120)
+    assert p.returncode == 0, p.stderr
+    assert p.stdout.splitlines() == ["returned 130", "still alive"]
+    assert "stopped: interrupted (SIGINT) before the run started" in p.stderr
+
+
+def test_the_command_under_a_debugger_or_python_i_returns_to_it(tmp_path):
+    """python -m pdb -m pyid (continue without breakpoints): the debugger sees the program
+    exit, it is not ended with it; python -i: the prompt comes, with Ctrl-C working again."""
+    p = subprocess.run([sys.executable, "-m", "pdb", "-m", "pyid", "run", "scenarios/short.yaml",
+                        "--quiet", "--out", str(tmp_path / "a")], cwd=ROOT, input="c\nq\n",
+                       capture_output=True, text=True, timeout=300)
+    assert "The program exited via sys.exit()" in p.stdout, p.stdout[-2000:]
+    p = subprocess.run([sys.executable, "-i", "-m", "pyid", "run", "scenarios/short.yaml", "--quiet",
+                        "--out", str(tmp_path / "b")], cwd=ROOT,
+                       input="import signal; print('sigint', signal.getsignal(signal.SIGINT) is "
+                             "signal.default_int_handler)\n", capture_output=True, text=True, timeout=300)
+    assert "sigint True" in p.stdout, (p.stdout[-2000:], p.stderr[-2000:])

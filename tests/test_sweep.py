@@ -442,3 +442,11 @@ def test_a_parameter_only_an_override_sets_is_a_column_of_every_row(tmp_path, cl
         assert df["param_alpha"].isna().tolist() == [True, True, False, True]
         assert float(df["param_alpha"][2]) == 650.0
     assert list(back.columns) == list(summary.columns)
+
+
+def test_an_override_for_a_variant_that_does_not_run_is_an_error(tmp_path):
+    """overrides: {7: ...} in a 4-variant sweep was silently ignored (and added an empty
+    column): one line naming the file, the key and the variants."""
+    with pytest.raises(ScenarioError, match=r"sweep.yaml: key 'overrides': variant 7 is not one of "
+                                            r"the sweep's variants 0 to 3 \(key 'variants' is 4\)$"):
+        sweep_file(tmp_path, overrides={1: {"k": 1e-3}, 7: {"alpha": 650.0}})
