@@ -821,7 +821,7 @@ def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
     return EXIT_OK
 
 
-def bench_speedup(variants: int = 20, repeats: int = 3) -> dict:
+def bench_speedup(variants: int = 20, repeats: int = 5) -> dict:
     """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand,
     the client's report imports done once before: both timings then pay the same); the ratio
     is taken per repeat, alternating the order. 20 variants: the size of the smallest sweep of
