@@ -707,18 +707,23 @@ def test_a_figure_left_being_written_does_not_block_the_next_run(tmp_path):
 def test_a_signal_after_the_run_has_finished_does_not_change_its_exit_code(tmp_path, sig):
     """A signal in the last moments, after the run wrote 'finished' and its handling ended: the
     process exits with the run's code (0), not 130/143, -2/-15 or a false 'nothing written'."""
-    code = (
-        "import contextlib, os, signal, sys\n"
-        "import pyid.interrupt as it, pyid.__main__ as m\n"
+    _finishes_despite_a_late_signal(tmp_path, (
+        "import contextlib, pyid.interrupt as it\n"
         "orig = it.handle_signals\n"
         "@contextlib.contextmanager\n"
         "def late(*a, **k):\n"
         "    with orig(*a, **k):\n"
         "        yield\n"
         f"    os.kill(os.getpid(), signal.{sig})\n"
-        "it.handle_signals = late\n"
-        f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']\n"
-        "sys.exit(m.main())\n")
+        "it.handle_signals = late\n"))
+
+
+def _finishes_despite_a_late_signal(tmp_path, patch: str) -> None:
+    """The command line's run of short.yaml, with ``patch`` (code that sends a signal late)
+    applied first, exits 0 with status finished and no 'stopped' line."""
+    code = ("import os, signal, sys\nimport pyid.__main__ as m\n" + patch
+            + f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']\n"
+            "sys.exit(m.main())\n")
     p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
     assert p.returncode == 0, p.stderr
     assert "stopped" not in p.stderr
@@ -927,20 +932,13 @@ def test_a_ctrl_c_swallowed_by_an_import_during_the_commands_imports_still_stops
 def test_a_signal_right_after_the_final_status_is_written_changes_nothing(tmp_path, sig):
     """Between status.txt saying 'finished' and the end of the command's signal handling a
     signal is ignored: exit 0, no 'stopped' line (it used to be 130 in 2 of 8 probe runs)."""
-    code = (
-        "import os, signal, sys\n"
-        "import pyid.results as r, pyid.__main__ as m\n"
+    _finishes_despite_a_late_signal(tmp_path, (
+        "import pyid.results as r\n"
         "real = r.ResultWriter.finish\n"
         "def finish(self, results):\n"
         "    real(self, results)\n"
         f"    os.kill(os.getpid(), signal.{sig})\n"
-        "r.ResultWriter.finish = finish\n"
-        f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'run')!r}, '--quiet']\n"
-        "sys.exit(m.main())\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=300)
-    assert p.returncode == 0, p.stderr
-    assert "stopped" not in p.stderr
-    assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
+        "r.ResultWriter.finish = finish\n"))
 
 
 def test_output_that_cannot_be_written_does_not_change_the_outcome(tmp_path):
