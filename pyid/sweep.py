@@ -612,7 +612,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     with interrupt.deferred(raise_after=False):             # and what finished is written
         table = _table(rows, sweep_parameters(spec))
         if len(table):
-            table.to_csv(out / "sweep_summary.csv", index=False, float_format="%.10g")
+            table.to_csv(out / "sweep_summary.csv", index=False, float_format=_float_text)
         write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False)
     if interrupt.pending() and not interrupted:
         warnings.warn(f"sweep {spec.name}: {interrupt.pending()} came while the results were "
@@ -637,6 +637,13 @@ def _append_csv(csv_path: Path, row: dict, names=()) -> None:
         if new:
             w.writerow(cols)
         w.writerow([_csv_cell(row.get(c)) for c in cols])
+
+
+def _float_text(x: float) -> str:
+    """A float of sweep_summary.csv: 10 significant digits, and always readable as a float
+    ("1218.0", not "1218", which read_csv takes for an integer column)."""
+    t = f"{x:.10g}"
+    return t if any(c in t for c in ".eni") else t + ".0"
 
 
 def _csv_cell(v) -> str:

@@ -442,6 +442,9 @@ def test_a_parameter_only_an_override_sets_is_a_column_of_every_row(tmp_path, cl
         assert df["param_alpha"].isna().tolist() == [True, True, False, True]
         assert float(df["param_alpha"][2]) == 650.0
     assert list(back.columns) == list(summary.columns)
+    # the same types from both files: a float column of whole values is no integer column
+    assert (back.dtypes == summary.dtypes).all(), (back.dtypes[back.dtypes != summary.dtypes],
+                                                   summary.dtypes[back.dtypes != summary.dtypes])
 
 
 def test_an_override_for_a_variant_that_does_not_run_is_an_error(tmp_path):
@@ -450,3 +453,15 @@ def test_an_override_for_a_variant_that_does_not_run_is_an_error(tmp_path):
     with pytest.raises(ScenarioError, match=r"sweep.yaml: key 'overrides': variant 7 is not one of "
                                             r"the sweep's variants 0 to 3 \(key 'variants' is 4\)$"):
         sweep_file(tmp_path, overrides={1: {"k": 1e-3}, 7: {"alpha": 650.0}})
+
+
+def test_whole_floats_of_the_summary_read_back_as_floats(tmp_path):
+    """sweep_summary.csv's number format (_float_text, 10 significant digits) keeps a float
+    column of whole values a float column for read_csv ("1218" read as int64 while sweep.csv
+    gave float64); NaN stays empty."""
+    from pyid.sweep import _float_text
+    df = pd.DataFrame({"settling_time_s": [1218.0, 3.0, float("nan")], "J": [0.1, 1e20, -0.0]})
+    df.to_csv(tmp_path / "s.csv", index=False, float_format=_float_text)
+    back = pd.read_csv(tmp_path / "s.csv")
+    assert list(back.dtypes) == ["float64", "float64"]
+    assert (tmp_path / "s.csv").read_text().splitlines()[1:] == ["1218.0,0.1", "3.0,1e+20", ",-0.0"]
