@@ -763,6 +763,12 @@ def test_a_notebook_ctrl_c_records_the_stop_and_frees_the_folder(tmp_path, monke
     assert len(pyid.run_experiment(sc, tmp_path, progress=False)) == 2
 
 
+def _python_c(code: str, timeout: float):
+    """``python -c code`` in the repository, output captured."""
+    return subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
+                          timeout=timeout)
+
+
 def test_the_command_line_ends_its_process_after_running_the_exit_functions_and_flushing(monkeypatch):
     """main() without argv ends the process with os._exit(rc) once the command is complete (no
     interpreter shutdown): after the exit functions have run, then the streams are flushed
@@ -872,8 +878,7 @@ def test_what_runs_after_the_command_or_at_exit_is_not_lost(tmp_path):
             "atexit.register(lambda: print('exit function ran'))\n"
             f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--quiet', '--out', {str(tmp_path / 'b')!r}]\n"
             "sys.exit(main())\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300)
+    p = _python_c(code, 300)
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines()[-1] == "exit function ran"
 
@@ -921,8 +926,7 @@ def test_a_ctrl_c_swallowed_by_an_import_during_the_commands_imports_still_stops
             "m._import_toolchain = imports\n"
             f"sys.argv = ['pyid', 'run', 'scenarios/short.yaml', '--quiet', '--out', {str(tmp_path / 'r')!r}]\n"
             "sys.exit(m.main())\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
-                       timeout=300)
+    p = _python_c(code, 300)
     assert p.returncode == 130, (p.returncode, p.stderr)
     assert p.stderr.strip() == "stopped: interrupted (SIGINT) before the run started; nothing was written"
     assert not (tmp_path / "r").exists()
@@ -981,8 +985,7 @@ def test_a_ctrl_c_during_a_programs_call_of_main_returns_to_it(tmp_path):
             "m._import_toolchain = imports\n"
             f"print('returned', m.main(['run', 'scenarios/short.yaml', '--out', {str(tmp_path / 'o')!r}]))\n"
             "print('still alive')\n")
-    p = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True,
-                       timeout=120)
+    p = _python_c(code, 120)
     assert p.returncode == 0, p.stderr
     assert p.stdout.splitlines() == ["returned 130", "still alive"]
     assert "stopped: interrupted (SIGINT) before the run started" in p.stderr
