@@ -140,25 +140,24 @@ def cmd_export(args) -> int:
 
 
 class _Tolerant:
-    """A standard stream whose write and flush failures (a full disk, a closed pipe) are noted,
-    not raised: the command's outcome, recorded in its results folder and its exit code, does
-    not depend on whether its messages could be shown (the command line's own process only)."""
+    """A standard stream whose write and flush failures (a full disk, a closed pipe) are not
+    raised: the command's outcome, recorded in its results folder and its exit code, does not
+    depend on whether its messages could be shown (the command line's own process only)."""
 
     def __init__(self, stream):
-        self._stream, self.failed = stream, False
+        self._stream = stream
 
     def write(self, text):
         try:
             return self._stream.write(text)
         except (OSError, ValueError):
-            self.failed = True
             return len(text)
 
     def flush(self):
         try:
             self._stream.flush()
         except (OSError, ValueError):
-            self.failed = True
+            pass
 
     def __getattr__(self, name):
         return getattr(self._stream, name)

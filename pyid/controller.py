@@ -39,11 +39,13 @@ __all__ = ["DiscreteController", "discretise", "MAX_GROWTH", "growth_per_sample"
 MAX_GROWTH = 36.0
 
 
-def growth_per_sample(poles, Ts: float) -> float:
+def growth_per_sample(poles, Ts: float):
     """sum of Re(p) Ts over the unstable ``poles`` (0 for a stable controller): the exponent of
-    the discrete controller's growth per sample, checked against :data:`MAX_GROWTH`."""
+    the discrete controller's growth per sample, checked against :data:`MAX_GROWTH`; for an
+    array of shape (J, n), one controller's poles per row, the J growths."""
     re = np.real(np.asarray(poles, complex))
-    return float(np.sum(re[re > 0]) * Ts)
+    growth = np.sum(np.where(re > 0, re, 0.0), axis=-1) * Ts
+    return float(growth) if np.ndim(growth) == 0 else growth
 
 
 @dataclass

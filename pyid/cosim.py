@@ -610,7 +610,7 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     s: dict = {}
     bar = None
     if progress is None:
-        progress = _isatty(sys.stderr)
+        progress = is_terminal(sys.stderr)
     if progress:
         from tqdm import tqdm
         # appears only once the run has taken 2 s: short runs stay quiet
@@ -642,8 +642,9 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     return s
 
 
-def _isatty(stream) -> bool:
-    """Whether ``stream`` is a terminal (False when it is closed: None, or has no isatty)."""
+def is_terminal(stream) -> bool:
+    """Whether ``stream`` is a terminal, for a progress bar (False when it is closed: None, or
+    has no isatty)."""
     try:
         return bool(stream.isatty())
     except (AttributeError, ValueError, OSError):

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import contextlib
 import signal
+import sys
 import threading
 
 from .errors import Interrupted
@@ -111,7 +112,6 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         return
     _sig.update(fired=None, defer=0, pending=None, active=False, settled=False, held=False)
     phase(0, "setup")
-    import sys
     base = import_depth(sys._getframe())      # imports already running around this block
 
     def handler(signum, frame):

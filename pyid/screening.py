@@ -45,7 +45,7 @@ import numpy as np
 import scipy.linalg
 
 from . import lti, poly
-from .controller import MAX_GROWTH, _aw_polynomial
+from .controller import MAX_GROWTH, _aw_polynomial, growth_per_sample
 from .design import ROOT_TOL, _lq_poles
 from .model_loop import plant_ss
 
@@ -199,8 +199,7 @@ def design_grid(a, b, mu: float, phi: float, obs, Ts: float, limits) -> DesignGr
         cp[:, 0, :] = -p[rows, 1:] / p[rows, :1]
         cp[:, np.arange(1, m), np.arange(m - 1)] = 1.0
         with np.errstate(all="ignore"):
-            re = np.linalg.eigvals(cp).real
-            growth = np.sum(np.where(re > 0, re, 0.0), axis=1) * Ts       # growth_per_sample
+            growth = growth_per_sample(np.linalg.eigvals(cp), Ts)
         if np.any(np.abs(growth - MAX_GROWTH) <= 1e-9 * MAX_GROWTH):
             raise ValueError("a controller pole at discretise's growth limit: the exact path decides")
         fast = growth > MAX_GROWTH

@@ -53,6 +53,7 @@ import yaml
 from pydantic import Field, ValidationError
 
 from . import interrupt
+from .cosim import is_terminal
 from .errors import PyidError, SweepError
 from .plant import PlantError, read_fmu
 from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_scenario
@@ -677,6 +678,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
     plugin = f"pyid-fmu-{fmu_sha[:16]}"
     client.register_plugin(FmuPlugin(fmu_bytes, fmu_sha, fmu_name), name=plugin)
+    names = sweep_parameters(spec)        # the parameter columns of every sweep.csv row
     attempts = {n: 0 for n in todo}       # submissions
     deaths = {n: 0 for n in todo}         # failed submissions (worker died, task lost)
 
@@ -688,8 +690,9 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                              key=f"{spec.name}-variant-{name}-{run_id}-{attempts[name]}", pure=False)
 
     # At most as many variants in the cluster as it has worker threads (counted again as workers
-    # come and go: at once after a lost task, else every INFO_INTERVAL_S): a worker that dies takes only the variant it runs with it, never queued ones,
-    # whatever the scheduler's queuing settings; a late worker's threads open more slots.
+    # come and go: at once after a lost task, else every INFO_INTERVAL_S): a worker that dies
+    # takes only the variant it runs with it, never queued ones, whatever the scheduler's
+    # queuing settings; a late worker's threads open more slots.
     queue = list(todo)
     pending: dict = {}
 
@@ -704,7 +707,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
     n_total = len([n for n in jobs if n != "nominal"])
     bar = None
     if progress is None:
-        progress = _isatty(sys.stderr)
+        progress = is_terminal(sys.stderr)
     if progress:
         from tqdm import tqdm
         bar = tqdm(total=n_total, initial=len([n for n in rows if n != "nominal"]),
@@ -750,7 +753,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                               (json.dumps(row, indent=1, default=float) + "\n").encode())
                 rows[name] = row
                 if name != "nominal":
-                    _append_csv(out / "sweep.csv", row, sweep_parameters(spec))
+                    _append_csv(out / "sweep.csv", row, names)
                     failed += row["status"] != "ok"
                     if bar is not None:
                         bar.set_postfix(failed=failed, refresh=False)
@@ -924,11 +927,3 @@ def _read_nominal(out: Path) -> Optional[dict]:
 
 if __name__ == "__main__":
     sys.exit(main())
-
-
-def _isatty(stream) -> bool:
-    """Whether ``stream`` is a terminal (False when it is closed: None, or has no isatty)."""
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError, OSError):
-        return False
