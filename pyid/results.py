@@ -33,6 +33,7 @@ import re
 import shutil
 import socket
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -193,7 +194,7 @@ class ResultWriter:
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
-                holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+                holder = _holder(fd)
                 os.close(fd)
                 who = (f"PID {holder[0]}" + (f" on {holder[1]}" if len(holder) > 1
                                              and holder[1] != socket.gethostname() else "")
@@ -219,8 +220,8 @@ class ResultWriter:
                         "(that run has ended)")
                 print(note, file=sys.stderr)
                 self.notes.append(note)
-            os.ftruncate(fd, 0)
-            os.pwrite(fd, me, 0)
+            os.pwrite(fd, me, 0)      # the PID in one write, then the old line's rest cut:
+            os.ftruncate(fd, len(me))  # a refused run never reads an empty file from here on
             return
         raise ResultsLockedError(f"output folder {self.requested}: could not take the lock file "
                                  f"{lock} (it keeps being replaced)")
@@ -510,3 +511,15 @@ def goal_problem(missed, scenario) -> str:
     return (f"set point {sp:g} not reached in estimation {', '.join(parts)}: the plant loop's "
             f"error over the last fifth of the record stays above "
             f"{int(100 * missed[0].CONVERGED_SHARE)} % of the step")
+
+
+def _holder(fd: int, wait: float = 0.5) -> list:
+    """The [PID, host] a folder's lock file names, read through ``fd``. Its holder writes them
+    just after it takes the flock: a lock taken a moment ago can still be empty, so an empty
+    file is read again for up to ``wait`` seconds; [] if it stays empty."""
+    deadline = time.monotonic() + wait
+    while True:
+        holder = os.pread(fd, 200, 0).decode(errors="replace").split()
+        if holder or time.monotonic() >= deadline:
+            return holder
+        time.sleep(0.01)

@@ -1003,3 +1003,24 @@ def test_the_command_under_a_debugger_or_python_i_returns_to_it(tmp_path):
                        input="import signal; print('sigint', signal.getsignal(signal.SIGINT) is "
                              "signal.default_int_handler)\n", capture_output=True, text=True, timeout=300)
     assert "sigint True" in p.stdout, (p.stdout[-2000:], p.stderr[-2000:])
+
+
+def test_a_run_refused_just_after_the_holder_took_the_lock_still_names_its_pid(tmp_path):
+    """The holder writes its PID a moment after it takes the flock: a run refused in that
+    moment read an empty lock file and said 'in use by another process' (a CI run of
+    test_two_runs_on_one_folder caught it); it now reads again and names the PID."""
+    import fcntl
+    import threading
+    d = tmp_path / "res"
+    ResultWriter(d, load_scenario(ROOT / "scenarios" / "short.yaml")).open().close()
+    fd = os.open(d / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o644)
+    os.ftruncate(fd, 0)
+    fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)             # taken, no PID written yet
+    later = threading.Timer(0.1, lambda: os.pwrite(fd, b"424242 elsewhere\n", 0))
+    later.start()
+    try:
+        with pytest.raises(ResultsLockedError, match=r"is in use by PID 424242 on elsewhere "):
+            ResultWriter(d, load_scenario(ROOT / "scenarios" / "short.yaml")).open()
+    finally:
+        later.join()
+        os.close(fd)
