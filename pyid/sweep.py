@@ -437,10 +437,20 @@ def check_workers(n, origin: str = "workers", warn: bool = True) -> int:
 INFO_INTERVAL_S = 0.5
 
 # a worker death fails its variant at once (run_sweep resubmits it once); no statistical
-# profiler in the workers: sampling the running variant every 10 ms made it 25 % slower
-# (docs/deployment.md, section 2)
+# profiler in the workers: sampling the running variant every 10 ms made it 25 % slower.
+# The periodic callbacks slowed: with Dask's defaults (an event-loop tick every 20 ms in the
+# scheduler, in each nanny and in each worker; the nannies' memory check every 100 ms; the
+# system monitor every 500 ms) an idle 2-worker cluster used 12 % of a core, which a sweep on as
+# many workers as cores takes from the variants; with these 3 % (docs/deployment.md, section 2).
+# The tick only times how long an event loop was blocked (warned about after 3 s); a worker
+# over its memory limit is still stopped within 0.25 s; work stealing has nothing to move when
+# each worker holds at most one variant (run_sweep's slots).
 LOCAL_SCHEDULER_CONFIG = {"distributed.scheduler.allowed-failures": 0,
-                          "distributed.worker.profile.enabled": False}
+                          "distributed.worker.profile.enabled": False,
+                          "distributed.admin.tick.interval": "500ms",
+                          "distributed.worker.memory.monitor-interval": "250ms",
+                          "distributed.admin.system-monitor.interval": "2s",
+                          "distributed.scheduler.work-stealing": False}
 
 
 def local_cluster(n_workers: int):
@@ -534,6 +544,25 @@ def default_out(spec: SweepSpec) -> Path:
     return spec.path(spec.output_dir) if spec.output_dir else Path("results") / spec.name
 
 
+def variant_jobs(spec: SweepSpec):
+    """(scenario data, FMU path, FMU bytes, its sha256, jobs) of a sweep: jobs maps each variant
+    (0 ... variants-1, and "nominal" when records are kept) to (start values, noise seed)."""
+    base_sc = load_scenario(spec.path(spec.scenario).resolve())
+    scenario = base_sc.model_dump(mode="json")
+    fmu_path = base_sc.fmu_path
+    try:
+        fmu_bytes = fmu_path.read_bytes()
+    except OSError as exc:
+        raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
+    fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
+    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}),
+                        spec.source)
+    jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
+    if spec.records:
+        jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
+    return scenario, fmu_path, fmu_bytes, fmu_sha, jobs
+
+
 def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None = None,
               progress: bool | None = None, client=None, resume: bool = False) -> pd.DataFrame:
     """Run every variant on Dask; write each result when it finishes; return the table (one row
@@ -551,20 +580,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         elif workers is not None:
             warnings.warn(f"sweep: workers={workers} is ignored; the sweep runs on the workers of "
                           f"the scheduler {address} (from {origin})", stacklevel=2)
-    scenario_path = spec.path(spec.scenario).resolve()
-    base_sc = load_scenario(scenario_path)
-    scenario = base_sc.model_dump(mode="json")
-    fmu_path = base_sc.fmu_path
-    try:
-        fmu_bytes = fmu_path.read_bytes()
-    except OSError as exc:
-        raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
-    fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
-    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}),
-                        spec.source)
-    jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
-    if spec.records:
-        jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
+    scenario, fmu_path, fmu_bytes, fmu_sha, jobs = variant_jobs(spec)
     fp = fingerprint(spec, scenario, fmu_sha)
 
     if out.exists() and not out.is_dir():
@@ -831,21 +847,43 @@ def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
     return EXIT_OK
 
 
-def bench_speedup(variants: int = 20, repeats: int = 5) -> dict:
-    """Wall time of one sweep on 1 and on 2 workers (clusters started and warmed beforehand,
-    the client's report imports done once before: both timings then pay the same); the ratio
-    is taken per repeat, alternating the order. 20 variants: the size of the smallest sweep of
-    the repository (scenarios/paper_seeds.yaml); the fixed cost of a sweep (its report) weighs
-    more on a smaller one."""
+def bench_spec(variants: int = 20) -> SweepSpec:
+    """The sweep of ``make bench``: the paper scenario with k and alpha perturbed by 10 %, no
+    records. 20 variants: the size of the smallest sweep of the repository
+    (scenarios/paper_seeds.yaml); the fixed cost of a sweep (its report) weighs more on a
+    smaller one."""
+    root = Path(__file__).resolve().parents[1]
+    return SweepSpec(name="bench", scenario=str(root / "scenarios" / "paper.yaml"), variants=variants,
+                     seed=3, perturb={"k": 0.1, "alpha": 0.1}, records=False,
+                     source=str(root / "scenarios" / "x.yaml"))
+
+
+def speedup_blocks(timed, blocks: int) -> dict:
+    """Speed-up of 2 workers over 1 from ``timed(n)`` (wall time with n workers), in blocks of
+    four runs ordered 1 2 2 1 (then 2 1 1 2, alternately): each block's speed-up is
+    sum(1-worker times) / sum(2-worker times), so that a machine whose speed drifts linearly
+    within a block gives the same figure as a steady one."""
+    ratios, t1s, t2s = [], [], []
+    for b in range(blocks):
+        t = {1: [], 2: []}
+        for n in ((1, 2, 2, 1) if b % 2 == 0 else (2, 1, 1, 2)):
+            t[n].append(timed(n))
+        t1s += t[1]; t2s += t[2]
+        ratios.append(sum(t[1]) / sum(t[2]))
+    return {"median": float(np.median(ratios)), "min": min(ratios), "max": max(ratios),
+            "repeats": blocks, "block_ratios": ratios, "t_1_worker_s": t1s, "t_2_workers_s": t2s}
+
+
+def bench_speedup(variants: int = 20, blocks: int = 3) -> dict:
+    """Wall time of one sweep (:func:`bench_spec`) on 1 and on 2 workers (clusters started and
+    warmed beforehand, the client's report imports done once before: both timings then pay the
+    same), in the blocks of :func:`speedup_blocks`."""
     from dask.distributed import Client
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot  # noqa: F401  (the sweep report's, imported by the first sweep)
     import scipy.stats  # noqa: F401
-    root = Path(__file__).resolve().parents[1]
-    spec = SweepSpec(name="bench", scenario=str(root / "scenarios" / "paper.yaml"), variants=variants,
-                     seed=3, perturb={"k": 0.1, "alpha": 0.1}, records=False,
-                     source=str(root / "scenarios" / "x.yaml"))
+    spec = bench_spec(variants)
 
     def timed(n: int) -> float:
         with local_cluster(n) as cluster, Client(cluster) as client, \
@@ -854,13 +892,7 @@ def bench_speedup(variants: int = 20, repeats: int = 5) -> dict:
             t0 = time.perf_counter()
             run_sweep(spec, Path(tmp), progress=False, client=client)
             return time.perf_counter() - t0
-    ratios, t1s, t2s = [], [], []
-    for rep in range(repeats):
-        order = (1, 2) if rep % 2 == 0 else (2, 1)
-        t = {n: timed(n) for n in order}
-        t1s.append(t[1]); t2s.append(t[2]); ratios.append(t[1] / t[2])
-    return {"median": float(np.median(ratios)), "min": min(ratios), "max": max(ratios),
-            "repeats": repeats, "variants": variants, "t_1_worker_s": t1s, "t_2_workers_s": t2s}
+    return {**speedup_blocks(timed, blocks), "variants": variants}
 
 
 def main(argv=None) -> int:

@@ -399,7 +399,9 @@ def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
     """Sampling the running variant every 10 ms made it 25 % slower (docs/deployment.md): the
     local cluster's workers run without it, a worker that replaces a dead one too (it came
     back with the profiler on when only this process's configuration was set); the docs'
-    environment setting turns it off as well."""
+    environment setting turns it off as well. The periodic callbacks of scheduler, nannies and
+    workers run at the intervals of LOCAL_SCHEDULER_CONFIG (Dask's defaults took 12 % of a core
+    from the variants), in a restarted worker too, and work stealing is off."""
     import os
     import subprocess
     import sys
@@ -409,8 +411,20 @@ def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
 
     def enabled(c):
         return set(c.run(lambda: dask.config.get("distributed.worker.profile.enabled")).values())
+
+    def intervals(c):
+        def of(server):
+            return {k: server.periodic_callbacks[k].callback_time for k in ("tick", "monitor", "memory_monitor")
+                    if k in server.periodic_callbacks}
+        want = {"tick": 500, "monitor": 2000, "memory_monitor": 250}
+        for who in (c.run(lambda dask_worker: of(dask_worker)),
+                    c.run(lambda dask_worker: of(dask_worker), nanny=True)):
+            assert who and all(v == want for v in who.values()), who
+        assert c.run_on_scheduler(lambda dask_scheduler: of(dask_scheduler)) == {"tick": 500, "monitor": 2000}
+        assert "stealing" not in c.run_on_scheduler(lambda dask_scheduler: list(dask_scheduler.extensions))
     with local_cluster(1) as cluster, Client(cluster) as c:
         assert enabled(c) == {False}
+        intervals(c)
         old = list(c.scheduler_info()["workers"])
         with pytest.raises(Exception):
             c.run(lambda: os._exit(1))                      # the worker dies; its nanny restarts it
@@ -419,6 +433,7 @@ def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
             time.sleep(0.2)
         assert set(c.scheduler_info()["workers"]) - set(old)
         assert enabled(c) == {False}
+        intervals(c)
     out = subprocess.run([sys.executable, "-c", "import dask, distributed; print(dask.config.get("
                           "'distributed.worker.profile.enabled'))"], capture_output=True, text=True,
                          env=dict(os.environ, DASK_DISTRIBUTED__WORKER__PROFILE__ENABLED="False"),
@@ -465,3 +480,29 @@ def test_whole_floats_of_the_summary_read_back_as_floats(tmp_path):
     back = pd.read_csv(tmp_path / "s.csv")
     assert list(back.dtypes) == ["float64", "float64"]
     assert (tmp_path / "s.csv").read_text().splitlines()[1:] == ["1218.0,0.1", "3.0,1e+20", ",-0.0"]
+
+
+def test_the_bench_speed_up_cancels_a_linear_drift_of_the_machine_speed():
+    """pyid.sweep.speedup_blocks times 1 2 2 1, then 2 1 1 2: on a machine that gets slower by
+    the same amount at every run the speed-up is still 1-worker time / 2-worker time, exactly
+    (a median of single ratios taken 1 2 or 2 1 would be off by the drift)."""
+    from pyid.sweep import speedup_blocks
+    base, calls = {1: 8.0, 2: 4.0}, []
+
+    def timed(n):
+        calls.append(n)
+        return base[n] * (1 + 0.05 * len(calls))
+    out = speedup_blocks(timed, 3)
+    assert calls == [1, 2, 2, 1, 2, 1, 1, 2, 1, 2, 2, 1]
+    assert out["block_ratios"] == pytest.approx([2.0, 2.0, 2.0], rel=1e-12)
+    assert out["median"] == pytest.approx(2.0, rel=1e-12) and out["repeats"] == 3
+    assert len(out["t_1_worker_s"]) == len(out["t_2_workers_s"]) == 6
+
+
+def test_the_bench_ceiling_runs_the_sweeps_variants_in_plain_processes():
+    """pyid.bench.sweep_speedup_ceiling: the bench sweep's variants in 1 and 2 spawned
+    processes (a failed variant would stop it); times are positive, one per run."""
+    from pyid import bench
+    out = bench.sweep_speedup_ceiling(variants=2, blocks=1)
+    assert out["variants"] == 2 and len(out["t_1_worker_s"]) == 2 and len(out["t_2_workers_s"]) == 2
+    assert min(out["t_1_worker_s"] + out["t_2_workers_s"]) > 0 and out["median"] > 0
