@@ -46,7 +46,11 @@ DESCRIPTION = {
     "closed_loop_per_step_us": "the same in per-step mode: identifier block=1, recorder writer='inline' [us/step]",
     "identification_ms_per_iteration": "pyid.yk.identify on a 3000-sample record [ms/iteration]",
     "baselines_ms_per_record": "ARX, output error, N4SID on a 3000-sample record [ms/record]",
-    "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (20 variants, the size of scenarios/paper_seeds.yaml)",
+    "sweep_speedup_2_workers": "sweep wall time, 1 worker / 2 workers (20 variants, the size of scenarios/paper_seeds.yaml; "
+                               "per block of runs 1 2 2 1: sum / sum)",
+    "sweep_speedup_ceiling": "the same 20 variants without Dask: 1 / 2 plain worker processes, nothing written "
+                             "(what this machine allows)",
+    "sweep_dask_efficiency": "sweep_speedup_2_workers / sweep_speedup_ceiling (min: lowest over highest)",
     "variant_cost_doubling_ratio": "cost of one variant at 6000 steps / at 3000 steps (linear: <= 2, affine with a fixed part: less)",
     "redesign_screen_ratio": "the redesign searches of one variant of scenarios/robustness.yaml, screened grid / every candidate on the exact path (the same choices, checked)",
 }
@@ -271,6 +275,52 @@ def variant_s(repeats=5) -> dict:
         return _stats([one(i) for i in range(1, repeats + 1)])
 
 
+_CEILING: dict = {}          # a ceiling process's scenario data and FMU (set by _ceiling_init)
+
+
+def _ceiling_init(scenario, blob, sha, name, ready) -> None:
+    from .sweep import _cached_fmu
+    from . import experiment  # noqa: F401  (warm, as a sweep worker is)
+    _cached_fmu(blob, sha, name)
+    _CEILING.update(scenario=scenario, sha=sha, name=name)
+    ready.put(os.getpid())
+
+
+def _ceiling_variant(job) -> str:
+    from .sweep import run_variant
+    i, sv, seed = job
+    row = run_variant(_CEILING["scenario"], _CEILING["sha"], _CEILING["name"], i, sv, seed,
+                      records=False)["row"]
+    return row["status"]
+
+
+def sweep_speedup_ceiling(variants: int = 20, blocks: int = 2) -> dict:
+    """The speed-up of the bench's sweep (pyid.sweep.bench_spec) without Dask: the same
+    variants run by 1 and by 2 plain worker processes (spawned and warmed beforehand, each
+    taking the next variant when it is free, nothing written), in the same blocks. What the
+    machine allows a sweep on 2 workers; sweep_speedup_2_workers / this is what Dask and the
+    sweep's own work (its files, its report) leave of it."""
+    import multiprocessing
+    from .sweep import bench_spec, speedup_blocks, variant_jobs
+    spec = bench_spec(variants)
+    scenario, fmu_path, blob, sha, jobs = variant_jobs(spec)
+    todo = [(i, sv, seed) for i, (sv, seed) in jobs.items()]
+    ctx = multiprocessing.get_context("spawn")
+
+    def timed(n: int) -> float:
+        ready = ctx.Queue()
+        with _WorkerEnv(), ctx.Pool(n, _ceiling_init, (scenario, blob, sha, fmu_path.name, ready)) as pool:
+            for _ in range(n):
+                ready.get(timeout=120)
+            t0 = time.perf_counter()
+            status = list(pool.imap_unordered(_ceiling_variant, todo, chunksize=1))
+            el = time.perf_counter() - t0
+        if status.count("ok") != len(todo):
+            raise RuntimeError(f"bench ceiling: {len(todo) - status.count('ok')} variants failed")
+        return el
+    return {**speedup_blocks(timed, blocks), "variants": variants}
+
+
 def redesign_screen_ratio(repeats=5) -> dict:
     """The redesign searches (pyid.redesign.choose_design) of one variant of
     scenarios/robustness.yaml, replayed with the grid screened and with every candidate on the
@@ -428,6 +478,13 @@ def main(out_dir: Path | None = None) -> dict:
     except ImportError as exc:
         speed = {"median": None, "note": f"sweep not available: {exc}"}
     res["sweep_speedup_2_workers"] = speed
+    if speed.get("median") is not None:
+        ceiling = step("sweep_speedup_ceiling", sweep_speedup_ceiling)
+        res["sweep_speedup_ceiling"] = ceiling
+        res["sweep_dask_efficiency"] = {"median": speed["median"] / ceiling["median"],
+                                        "min": speed["min"] / ceiling["max"],
+                                        "max": speed["max"] / ceiling["min"],
+                                        "repeats": min(speed["repeats"], ceiling["repeats"])}
     if speed.get("median") is not None:
         res["sweep_variants_per_s"] = {
             "1": speed["variants"] / statistics.median(speed["t_1_worker_s"]),

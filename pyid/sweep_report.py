@@ -109,6 +109,8 @@ def _scatter(out: Path, spec, table: pd.DataFrame, plt) -> bool:
                 ax.set_yticks([])
                 ax.text(0.5, 0.5, "no finite value", ha="center", va="center", transform=ax.transAxes,
                         color="tab:gray")
+            ax.locator_params(nbins=4)   # the tick objects, made as the figure is drawn, took a
+            # quarter of its drawing with the default number of ticks
             if row == len(METRICS) - 1:
                 ax.set_xlabel(p[len("param_"):])
             if c == 0:
