@@ -19,7 +19,8 @@ One home for what a run needs before its first record (docs/method.md section 8)
    ``operating_point.tolerance`` from y_op, u_op is held and the plant simulated until the
    output is steady (at most ``operating_point.settle_time``, default 10 time constants of the
    nominal model); the record starts from there. With ``canGetAndSetFMUState`` the settled state
-   is saved once and restored before each record; otherwise the FMU is reset (re-instantiated
+   is saved once and restored before each record (a restore after which y is not the saved y
+   did not take effect: the FMU is reset instead, and not saved again); otherwise the FMU is reset (re-instantiated
    when its reset fails) and settled again. Still off after settling: a one-line error with
    y(0), y_op, u_op and the time settled.
 
@@ -281,6 +282,7 @@ class PlantStarter:
         self.plant, self.u_op, self.y_op = plant, float(u_op), float(y_op)
         self.tolerance, self.settle_time, self.Ts = float(tolerance), float(settle_time), float(Ts)
         self._saved = None
+        self._restore_works = True      # until a restore is seen not to take effect
         self._records = 0
 
     def _settle(self) -> float:
@@ -308,20 +310,24 @@ class PlantStarter:
         p = self.plant
         first = self._records == 0
         self._records += 1
+        prefix = ""
         if self._saved is not None:
-            p.restore_state(self._saved[0])
+            state, settled, y_saved = self._saved
+            p.restore_state(state)
             y0 = p.get_outputs()[0]
-            return RecordStart(y0, self._saved[1], f"settled {self._saved[1]:g} s at u_op once, "
-                                                   "FMU state restored")
+            # an FMU that declares canGetAndSetFMUstate but whose restore does not take effect
+            # would start the record where the last one ended: checked, then reset instead
+            if abs(y0 - y_saved) <= 0.01 * self.tolerance and abs(y0 - self.y_op) <= self.tolerance:
+                return RecordStart(y0, settled, f"settled {settled:g} s at u_op once, FMU state restored")
+            self._saved, self._restore_works = None, False
+            prefix = (f"FMU state restore ignored (y = {y0:.6g} after it, {y_saved:.6g} when "
+                      "saved); ")
         if first and p.step_index == 0 and p.time == 0.0 and \
                 abs(p.initial_inputs[0] - self.u_op) <= 1e-12 * max(1.0, abs(self.u_op)):
             how = "initialised at u_op"          # the plant was created with u_op as its input
-        elif first:
-            how = "reset, initialised at u_op" if p.reset(inputs=[self.u_op]) == "reset" else \
-                "re-instantiated (reset failed), initialised at u_op"
         else:
-            how = "reset, initialised at u_op" if p.reset(inputs=[self.u_op]) == "reset" else \
-                "re-instantiated (reset failed), initialised at u_op"
+            how = prefix + ("reset, initialised at u_op" if p.reset(inputs=[self.u_op]) == "reset"
+                            else "re-instantiated (reset failed), initialised at u_op")
         y_init = p.get_outputs()[0]
         if abs(y_init - self.y_op) <= self.tolerance:
             return RecordStart(y_init, 0.0, how)
@@ -333,9 +339,9 @@ class PlantStarter:
                 f"initialisation at u_op = {self.u_op:.6g}, {y0:.6g} after holding u_op for "
                 f"{settled:g} s; y_op = {self.y_op:g}, operating_point.tolerance = {self.tolerance:g} "
                 "(raise operating_point.settle_time, or check the FMU's initialisation)")
-        if p.can_save_state:
+        if p.can_save_state and self._restore_works:
             try:
-                self._saved = (p.save_state(), settled)
+                self._saved = (p.save_state(), settled, y0)
                 return RecordStart(y0, settled, f"{how}, settled {settled:g} s, FMU state saved")
             except PlantError:
                 self._saved = None

@@ -132,6 +132,26 @@ def test_saved_state_is_restored_before_each_record(tmp_path):
     assert r1["y"].iloc[0] == r2["y"].iloc[0]
 
 
+def test_a_state_restore_that_does_not_take_effect_is_caught_and_the_plant_reset(tmp_path, monkeypatch):
+    """An FMU that declares canGetAndSetFMUstate but whose restore does nothing (a vendor's
+    probe found one) must not start record 2 where record 1 ended (at the set point): the
+    restore is checked against the saved output, and the plant is reset and settled instead,
+    the start method saying so; no state is saved again."""
+    sc = variant(tmp_path, "state_space.yaml", "ss_norestore", **{
+        "plant.start_values.x0": [0.5], "horizon": 1000.0, "estimations": 3})
+    monkeypatch.setattr(FMUPlant, "restore_state", lambda self, saved: None)
+    run_experiment(sc, tmp_path / "o", progress=False)
+    s = summary(tmp_path / "o")
+    assert np.all(np.abs(s["y0"]) <= 1e-3), s["y0"].tolist()
+    assert "FMU state saved" in s["start_method"][0]
+    assert s["start_method"][1].startswith("FMU state restore ignored (y = ")
+    assert "settled" in s["start_method"][1] and "saved" not in s["start_method"][1].split(";")[1]
+    assert "restore" not in s["start_method"][2] and "settled" in s["start_method"][2]
+    for i in (1, 2, 3):
+        rec = pd.read_csv(tmp_path / "o" / f"estimation_{i}" / "plant_loop.csv")
+        assert abs(rec["y"].iloc[0]) <= 1e-3
+
+
 # -- checks before any record ------------------------------------------------------------------
 def test_operating_point_input_outside_range(tmp_path):
     sc = variant(tmp_path, "short.yaml", "uout", **{"operating_point.u": 3.0})
