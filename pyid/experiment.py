@@ -48,7 +48,7 @@ from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
                               check_setpoints,
                               default_settle_time, find_operating_point)
-from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, check_mapping,
+from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, check_input_range, check_mapping,
                     check_start_values, inspect_fmu)
 from .campaign import stop_reason
 from .redesign import Outcome, choose_design, evidence_phi
@@ -236,6 +236,7 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
             ("plant.fmu", lambda: inspect_fmu(archive.path, md)),
             ("plant.start_values", lambda: check_start_values(md, archive.path, sc.plant.start_values)),
             ("plant.input.name", lambda: check_mapping(md, archive.path, "input", [inp], sc.plant.start_values)),
+            ("plant.input.range", lambda: check_input_range(md, archive.path, inp, rng, sc.plant.start_values)),
             ("plant.output.name", lambda: check_mapping(md, archive.path, "output", [out], sc.plant.start_values)),
             ("plant.monitor", lambda: check_mapping(md, archive.path, "output",
                                                     [_signal(m) for m in sc.plant.monitor], sc.plant.start_values)),

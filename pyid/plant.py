@@ -355,6 +355,45 @@ def check_mapping(md, path, role: str, signals, start_values: dict) -> None:
         _mapped(md, path, Signal.of(sig), role, start_values)
 
 
+def declared_limits(v) -> tuple[float, float]:
+    """(min, max) an FMU declares for a variable (its own attributes, else its declared type's;
+    -inf / inf where none is given)."""
+    dt = getattr(v, "declaredType", None)
+
+    def limit(attr, default):
+        x = getattr(v, attr, None)
+        if x is None and dt is not None:
+            x = getattr(dt, attr, None)
+        try:
+            return float(x) if x is not None else default
+        except (TypeError, ValueError):
+            return default
+    return limit("min", -math.inf), limit("max", math.inf)
+
+
+def check_input_range(md, path, sig, user_range, start_values: dict) -> None:
+    """The mapped input's range (user units) must lie inside the min/max the FMU declares for
+    the variable: an FMU clamps, or refuses, inputs beyond them, and the records would show
+    inputs the plant never received. PlantError naming both ranges and the one to give."""
+    sig = Signal.of(sig)
+    v, _, _ = _mapped(md, path, sig, "input", start_values)
+    vmin, vmax = declared_limits(v)
+    if vmin == -math.inf and vmax == math.inf:
+        return
+    ends = sorted(sig.scale * float(x) + sig.offset for x in user_range)
+    slack = 1e-9 * max(1.0, abs(vmin) if math.isfinite(vmin) else 0.0, abs(vmax) if math.isfinite(vmax) else 0.0)
+    if ends[0] >= vmin - slack and ends[1] <= vmax + slack:
+        return
+    # the declared limits in user units (scale may be negative)
+    back = sorted((x - sig.offset) / sig.scale for x in (vmin, vmax))
+    unit = f" {v.unit}" if getattr(v, "unit", None) else ""
+    raise PlantError(f"{path}: input '{sig.name}' is declared within [{vmin:g}, {vmax:g}]{unit}, but "
+                     f"the range [{float(user_range[0]):g}, {float(user_range[1]):g}] maps to "
+                     f"[{ends[0]:g}, {ends[1]:g}]{unit} (scale {sig.scale:g}, offset {sig.offset:g}): "
+                     f"the FMU would clamp or refuse the inputs beyond its limits; give a range "
+                     f"inside [{back[0]:.6g}, {back[1]:.6g}]")
+
+
 def _array_start(v, size: int) -> list:
     """Start values of an array variable as a flat list of floats."""
     if v.start is None:

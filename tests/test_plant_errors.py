@@ -129,3 +129,48 @@ def test_fmi3_fixed_internal_step(tmp_path):
 def test_parameter_cannot_be_a_signal():
     with pytest.raises(PlantError, match="output 'alpha' has causality 'parameter'"):
         FMUPlant(FMU2, ["q_CH_cmd"], ["alpha"])
+
+
+def _limited(tmp_path, name, attrs, declared=False):
+    """CSTR.fmu whose input q_CH_cmd declares min/max (``attrs``), on the variable or on a
+    declared type."""
+    def edit(md):
+        if declared:
+            md = md.replace("  <LogCategories>", f'  <TypeDefinitions>\n    <SimpleType name="Flow">\n'
+                            f'      <Real {attrs}/>\n    </SimpleType>\n  </TypeDefinitions>\n  <LogCategories>', 1)
+            return md.replace('<Real start="0.000001502939577764871"/>',
+                              '<Real declaredType="Flow" start="0.000001502939577764871"/>', 1)
+        return md.replace('<Real start="0.000001502939577764871"/>',
+                          f'<Real {attrs} start="0.000001502939577764871"/>', 1)
+    return rewrite(tmp_path, name, edit)
+
+
+@pytest.mark.parametrize("declared", [False, True])
+def test_an_input_range_beyond_the_fmus_declared_limits_is_refused(tmp_path, declared):
+    """An FMU clamps (or refuses) inputs beyond the min/max it declares: a plant.input.range
+    (user units) that maps beyond them would record inputs the plant never received (a probe's
+    FMU clamped at 100 % while the range went to 160 %, and the identified model was wrong with
+    no warning). One line naming the key, both ranges and the range to give; inside the limits,
+    or at them, the check passes."""
+    import yaml
+    from pyid.experiment import prepare
+    from pyid.plant import FMUArchive
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "paper.yaml").read_text())
+    for attrs, ok in (('min="0" max="2e-6"', False), ('max="2.33e-6"', True), ('min="1e-7"', False),
+                      ('min="0" max="1e-5"', True)):
+        fmu = _limited(tmp_path, f"lim{len(attrs)}{declared}.fmu", attrs, declared)
+        d["plant"]["fmu"] = str(fmu)
+        p = tmp_path / "lim.yaml"
+        p.write_text(yaml.safe_dump(d))
+        sc = load_scenario(p)
+        archive = FMUArchive(sc.fmu_path)
+        if ok:
+            prepare(sc, archive)
+            continue
+        with pytest.raises(PlantError) as ei:
+            prepare(sc, archive)
+        msg = str(ei.value)
+        assert "\n" not in msg and msg.startswith(f"{p}: plant.input.range: ")
+        assert "input 'q_CH_cmd' is declared within [" in msg and "maps to [0, 2.33e-06]" in msg
+        assert msg.endswith("give a range inside [0, 2]" if "max" in attrs else "give a range inside [0.1, inf]")
