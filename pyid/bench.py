@@ -6,7 +6,6 @@ asserted in tests.
 """
 from __future__ import annotations
 
-import json
 import os
 import platform
 import statistics
@@ -449,6 +448,7 @@ def scaling_figure(out_dir: Path, speed: dict, scaling: dict) -> str:
 
 def main(out_dir: Path | None = None) -> dict:
     from .repo import repository
+    from .results import json_text
     out_dir = Path(out_dir) if out_dir else repository("pyid bench (the committed FMU and scenarios)") \
         / "results" / "bench"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -491,7 +491,7 @@ def main(out_dir: Path | None = None) -> dict:
             "2": speed["variants"] / statistics.median(speed["t_2_workers_s"])}
     res["figures"] = [step("scaling figure", lambda: scaling_figure(out_dir, speed, scaling))]
     res["machine"]["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
-    (out_dir / "bench.json").write_text(json.dumps(res, indent=2) + "\n")
+    (out_dir / "bench.json").write_text(json_text(res, indent=2) + "\n")
     m = res["machine"]
     la = m.get("load_average_start") or []
     lines = ["# Benchmarks", "",

@@ -48,6 +48,7 @@ from . import __version__
 from .controller import DiscreteController, discretise
 from .design import Controller
 from .errors import ExportError, PyidError
+from .results import json_numbers, json_text
 
 __all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
            "rebuild_problems", "modelica_source", "modelica_for", "INTERFACE"]
@@ -154,7 +155,7 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
         "versions": _versions(),
     }
     path = Path(out_dir) / RECORD
-    path.write_text(json.dumps(rec, indent=1) + "\n")
+    path.write_text(json_text(rec, indent=1) + "\n")
     return path
 
 
@@ -188,7 +189,7 @@ def load_record(results_dir) -> dict:
         raise ExportError(f"{path} not found: the run did not finish or predates the export "
                           f"record{why}; run the scenario again")
     try:
-        rec = json.loads(path.read_text())
+        rec = json_numbers(json.loads(path.read_text()))
     except (OSError, ValueError) as exc:
         raise ExportError(f"{path}: cannot read the record: {exc}") from exc
     if not isinstance(rec, dict) or rec.get("format") != RECORD_FORMAT:
@@ -544,8 +545,8 @@ def _artefacts(results_dir, estimation: int | None, dest: Path) -> dict:
         files[name] = {"sha256": _sha((dest / name).read_bytes()), "fmi": f"{fmi}.0",
                        "sources_sha256": _sha("".join(f"{k}\0{v}" for k, v in sorted(layout.items())).encode())}
     (dest / "Controller.mo").write_text(modelica_source(info, rec, dc, N, P, A))
-    (dest / "controller.json").write_text(json.dumps(_controller_json(info, rec, dc, N, P, A, dropped),
-                                                     indent=1) + "\n")
+    (dest / "controller.json").write_text(json_text(_controller_json(info, rec, dc, N, P, A, dropped),
+                                                    indent=1) + "\n")
     for name in ("Controller.mo", "controller.json"):
         files[name] = {"sha256": _sha((dest / name).read_bytes())}
     manifest = {"note": "sha256 of the exported files; `pyid export RESULTS_DIR --verify` rebuilds the "

@@ -83,6 +83,45 @@ def parse_poly(text: str) -> np.ndarray:
     return np.array([float(c) for c in str(text).split()])
 
 
+#: how the JSON files of the toolchain write numbers that are not finite (json.dumps would write
+#: NaN / Infinity, which strict parsers, JavaScript's JSON.parse among them, refuse)
+NON_FINITE = {"nan": float("nan"), "inf": float("inf"), "-inf": float("-inf")}
+
+
+def _strict(x):
+    if isinstance(x, dict):
+        return {k: _strict(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_strict(v) for v in x]
+    if isinstance(x, (bool, np.bool_)):
+        return bool(x)
+    if isinstance(x, (int, np.integer)):
+        return int(x)
+    if isinstance(x, (float, np.floating)):
+        x = float(x)
+        return x if np.isfinite(x) else ("nan" if x != x else ("inf" if x > 0 else "-inf"))
+    return x
+
+
+def json_text(obj, **kw) -> str:
+    """Strict JSON (RFC 8259) of ``obj``: a number that is not finite is written as the string
+    "nan", "inf" or "-inf" (:data:`NON_FINITE`), numpy scalars as numbers; ``kw`` as json.dumps."""
+    import json
+    return json.dumps(_strict(obj), allow_nan=False, **kw)
+
+
+def json_numbers(obj):
+    """``obj`` read from :func:`json_text` with the strings "nan", "inf", "-inf" made numbers
+    again."""
+    if isinstance(obj, dict):
+        return {k: json_numbers(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [json_numbers(v) for v in obj]
+    if isinstance(obj, str) and obj in NON_FINITE:
+        return NON_FINITE[obj]
+    return obj
+
+
 #: what a run writes at the top of its folder; anything else there is the user's and is never
 #: removed (a folder holding such files is refused)
 RESULT_FILES = {"status.txt", ".status.txt.tmp", "summary.csv", "iterations.csv", "comparison.csv",

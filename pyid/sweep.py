@@ -56,6 +56,7 @@ from . import interrupt
 from .cosim import is_terminal
 from .errors import PyidError, SweepError
 from .plant import PlantError, read_fmu
+from .results import json_numbers, json_text
 from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_scenario
 
 __all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
@@ -517,7 +518,7 @@ def _write_atomic(path: Path, data: bytes) -> None:
 def _complete(out: Path, name, fp: str, records: bool) -> Optional[dict]:
     """The row of variants/<name>.json when it is complete for this sweep (else None)."""
     try:
-        row = json.loads((out / "variants" / f"{name}.json").read_text())
+        row = json_numbers(json.loads((out / "variants" / f"{name}.json").read_text()))
     except (OSError, ValueError):
         return None
     if not isinstance(row, dict) or row.get("sweep_fingerprint") != fp or row.get("status") not in ("ok", "failed"):
@@ -766,7 +767,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                 if record is not None:
                     _write_atomic(out / "variants" / f"{name}.npz", record)
                 _write_atomic(out / "variants" / f"{name}.json",
-                              (json.dumps(row, indent=1, default=float) + "\n").encode())
+                              (json_text(row, indent=1, default=float) + "\n").encode())
                 rows[name] = row
                 if name != "nominal":
                     _append_csv(out / "sweep.csv", row, names)
@@ -952,7 +953,7 @@ def _main(args) -> int:
 
 def _read_nominal(out: Path) -> Optional[dict]:
     try:
-        return json.loads((out / "variants" / "nominal.json").read_text())
+        return json_numbers(json.loads((out / "variants" / "nominal.json").read_text()))
     except (OSError, ValueError):
         return None
 

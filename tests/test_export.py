@@ -418,3 +418,41 @@ def test_unit_and_export_keys_are_validated(tmp_path):
     (tmp_path / "b.yaml").write_text(yaml.safe_dump(d))
     with pytest.raises(ScenarioError, match="output.export"):
         load_scenario(tmp_path / "b.yaml")
+
+
+def _strict_load(path):
+    """json.loads refusing NaN / Infinity, as JavaScript's JSON.parse and other strict parsers do."""
+    def refuse(name):
+        raise ValueError(f"{path}: non-standard JSON constant {name}")
+    return json.loads(Path(path).read_text(), parse_constant=refuse)
+
+
+def test_json_files_are_strict_json_and_keep_their_infinite_numbers(saturation_run, tmp_path):
+    """The saturation run's first design predicts no settling (inf): controllers.json and the
+    exported controller.json wrote it as Infinity, which strict parsers refuse (a probe's
+    finding). Now the string "inf"; reading the record back gives the number again, and the
+    export of estimation 1 works from it."""
+    from pyid.export import export, load_record
+    rec = _strict_load(saturation_run / "controllers.json")
+    assert rec["estimations"][0]["predicted_settling_s"] == "inf"
+    assert load_record(saturation_run)["estimations"][0]["predicted_settling_s"] == float("inf")
+    run = tmp_path / "run"
+    shutil.copytree(saturation_run, run)             # the session's run stays as it is
+    c1 = _strict_load(export(run, estimation=1) / "controller.json")
+    assert c1["provenance"]["predicted_settling_s"] == "inf", c1["provenance"]
+
+
+def test_json_text_round_trip_of_non_finite_and_numpy_numbers(tmp_path):
+    """pyid.results.json_text / json_numbers (used by controllers.json, controller.json, a
+    sweep's variants/<i>.json, bench.json): strict JSON out, the same numbers back."""
+    import math
+    from pyid.results import json_numbers, json_text
+    obj = {"a": np.float64("inf"), "b": [float("nan"), -np.inf, 1.5], "c": np.int64(3), "d": np.bool_(True),
+           "s": "x", "n": None}
+    p = tmp_path / "x.json"
+    p.write_text(json_text(obj, indent=1))
+    raw = _strict_load(p)
+    assert raw == {"a": "inf", "b": ["nan", "-inf", 1.5], "c": 3, "d": True, "s": "x", "n": None}
+    back = json_numbers(raw)
+    assert back["a"] == math.inf and math.isnan(back["b"][0]) and back["b"][1:] == [-math.inf, 1.5]
+    assert type(back["c"]) is int and back["d"] is True and back["s"] == "x" and back["n"] is None
