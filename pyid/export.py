@@ -95,6 +95,23 @@ def _unit(sc, spec) -> str:
     return ""
 
 
+def _signal_dict(sc, spec) -> dict:
+    """How a controller signal (the scenario's user units) maps to the plant FMU's variable."""
+    return {"fmu_variable": spec.name, "fmu_unit": _fmu_unit(sc.fmu_path, spec.name),
+            "scale": float(spec.scale), "offset": float(spec.offset)}
+
+
+def _plant_signals(rec: dict) -> dict:
+    """controller.json's ``plant_signals``: the mapping of y and u to the plant's variables (a
+    record written by an older pyid has none: said so)."""
+    sig = rec["plant"].get("signals")
+    if not sig:
+        return {"note": "not recorded (the run was made by an older pyid): see the scenario's plant.input "
+                        "and plant.output (scale, offset)"}
+    return {**sig, "note": "fmu value = scale * controller value + offset: feed the controller "
+                           "y = (plant output - offset_y) / scale_y and the plant input = scale_u * u + offset_u"}
+
+
 def _controller_dict(c: Controller) -> dict:
     return {"q": [float(x) for x in c.q], "p": [float(x) for x in c.p],
             "m1": [float(x) for x in c.m1], "m2": [float(x) for x in c.m2],
@@ -126,7 +143,8 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
         "scenario": {"name": sc.name, "description": sc.description, "file": sc.source,
                      "sha256": _sha_file(sc.source) if sc.source else None},
         "plant": {"fmu": str(sc.fmu_path), "fmu_sha256": _sha_file(sc.fmu_path),
-                  "input": sc.plant.input.name, "output": sc.plant.output.name},
+                  "input": sc.plant.input.name, "output": sc.plant.output.name,
+                  "signals": {"u": _signal_dict(sc, sc.plant.input), "y": _signal_dict(sc, sc.plant.output)}},
         "units": {"y": _unit(sc, sc.plant.output), "u": _unit(sc, sc.plant.input)},
         "Ts": float(sc.sampling_time), "steps": int(sc.steps),
         "y_op": float(sc.operating_point.y), "u_op": float(u_op),
@@ -510,6 +528,7 @@ def _controller_json(info: dict, rec: dict, dc, N, P, A, dropped: float) -> dict
         "estimation": info["estimation"], "role": info["role"],
         "Ts": rec["Ts"], "units": {"r": rec["units"]["y"], "y": rec["units"]["y"], "u": rec["units"]["u"],
                                    "time": "s"},
+        "plant_signals": _plant_signals(rec),
         "operating_point": {"u_op": rec["u_op"], "y_op": rec["y_op"]},
         "limits": {"u_min": lo, "u_max": hi, "u_min_deviation": dlo, "u_max_deviation": dhi},
         "continuous": {"C": "q(s)/p(s), deviations, e = r - y", **_controller_dict(c)},

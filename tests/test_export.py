@@ -32,7 +32,7 @@ U_LOW = 0.9      # a tight valve range: the 3 K step needs ~0.67 cm3/s, so u sit
 class Slave:
     """An fmpy Co-Simulation instance addressed by variable names."""
 
-    def __init__(self, path, tmp, name, tolerance=None):
+    def __init__(self, path, tmp, name, tolerance=None, inputs=None):
         md = read_model_description(str(path))
         self.fmi3 = md.fmiVersion.startswith("3")
         unzip = fmpy.extract(str(path), str(Path(tmp) / name))
@@ -47,6 +47,8 @@ class Slave:
         else:
             self.fmu.setupExperiment(tolerance=tolerance, startTime=0.0)
             self.fmu.enterInitializationMode()
+        if inputs:                     # the plant's input at the operating point, before it initialises
+            self.set(**inputs)
         self.fmu.exitInitializationMode()
 
     def get(self, name):
@@ -65,19 +67,26 @@ class Slave:
         self.fmu.freeInstance()
 
 
-def fmu_only_loop(plant_fmu, controller_fmu, r, noise, Ts, u_scale, tolerance, tmp):
+def fmu_only_loop(plant_fmu, controller_fmu, r, noise, Ts, tolerance, tmp):
     """Plant and controller FMUs in a plain loop: y_k from the plant, u_k from the controller,
-    then r_k and the noisy measurement to the controller, u_k to the plant, both doStep(Ts)."""
-    plant = Slave(plant_fmu, tmp, "plant", tolerance)
+    then r_k and the noisy measurement to the controller, u_k to the plant, both doStep(Ts).
+    The plant's variables and units from controller.json's plant_signals alone (fmu value =
+    scale * controller value + offset)."""
+    exp = json.loads((Path(controller_fmu).parent / "controller.json").read_text())
+    sy, su = exp["plant_signals"]["y"], exp["plant_signals"]["u"]
+
+    def plant_u(u):
+        return {su["fmu_variable"]: su["scale"] * u + su["offset"]}
+    plant = Slave(plant_fmu, tmp, "plant", tolerance, inputs=plant_u(exp["operating_point"]["u_op"]))
     ctrl = Slave(controller_fmu, tmp, "controller")
     ys, us = [], []
     for k in range(len(r)):
         t = k * Ts
-        y, u = plant.get("T"), ctrl.get("u")
+        y, u = (plant.get(sy["fmu_variable"]) - sy["offset"]) / sy["scale"], ctrl.get("u")
         ys.append(y)
         us.append(u)
         ctrl.set(r=r[k], y=y + noise[k])
-        plant.set(q_CH_cmd=u * u_scale)
+        plant.set(**plant_u(u))
         plant.step(t, Ts)
         ctrl.step(t, Ts)
     plant.close()
@@ -155,7 +164,7 @@ def test_fmu_only_loop_reproduces_pyid_run(runs, tmp_path, case):
     df, r, noise = _record(sc, out_dir, i)
     plant = sc.fmu_path
     y, u = fmu_only_loop(plant, runs["exports"][exported] / CTRL[fmi], r, noise, sc.sampling_time,
-                         sc.plant.input.scale, sc.plant.tolerance, tmp_path)
+                         sc.plant.tolerance, tmp_path)
     dy = np.max(np.abs(y - df["y"].to_numpy()))
     du = np.max(np.abs(u - df["u"].to_numpy()))
     print(f"{case}: max |dy| {dy:.3g} K, max |du| {du:.3g} cm3/s")
@@ -456,3 +465,30 @@ def test_json_text_round_trip_of_non_finite_and_numpy_numbers(tmp_path):
     back = json_numbers(raw)
     assert back["a"] == math.inf and math.isnan(back["b"][0]) and back["b"][1:] == [-math.inf, 1.5]
     assert type(back["c"]) is int and back["d"] is True and back["s"] == "x" and back["n"] is None
+
+
+def test_a_plant_in_other_units_is_driven_from_controller_json_alone(tmp_path):
+    """The vendor reactor's FMU speaks degC and l/min, the controller K and cm3/s: the exported
+    controller.json says how to connect them (plant_signals: variable, FMU unit, scale,
+    offset), and a plain fmpy loop built from it alone reproduces the recorded run (a probe
+    wired TR in degC straight into y, 273 K off, as nothing said otherwise)."""
+    from pyid.experiment import run_experiment
+    from pyid.export import export
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "vendor_reactor.yaml").read_text())
+    d["plant"]["fmu"] = str((ROOT / "scenarios" / d["plant"]["fmu"]).resolve())
+    d.update(estimations=1, horizon=1500.0, identification={"iterations": 3, "standard_order": 0},
+             output={"figures": False})
+    p = tmp_path / "vendor.yaml"
+    p.write_text(yaml.safe_dump(d))
+    sc = load_scenario(p)
+    out = tmp_path / "run"
+    run_experiment(sc, out, progress=False)
+    ctrl = export(out, 1)
+    sig = json.loads((ctrl / "controller.json").read_text())["plant_signals"]
+    assert (sig["y"]["fmu_variable"], sig["y"]["scale"], sig["y"]["offset"]) == ("TR", 1.0, -273.15)
+    assert (sig["u"]["fmu_variable"], sig["u"]["scale"], sig["u"]["offset"]) == ("Fc_set", 0.06, 0.0)
+    df, r, noise = _record(sc, out, 1)
+    y, u = fmu_only_loop(sc.fmu_path, ctrl / CTRL["2"], r, noise, sc.sampling_time, sc.plant.tolerance,
+                         tmp_path)
+    assert np.max(np.abs(y - df["y"].to_numpy())) <= 1e-9 and np.max(np.abs(u - df["u"].to_numpy())) <= 1e-9
