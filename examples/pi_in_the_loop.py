@@ -66,14 +66,21 @@ def lambda_tuning(model: pyid.Model, closed_loop_tau: float):
     return tau / (K * closed_loop_tau), tau
 
 
-def run_pi(sc: pyid.Scenario, Kp: float, Ti: float, u_op: float):
-    """The PI loop on the scenario's FMU: one record of sc.horizon, noise as in the scenario."""
+def run_pi(sc: pyid.Scenario, Kp: float, Ti: float, u_op: float, model0: pyid.Model):
+    """The PI loop on the scenario's FMU: one record of sc.horizon, noise as in the scenario,
+    started at the operating point as the LQ records are (an FMU that initialises elsewhere is
+    settled at u_op first: pyid.PlantStarter)."""
+    from pyid.operating_point import default_settle_time
     sig = lambda spec: pyid.Signal(spec.name, spec.scale, spec.offset)  # noqa: E731
     Ts, N, y_op = sc.sampling_time, sc.steps, sc.operating_point.y
     rec = pyid.Recorder(["r", "y_dev", "y_meas", "u", "u_dev"])
     with pyid.FMUPlant(sc.fmu_path, [sig(sc.plant.input)], [sig(sc.plant.output)],
-                       tolerance=sc.plant.tolerance, start_values=dict(sc.plant.start_values)) as plant:
+                       tolerance=sc.plant.tolerance, start_values=dict(sc.plant.start_values),
+                       initial_inputs=[u_op]) as plant:
         plant.check_step(Ts)
+        start = pyid.PlantStarter(plant, u_op, y_op, sc.operating_point.tolerance,
+                                  sc.operating_point.settle_time or default_settle_time(model0.a), Ts).start()
+        print(f"PI record: {start.how}, y(0) = {start.y0:.6g}")
         blocks = [pyid.ReferenceBlock([(s.time, s.value) for s in sc.setpoint], y_op),
                   pyid.PlantBlock(plant, Ts, "u", ["y"]),
                   pyid.NoiseBlock(sc.noise.sigma, sc.noise.seed, N, y_op),
@@ -108,7 +115,7 @@ def main(argv=None) -> int:
     sc = pyid.load_scenario(args.scenario).model_copy(update={"estimations": args.estimations})
     model0, u_op = pyid.nominal_model(sc)
     Kp, Ti = lambda_tuning(model0, args.lam)
-    rows = [(f"PI (lambda {args.lam:g} s: Kp {Kp:.3g} cm³/s/K, Ti {Ti:.0f} s)", run_pi(sc, Kp, Ti, u_op))]
+    rows = [(f"PI (lambda {args.lam:g} s: Kp {Kp:.3g} cm³/s/K, Ti {Ti:.0f} s)", run_pi(sc, Kp, Ti, u_op, model0))]
     for est in pyid.run_experiment(sc, out / "lq", progress=False):
         what = "a-priori" if est.index == 1 else f"from the model of record {est.index - 1}"
         rows.append((f"LQ, estimation {est.index} ({what})", est.plant))

@@ -275,6 +275,24 @@ class PlantStarter:
         Longest time u_op is held to let the plant settle [s].
     Ts : float
         Sampling time; settling steps in whole multiples of it.
+
+    Examples
+    --------
+    Start a loop of your own at the operating point, as every record of
+    :func:`pyid.run_experiment` starts (create the plant with ``initial_inputs=[u_op]``, call
+    :meth:`start` before each record):
+
+    >>> import pyid
+    >>> sc = pyid.load_scenario("scenarios/reactor_init.yaml")   # initialises ~5 K off
+    >>> model0, u_op = pyid.nominal_model(sc)
+    >>> s = sc.plant
+    >>> with pyid.FMUPlant(sc.fmu_path, [pyid.Signal(s.input.name, s.input.scale, s.input.offset)],
+    ...                    [pyid.Signal(s.output.name, s.output.scale, s.output.offset)],
+    ...                    initial_inputs=[u_op]) as plant:
+    ...     start = pyid.PlantStarter(plant, u_op, sc.operating_point.y, sc.operating_point.tolerance,
+    ...                               settle_time=3000.0, Ts=sc.sampling_time).start()
+    >>> abs(start.y0 - sc.operating_point.y) <= sc.operating_point.tolerance, start.settled_s > 0
+    (True, True)
     """
 
     def __init__(self, plant: FMUPlant, u_op: float, y_op: float, tolerance: float,

@@ -32,6 +32,18 @@ def test_pi_block_example_compares_pi_with_the_iterated_lq_design(tmp_path):
     assert (tmp_path / "ex" / "comparison.png").stat().st_size > 0
 
 
+def test_pi_example_starts_an_fmu_that_initialises_elsewhere_at_the_operating_point(tmp_path):
+    """ReactorInit initialises ~5 K off the operating point: the PI record is settled at u_op
+    first (pyid.PlantStarter), as the LQ records are; it started 27 K off and reported a 477 %
+    overshoot before (a probe's finding)."""
+    out = _run("pi_in_the_loop.py", "--scenario", ROOT / "scenarios" / "reactor_init.yaml",
+               "--estimations", 1, "--out", tmp_path / "ex", cwd=tmp_path)
+    assert "PI record: initialised at u_op, settled " in out and "y(0) = 303.15" in out
+    row = [line for line in (tmp_path / "ex" / "comparison.md").read_text().splitlines()
+           if line.startswith("| PI")][0]
+    assert 0 <= float(row.split("|")[2]) < 5, row        # overshoot %
+
+
 def test_campaign_acceptance_example_checks_a_campaign(tmp_path):
     out = _run("campaign_acceptance.py", "--scenario", ROOT / "scenarios" / "paper.yaml",
                "--estimations", 4, cwd=tmp_path)
