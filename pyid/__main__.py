@@ -163,6 +163,21 @@ class _Tolerant:
         return getattr(self._stream, name)
 
 
+def problem_lines(text: str) -> list[str]:
+    """The lines of an error message, one per problem: a line break inside brackets (numpy
+    prints a long array over several lines) does not start a new problem."""
+    out, buf, depth = [], [], 0
+    for line in text.splitlines():
+        buf.append(line.strip() if buf else line.rstrip())
+        depth += sum(line.count(c) for c in "[(") - sum(line.count(c) for c in "])")
+        if depth <= 0:
+            out.append(" ".join(buf))
+            buf, depth = [], 0
+    if buf:
+        out.append(" ".join(buf))
+    return [x for x in out if x.strip()]
+
+
 def main(argv=None) -> int:
     """The ``pyid`` command (see ``pyid --help``); returns the exit code."""
     if argv is None:
@@ -376,7 +391,7 @@ def _main(argv=None) -> int:
                 interrupt.ignore_on_exit()    # and a signal from here on changes nothing
             return rc
     except PyidError as exc:
-        for line in str(exc).splitlines() or [type(exc).__name__]:   # several problems: one line each
+        for line in problem_lines(str(exc)) or [type(exc).__name__]:   # several problems: one line each
             print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
     except Interrupted as exc:

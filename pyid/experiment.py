@@ -629,8 +629,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
-        err = _failed(writer, exc, lambda e: f"estimation {i}{stage}: {e}{where}" if i
-                      else f"before the first record: {e}")
+        err = _failed(writer, exc, lambda e: f"estimation {i}{stage}: {_without(str(e), f'estimation {i}: ')}{where}"
+                      if i else f"before the first record: {e}")
         if err is not exc:
             raise err from exc
         raise
@@ -687,6 +687,11 @@ def _stopped(writer: ResultWriter, exc: BaseException) -> None:
     again into it; a caller's own writer is the caller's to close (its ``with`` block)."""
     if writer._opened_by_start and writer.final is None and writer._locked:
         writer.__exit__(type(exc), exc, exc.__traceback__)
+
+
+def _without(text: str, prefix: str) -> str:
+    """``text`` without a leading ``prefix`` (a message that names its estimation already)."""
+    return text[len(prefix):] if text.startswith(prefix) else text
 
 
 def _failed(writer: ResultWriter, exc: Exception, message) -> Exception:

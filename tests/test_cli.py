@@ -74,3 +74,37 @@ def test_ctrl_c_inside_an_extensions_initialisation_is_one_line(tmp_path):
     assert p.returncode == 130, p.stderr
     assert "Traceback" not in p.stderr and p.stderr.strip().startswith("stopped: interrupted")
     assert len(p.stderr.strip().splitlines()) == 1
+
+
+def test_a_numpy_array_over_several_lines_stays_in_its_problems_line():
+    """The CLI prints one line per problem; numpy prints a long array over several lines (a
+    probe saw a 'not Hurwitz: roots [...]' error on 3 lines): a break inside brackets joins."""
+    from pyid.__main__ import problem_lines
+    text = ("filter denominator [1.  0.0123 0.0004\n 0.000001] is not Hurwitz: roots [-0.01+0.02j\n"
+            " -0.01-0.02j  0.003+0.j  ]\nkey 'horizon': expected a number (f(x) = [1, 2])\n\n")
+    assert problem_lines(text) == [
+        "filter denominator [1.  0.0123 0.0004 0.000001] is not Hurwitz: roots [-0.01+0.02j "
+        "-0.01-0.02j  0.003+0.j  ]", "key 'horizon': expected a number (f(x) = [1, 2])"]
+    assert problem_lines("a ] b\nc") == ["a ] b", "c"]       # a stray bracket never swallows the rest
+
+
+def test_a_failure_that_names_its_estimation_is_not_named_twice_in_the_status(tmp_path, monkeypatch):
+    """status.txt said 'estimation 2 ...: estimation 2: ...' (a probe's finding)."""
+    import pytest
+    from pyid import experiment
+    from pyid.errors import DesignError, ExperimentError
+    from pyid.scenario import load_scenario
+    real, calls = experiment.choose_design, []
+
+    def fail_second(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise DesignError("no design meets the bound")
+        return real(*a, **k)
+    monkeypatch.setattr(experiment, "choose_design", fail_second)
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": 2})
+    with pytest.raises(ExperimentError):
+        experiment.run_experiment(sc, tmp_path / "o", progress=False)
+    status = (tmp_path / "o" / "status.txt").read_text()
+    assert status.startswith("failed: estimation 2") and status.count("estimation 2") == 1, status
+    assert "no design meets the bound" in status
