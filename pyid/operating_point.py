@@ -328,7 +328,7 @@ class PlantStarter:
         p = self.plant
         first = self._records == 0
         self._records += 1
-        prefix = ""
+        prefix = "" if self._restore_works else "FMU state restore does not take effect; "
         if self._saved is not None:
             state, settled, y_saved = self._saved
             p.restore_state(state)

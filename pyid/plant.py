@@ -967,6 +967,11 @@ class ModelExchange:
             self.fmu.exitInitializationMode()
             if self.fmi3:
                 self.fmu.updateDiscreteStates()
+                # the number of states after configuration: structural parameters (array sizes)
+                # may have changed the one the model description gives for their defaults
+                self.nx = int(self.fmu.getNumberOfContinuousStates())
+                if self.nx != len(self.state_names):
+                    self.state_names = [f"x[{i + 1}]" for i in range(self.nx)]
             self.fmu.enterContinuousTimeMode()
             self._x = (ctypes.c_double * max(self.nx, 1))()
             self._dx = (ctypes.c_double * max(self.nx, 1))()

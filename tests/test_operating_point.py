@@ -146,7 +146,8 @@ def test_a_state_restore_that_does_not_take_effect_is_caught_and_the_plant_reset
     assert "FMU state saved" in s["start_method"][0]
     assert s["start_method"][1].startswith("FMU state restore ignored (y = ")
     assert "settled" in s["start_method"][1] and "saved" not in s["start_method"][1].split(";")[1]
-    assert "restore" not in s["start_method"][2] and "settled" in s["start_method"][2]
+    assert s["start_method"][2].startswith("FMU state restore does not take effect; reset")
+    assert "settled" in s["start_method"][2] and "saved" not in s["start_method"][2]
     for i in (1, 2, 3):
         rec = pd.read_csv(tmp_path / "o" / f"estimation_{i}" / "plant_loop.csv")
         assert abs(rec["y"].iloc[0]) <= 1e-3
@@ -320,3 +321,21 @@ def test_mapping_errors_name_the_scenario_and_key(tmp_path, change, key, text):
     msg = str(ei.value)
     assert msg.startswith(f"{sc.source}: {key}: ") and text in msg and "\n" not in msg
     assert "steady-state search" not in msg
+
+
+def test_fmi3_model_exchange_takes_its_number_of_states_from_the_instance():
+    """An FMI 3 FMU's structural parameters may size its states otherwise than the model
+    description's numberOfContinuousStates (written for their defaults): the Reference FMUs'
+    StateSpace configured with n = 1 failed 'fmi3GetContinuousStates failed with status 3'
+    (a probe's finding). The evaluator asks the instance (fmi3GetNumberOfContinuousStates)."""
+    from pyid.plant import FMUArchive, ModelExchange
+    with FMUArchive(FMUS / "CSTR_fmi3.fmu") as archive:
+        right = int(archive.md.numberOfContinuousStates)
+        archive.md.numberOfContinuousStates = right + 4          # what the XML would say
+        me = ModelExchange(archive, "q_CH_cmd", "T", {})
+        try:
+            assert me.nx == right and me.x0.size == right and len(me.state_names) == right
+            dx, y = me.eval(me.x0, me.u0)
+            assert dx.size == right and np.isfinite(y)
+        finally:
+            me.close()
