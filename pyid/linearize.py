@@ -59,6 +59,14 @@ def _archive(fmu) -> tuple[FMUArchive, bool]:
     return (fmu, False) if isinstance(fmu, FMUArchive) else (FMUArchive(fmu), True)
 
 
+def _state_scale(x0) -> np.ndarray:
+    """The scale of each state in the root searches: its initialised magnitude, or 1 for a state
+    that starts at zero (scaled by 1e-12 the search started from 1e-12 and gave up: the
+    Reference FMUs' StateSpace, whose states start at 0, a probe's finding)."""
+    a = np.abs(np.asarray(x0, float))
+    return np.where(a > 1e-12, a, 1.0)
+
+
 def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
     """Joint root search f(x, u) = 0, y(x, u) = y_op on a Model Exchange evaluator.
 
@@ -68,7 +76,7 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
     """
     inp, out = me.inp, me.out
     y_fmu = y_op * out.scale + out.offset
-    xs = np.maximum(np.abs(me.x0), 1e-12)
+    xs = _state_scale(me.x0)
     span = abs(u_range[1] - u_range[0]) if u_range is not None else 0.0
     us = max(abs(me.u0), span, 1e-12)
     u_guess = me.u0
@@ -94,7 +102,7 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
 def me_steady_output(me: ModelExchange, u_fmu: float):
     """Output (FMU units) of the steady state f(x, u) = 0 at the fixed input u (FMU units), by a
     root search on the states from the initialised ones; None when it does not converge."""
-    xs = np.maximum(np.abs(me.x0), 1e-12)
+    xs = _state_scale(me.x0)
 
     def residual(z):
         dx, _ = me.eval(z * xs, u_fmu)

@@ -339,3 +339,39 @@ def test_fmi3_model_exchange_takes_its_number_of_states_from_the_instance():
             assert dx.size == right and np.isfinite(y)
         finally:
             me.close()
+
+
+class _LinearME:
+    """A stand-in for pyid.plant.ModelExchange: dx = A x + B u, y = C x (FMU units), every state
+    initialised at 0, as the Reference FMUs' StateSpace is."""
+    path = "linear.fmu"
+
+    def __init__(self, A, B, C):
+        from pyid.plant import Signal
+        self.A, self.B, self.C = (np.atleast_2d(np.asarray(m, float)) for m in (A, B, C))
+        self.nx = self.A.shape[0]
+        self.x0, self.u0 = np.zeros(self.nx), 0.0
+        self.inp, self.out = Signal("u"), Signal("y")
+
+    def eval(self, x, u):
+        x = np.asarray(x, float)
+        return self.A @ x + self.B[:, 0] * u, float(self.C[0] @ x)
+
+
+@pytest.mark.parametrize("n", [1, 3])
+def test_the_model_exchange_steady_state_search_starts_from_states_at_zero(n):
+    """States initialised at 0 were scaled by 1e-12 and the root search gave up (fsolve ier 5 at
+    x = 1.2e-4 instead of 1.8, a probe's finding): a state at 0 is scaled by 1. The steady
+    state is checked against the linear algebra's."""
+    from pyid.linearize import me_steady_output, me_steady_state
+    A = np.diag([-1 / 300.0, -1 / 50.0, -1 / 20.0][:n]) + np.diag([1 / 50.0, 1 / 20.0][:n - 1], -1)
+    B = np.r_[-0.012, np.zeros(n - 1)][:, None]
+    C = np.r_[np.zeros(n - 1), 1.0][None, :]
+    me = _LinearME(A, B, C)
+    out = me_steady_state(me, 1.8, u_range=(-2.0, 2.0))
+    assert out is not None
+    x, u = out
+    gain = (-C @ np.linalg.solve(A, B)).item()              # y = gain u in steady state
+    assert u == pytest.approx(1.8 / gain, rel=1e-9)
+    assert x == pytest.approx(-np.linalg.solve(A, B[:, 0] * u), rel=1e-9, abs=1e-12)
+    assert me_steady_output(me, u) == pytest.approx(1.8, rel=1e-9)
