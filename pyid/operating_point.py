@@ -93,8 +93,9 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
     plant.reset(inputs=[u])
     h = _step_for(plant, Ts)
     per_window = max(1, int(round(window / h)))
-    y_prev = plant.get_outputs()[0]
+    y_first = y_prev = plant.get_outputs()[0]
     t = 0.0
+    changes = []
     while t < max_time:
         for _ in range(per_window):
             plant.set_inputs([u])
@@ -103,7 +104,17 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
         y = plant.get_outputs()[0]
         if abs(y - y_prev) <= rel_change * max(1.0, abs(y)):
             return y
+        changes.append(abs(y - y_prev))
         y_prev = y
+        # the change per window grows geometrically: no steady state to wait for
+        if len(changes) >= 4 and all(b > 1.5 * a for a, b in zip(changes[-4:], changes[-3:])):
+            break
+    if len(changes) >= 4 and all(b > 1.5 * a for a, b in zip(changes[-4:], changes[-3:])):
+        raise OperatingPointError(
+            f"{plant.path}: at input {u:g} the output runs away ({y_first:.6g} -> {y_prev:.6g} in {t:g} s, "
+            "faster every window): the plant looks unstable in open loop, and the steady-state searches "
+            "need a stable one; give operating_point.u and nominal.polynomials, and set "
+            "operating_point.allow_unreachable_setpoint: true")
     raise OperatingPointError(f"{plant.path}: the output did not settle within {max_time:g} s at "
                               f"input {u:g}")
 

@@ -578,5 +578,10 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
         if best is not None:
             return best
         phi_i *= factor
+    unstable = np.any(np.roots(a).real >= 0)
     raise DesignError(f"no design with predicted overshoot <= {max_overshoot_pct} % for model "
-                      f"{b}/{a} (phi raised up to {phi_i:g})")
+                      f"{b}/{a} (phi raised up to {phi_i:g})"
+                      + ("; the model has an open-loop pole in the closed right half-plane, and with it "
+                         "(and the design's integral action) a stable loop's set-point step always "
+                         "overshoots: raise design.redesign.max_overshoot_pct or use "
+                         "design.redesign.rule: fixed" if unstable else ""))

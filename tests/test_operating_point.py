@@ -375,3 +375,42 @@ def test_the_model_exchange_steady_state_search_starts_from_states_at_zero(n):
     assert u == pytest.approx(1.8 / gain, rel=1e-9)
     assert x == pytest.approx(-np.linalg.solve(A, B[:, 0] * u), rel=1e-9, abs=1e-12)
     assert me_steady_output(me, u) == pytest.approx(1.8, rel=1e-9)
+
+
+class _Exponential:
+    """A stand-in for the Co-Simulation plant: y' = p y + u, exact steps, y(0) = 0."""
+    path = "plant.fmu"
+
+    class md:
+        class coSimulation:
+            canHandleVariableCommunicationStepSize = True
+
+    def __init__(self, p):
+        self.p, self.y, self.u = p, 0.0, 0.0
+
+    def reset(self, inputs):
+        self.y, self.u = 0.0, inputs[0]
+
+    def set_inputs(self, u):
+        self.u = u[0]
+
+    def do_step(self, h):
+        e = np.exp(self.p * h)
+        self.y = e * self.y + (e - 1) / self.p * self.u
+
+    def get_outputs(self):
+        return [self.y]
+
+
+def test_a_plant_that_runs_away_at_constant_input_is_named_unstable():
+    """The settling search waited 200000 s and said 'did not settle' for an open-loop unstable
+    plant (a probe's finding, pointing the user the wrong way): an output whose change per
+    window grows geometrically stops the search at once with what to do instead. A stable plant
+    still settles to its steady state, u / -p."""
+    from pyid.operating_point import settled_output
+    with pytest.raises(OperatingPointError) as ei:
+        settled_output(_Exponential(0.001), 1.0, 1.0)
+    msg = str(ei.value)
+    assert msg.startswith("plant.fmu: at input 1 the output runs away") and "unstable in open loop" in msg
+    assert "operating_point.u" in msg and "allow_unreachable_setpoint" in msg and " in 4000 s" in msg
+    assert settled_output(_Exponential(-0.01), 1.0, 1.0) == pytest.approx(100.0, rel=1e-9)

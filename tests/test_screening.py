@@ -346,3 +346,25 @@ def test_a_zero_overshoot_bound_is_screened(monkeypatch, exact_and_screened):
     _same(want, got)
     n = screening.STATS["exact"]               # the exact search's points, then the screen's
     assert screening.STATS["fallbacks"] == 0 and screening.STATS["screened"] >= 0.8 * n
+
+
+def test_a_zero_overshoot_rule_on_an_unstable_model_says_why_it_cannot_succeed():
+    """With an open-loop pole in the right half-plane every stabilising loop's set-point step
+    overshoots (E(p) = 0: the error changes sign); the rule's error said only that no design met
+    the bound (a probe's doubt, on the Reference FMUs' StateSpace made unstable); the stable
+    mirror image finds a design."""
+    from pyid.errors import DesignError
+    from pyid.redesign import choose_design
+    a, b = np.array([1.0, -0.001]), np.array([0.01])
+    N, Ts = 3000, 1.0
+    r = np.where(np.arange(N) >= 100, 1.0, 0.0)
+    with pytest.raises(DesignError) as ei:
+        choose_design(a, b, mu=1.0, phi=1e6, observer=-0.003, rule="zero_overshoot", redesign_index=1,
+                      factor=1.5, max_overshoot_pct=0.5, Ts=Ts, limits=(-1.0, 1.0), r=r, r0=0.0, r1=1.0,
+                      t_step=100.0)
+    msg = str(ei.value)
+    assert "\n" not in msg and "open-loop pole in the closed right half-plane" in msg
+    stable = np.array([1.0, 0.001])
+    choose_design(stable, b, mu=1.0, phi=1e6, observer=-0.003, rule="zero_overshoot", redesign_index=1,
+                  factor=1.5, max_overshoot_pct=0.5, Ts=Ts, limits=(-1.0, 1.0), r=r, r0=0.0, r1=1.0,
+                  t_step=100.0)
