@@ -68,8 +68,10 @@ from .errors import ExperimentError  # noqa: E402  (re-exported)
 class Estimation:
     """One estimation: the record taken with C_i in the loop and what was learnt from it.
 
-    Signals are in the scenario's units (K, cm³/s); ``_dev`` columns are deviations from the
-    operating point.
+    Signals are in the scenario's units (K, cm³/s). In the plant-loop record (and
+    plant_loop.csv, reference_response.csv) ``y`` and ``u`` are absolute; ``r`` and ``y_meas``
+    (what the controller sees), ``y_dev`` and ``u_dev`` are deviations from the operating point.
+    model_loop.csv has ``r``, ``y``, ``u`` absolute and ``y_dev``, ``u_dev`` as deviations.
 
     Parameters
     ----------

@@ -10,7 +10,10 @@ results/<scenario>/
   figures, report.md                 as the run goes and at the end (pyid.figures, pyid.report)
   .lock                              PID of the run that owns the folder (removed at its end)
   .pyid-results                      marks a folder this toolchain may clean
-Polynomials are space-separated coefficients, highest power first.
+Polynomials are space-separated coefficients, highest power first. Columns of the series:
+plant_loop.csv and reference_response.csv have ``y``, ``u`` absolute and ``r``, ``y_meas``
+(what the controller sees), ``y_dev``, ``u_dev`` as deviations from the operating point;
+model_loop.csv has ``r``, ``y``, ``u`` absolute and ``y_dev``, ``u_dev`` as deviations.
 
 One run at a time owns a results folder: :meth:`ResultWriter.open` holds an exclusive flock on
 the lock file for the whole run (the file names the holder's PID); a second run stops at once
