@@ -87,7 +87,9 @@ def fmu_secant_gain(sc, y0: float, y1: float, fmu=None) -> tuple[float, str]:
     The steady-state inputs at y0 and y1 are found by the FMU's Model Exchange root search
     (:func:`pyid.linearize.linearise`, ``.op.u``) with the plant's own start values; ``fmu`` may
     be the run's :class:`pyid.plant.FMUArchive` (default: the scenario's FMU file). A plant
-    without Model Exchange, a failed search, or no step gives NaN and says why in the note.
+    without Model Exchange (or whose root search fails) gets them by the Co-Simulation
+    steady-state search, and the note says so; a failed search or no step gives NaN and says
+    why in the note.
     """
     from .linearize import linearise
     from .plant import FMUArchive, Signal
@@ -105,10 +107,31 @@ def fmu_secant_gain(sc, y0: float, y1: float, fmu=None) -> tuple[float, str]:
         u0 = linearise(fmu, inp, out, y0, sc.plant.start_values).op.u
         u1 = linearise(fmu, inp, out, y1, sc.plant.start_values).op.u
     except PyidError as exc:
-        cache[key] = (NAN, f"secant gain unavailable: {exc}")
+        # no Model Exchange (or its search failed): the Co-Simulation steady-state search
+        try:
+            u0, u1 = _cs_inputs(sc, fmu, inp, out, (y0, y1))
+        except PyidError as exc2:
+            cache[key] = (NAN, f"secant gain unavailable: {exc2} (Model Exchange: {exc})")
+        else:
+            cache[key] = (secant_gain(y0, y1, u0, u1), "steady states by the Co-Simulation search")
     else:
         cache[key] = (secant_gain(y0, y1, u0, u1), "")
     return cache[key]
+
+
+def _cs_inputs(sc, fmu, inp, out, ys) -> list:
+    """The steady-state inputs (user units) at the outputs ``ys`` by the Co-Simulation search
+    (the FMU initialised at trial inputs and simulated until its output settles)."""
+    from .operating_point import find_operating_point
+    from .plant import FMUArchive
+    own = not isinstance(fmu, FMUArchive)
+    archive = FMUArchive(fmu) if own else fmu
+    try:
+        return [find_operating_point(archive, inp, out, y, sc.plant.input.range, sc.sampling_time,
+                                     sc.plant.tolerance, sc.plant.start_values).u for y in ys]
+    finally:
+        if own:
+            archive.close()
 
 
 def loop_gap(model: Model, ctrl, spec: StepSpec, y_plant) -> float:

@@ -2,6 +2,7 @@
 from pathlib import Path
 
 import numpy as np
+import pytest
 import pandas as pd
 
 from pyid.comparison import Candidate, StepSpec, evaluate, fmu_secant_gain, secant_gain
@@ -71,10 +72,20 @@ def test_secant_gain_of_the_paper_step_lies_between_the_end_point_gains():
     assert secant_gain(0.0, 3.0, 1.0, 1.0) != secant_gain(0.0, 3.0, 1.0, 1.0)    # NaN, no division
 
 
-def test_secant_gain_of_a_plant_without_model_exchange_is_nan_with_the_reason():
+def test_secant_gain_of_a_plant_without_model_exchange_comes_from_the_co_simulation_search():
+    """The vendor reactor has no Model Exchange: its secant gain came out NaN with a note telling
+    the user to give nominal.polynomials, which were given (a probe's finding). Its steady
+    states now come from the Co-Simulation search, and the gain equals the one of our own CSTR
+    FMU (the same reactor, other units and names) by its Model Exchange root search. A step
+    no input in the range holds is NaN with both reasons."""
     sc = load_scenario(ROOT / "scenarios" / "vendor_reactor.yaml")
     k, note = fmu_secant_gain(sc, sc.operating_point.y, sc.setpoint[-1].value)
-    assert np.isnan(k) and "Model Exchange" in note, note
+    paper = load_scenario(ROOT / "scenarios" / "paper.yaml")
+    k_me, note_me = fmu_secant_gain(paper, paper.operating_point.y, paper.setpoint[-1].value)
+    assert note == "steady states by the Co-Simulation search" and note_me == ""
+    assert k == pytest.approx(k_me, rel=1e-6), (k, k_me)
+    k, note = fmu_secant_gain(sc, sc.operating_point.y, 260.0)       # needs more coolant than 2.33
+    assert np.isnan(k) and note.startswith("secant gain unavailable: ") and "Model Exchange" in note, note
     assert np.isnan(fmu_secant_gain(sc, 1.0, 1.0)[0])
 
 
