@@ -291,7 +291,11 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
                 raise
             _nominal_limit(sc, archive, inp, out, nsv, exc)
             raise
-        model = Model.of(*first_order(lin))
+        try:
+            model = Model.of(*first_order(lin))
+        except PlantError as exc:
+            raise PlantError(f"{src}: nominal.linearise (no nominal.polynomials given): {exc}; give "
+                             "nominal.polynomials") from exc
     steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)

@@ -200,7 +200,8 @@ def first_order(lin: Linearisation) -> tuple[np.ndarray, np.ndarray]:
     """(a, b) of K/(tau s + 1) matching G(0) and the first moment -G'(0)/G(0)."""
     A, B, C = lin.A, lin.B, lin.C
     if np.any(np.linalg.eigvals(A).real >= 0):
-        raise PlantError(f"the linearisation is not stable (eigenvalues {np.linalg.eigvals(A)}); "
+        eig = ", ".join(f"{z:.4g}" for z in np.linalg.eigvals(A))
+        raise PlantError(f"the linearisation is not stable (eigenvalues {eig}); "
                          "a first-order nominal model needs a stable operating point")
     Ai_B = np.linalg.solve(A, B)
     K = float(-(C @ Ai_B).item() + lin.D.item())

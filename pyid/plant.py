@@ -319,6 +319,10 @@ def check_start_values(md, path, start_values: dict) -> None:
                 or v.type not in _REAL + _INTEGER:
             raise PlantError(f"{path}: cannot set a start value of '{name}' "
                              f"(causality {v.causality}, variability {v.variability}, type {v.type})")
+        if v.causality in ("output", "local") and getattr(v, "initial", None) == "calculated":
+            raise PlantError(f"{path}: cannot set a start value of '{name}': it is an {v.causality} "
+                             "the FMU calculates (initial 'calculated'), so the value would be ignored; "
+                             "set the parameter it depends on")
         vals = np.ravel(np.asarray(value, dtype=float))
         if not np.all(np.isfinite(vals)):
             raise PlantError(f"{path}: start value '{name}' is not finite: {value}")

@@ -2,7 +2,7 @@
 
 Goal (docs/method.md section 7, eq. (22)): no overshoot, and shorter settling as the model improves.
 
-Rule ``zero_overshoot`` (the default):
+Rule ``zero_overshoot``:
   * weights: mu fixed; phi_j = phi / factor^(j-1) for the j-th redesign (C_2 is the first, with
     the scenario's phi; C_3 the second, ...): each redesign asks for a faster loop
     (the ratio mu/phi grows by ``factor``). This is the cautious, "windsurfer"-like schedule of

@@ -414,3 +414,26 @@ def test_a_plant_that_runs_away_at_constant_input_is_named_unstable():
     assert msg.startswith("plant.fmu: at input 1 the output runs away") and "unstable in open loop" in msg
     assert "operating_point.u" in msg and "allow_unreachable_setpoint" in msg and " in 4000 s" in msg
     assert settled_output(_Exponential(-0.01), 1.0, 1.0) == pytest.approx(100.0, rel=1e-9)
+
+
+def test_an_unstable_linearisation_for_the_nominal_model_names_the_file_and_key(monkeypatch):
+    """first_order's 'not stable' error named neither the scenario nor the key (a probe's
+    finding): it does now, and says what to give instead; the eigenvalues on one line."""
+    from pyid import experiment
+    from pyid.linearize import Linearisation, first_order
+    from pyid.plant import FMUArchive
+    with pytest.raises(PlantError) as ei:
+        first_order(Linearisation(A=np.array([[0.001, 0.0], [0.0, -1.0]]), B=np.ones((2, 1)),
+                                  C=np.ones((1, 2)), D=np.zeros((1, 1)), op=None))
+    assert "(eigenvalues 0.001, -1);" in str(ei.value)
+
+    def unstable(lin):
+        raise PlantError("the linearisation is not stable (eigenvalues 0.001); a first-order nominal "
+                         "model needs a stable operating point")
+    monkeypatch.setattr(experiment, "first_order", unstable)
+    sc = load_scenario(SC / "paper.yaml")
+    with FMUArchive(sc.fmu_path) as archive, pytest.raises(PlantError) as ei:
+        experiment.prepare(sc, archive)
+    msg = str(ei.value)
+    assert msg.startswith(f"{sc.source}: nominal.linearise (no nominal.polynomials given): the "
+                          "linearisation is not stable") and msg.endswith("give nominal.polynomials")

@@ -174,3 +174,16 @@ def test_an_input_range_beyond_the_fmus_declared_limits_is_refused(tmp_path, dec
         assert "\n" not in msg and msg.startswith(f"{p}: plant.input.range: ")
         assert "input 'q_CH_cmd' is declared within [" in msg and "maps to [0, 2.33e-06]" in msg
         assert msg.endswith("give a range inside [0, 2]" if "max" in attrs else "give a range inside [0.1, inf]")
+
+
+def test_a_start_value_on_a_calculated_output_is_refused():
+    """plant.start_values on an output the FMU calculates was accepted and silently ignored (a
+    probe's finding): one line naming the variable and why; a state with a start value stays
+    settable."""
+    from pyid.plant import FMUArchive, check_start_values
+    with FMUArchive(ROOT / "fmus" / "vendor" / "HeatedTank.fmu") as a:
+        with pytest.raises(PlantError, match=r"cannot set a start value of 'T_s': it is an output the FMU "
+                                             r"calculates \(initial 'calculated'\)"):
+            check_start_values(a.md, a.path, {"T_s": 300.0})
+    with FMUArchive(ROOT / "fmus" / "vendor" / "StateSpace.fmu") as a:
+        check_start_values(a.md, a.path, {"x0": [0.5, 0.0, 0.0]})
