@@ -254,6 +254,13 @@ class Scenario(_Strict):
         if not math.isfinite(n) or abs(n - round(n)) > 1e-9 * n or round(n) < 10:
             raise ValueError(f"horizon {self.horizon} must be a whole number (>= 10) of sampling_time "
                              f"{self.sampling_time}")
+        for j, st in enumerate(self.setpoint):
+            k = st.time / self.sampling_time
+            if abs(k - round(k)) > 1e-9 * max(1.0, k):
+                # the reference changes at a sample; the metrics would count from the given time
+                raise ValueError(f"setpoint step {j} ({st.time:g} s) is not at a sample: its time must be "
+                                 f"a whole multiple of sampling_time {self.sampling_time:g} s (e.g. "
+                                 f"{math.floor(k) * self.sampling_time:g} or {math.ceil(k) * self.sampling_time:g})")
         last = self.setpoint[-1].time
         if last >= self.horizon:
             raise ValueError(f"setpoint time {last:g} s is not inside the horizon {self.horizon:g} s")

@@ -80,3 +80,17 @@ def test_not_a_mapping_and_missing_file(tmp_path):
         load_scenario(write(tmp_path, "- a\n- b\n"))
     with pytest.raises(ScenarioError, match="nope.yaml: cannot read scenario file"):
         load_scenario(tmp_path / "nope.yaml")
+
+
+def test_a_setpoint_step_between_samples_is_refused(tmp_path):
+    """A step at 100.5 s with Ts = 1 s was accepted: the reference changed at 101 s while the
+    metrics counted settling from 100.5 s (a probe's finding). One line naming the step and
+    the two sample times next to it; a step on a sample of another Ts passes."""
+    d = paper()
+    d["setpoint"][1]["time"] = 100.5
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario(write(tmp_path, d))
+    msg = str(ei.value)
+    assert "\n" not in msg and "setpoint step 1 (100.5 s) is not at a sample" in msg and "(e.g. 100 or 101)" in msg
+    d["sampling_time"], d["horizon"] = 0.5, 3000.0
+    assert load_scenario(write(tmp_path, d, "ok.yaml")).setpoint[1].time == 100.5
