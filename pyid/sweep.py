@@ -37,6 +37,7 @@ import hashlib
 import io
 import json
 import os
+import re
 import sys
 import tempfile
 import threading
@@ -49,7 +50,6 @@ from typing import Optional
 
 import numpy as np
 import pandas as pd
-import yaml
 from pydantic import Field, ValidationError
 
 from . import interrupt
@@ -57,7 +57,7 @@ from .cosim import is_terminal
 from .errors import PyidError, SweepError
 from .plant import PlantError, read_fmu
 from .results import json_numbers, json_text
-from .scenario import Scenario, ScenarioError, _format_errors, _Strict, load_scenario
+from .scenario import NAME_PATTERN, Scenario, ScenarioError, _format_errors, _Strict, load_scenario, read_yaml
 
 __all__ = ["SweepSpec", "load_sweep", "variant_values", "run_variant", "run_sweep", "bench_speedup",
            "local_cluster", "check_environment", "SweepInterrupted", "EXIT_OK", "EXIT_FAILED",
@@ -95,7 +95,7 @@ def max_local_workers() -> int:
 
 
 class SweepSpec(_Strict):
-    name: str = Field(pattern=r"^[A-Za-z0-9_.-]+$")
+    name: str = Field(pattern=NAME_PATTERN)
     scenario: str
     variants: int = Field(ge=1, le=100000)
     seed: int = Field(0, ge=0)
@@ -115,16 +115,7 @@ class SweepSpec(_Strict):
 
 def load_sweep(path) -> SweepSpec:
     path = Path(path)
-    try:
-        data = yaml.safe_load(path.read_text())
-    except OSError as exc:
-        raise ScenarioError(f"{path}: cannot read sweep file: {exc.strerror or exc}") from exc
-    except UnicodeDecodeError as exc:
-        raise ScenarioError(f"{path}: not a text (UTF-8) sweep file: {exc.reason}") from None
-    except yaml.YAMLError as exc:
-        mark = getattr(exc, "problem_mark", None)
-        where = f" at line {mark.line + 1}" if mark else ""
-        raise ScenarioError(f"{path}: malformed YAML{where}: {getattr(exc, 'problem', exc)}") from exc
+    data = read_yaml(path)           # UTF-8 text, each key once per mapping
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a sweep file is a YAML mapping")
     if "source" in data:
@@ -478,15 +469,43 @@ def scheduler_address(spec: SweepSpec) -> tuple[Optional[str], str]:
     return None, ""
 
 
+def _connect(address: str, origin: str):
+    """A Client of the scheduler at ``address``, or SweepError (exit 2) in one line: whatever
+    the address leads to (nothing, a closed port, a server of another protocol that answers
+    garbage or never answers, a scheme this environment cannot speak), within
+    CONNECT_TIMEOUT_S plus a margin: the connection is made in a thread of its own, since a
+    server that accepts but never answers Dask's handshake held distributed without a limit."""
+    from dask.distributed import Client
+    box: dict = {}
+
+    def connect():
+        try:
+            box["client"] = Client(address, timeout=CONNECT_TIMEOUT_S)
+        except BaseException as exc:          # reported below, in the caller's thread
+            box["error"] = exc
+    t = threading.Thread(target=connect, name="pyid-sweep-connect", daemon=True)
+    t.start()
+    t.join(CONNECT_TIMEOUT_S + 5.0)
+    where = f"the Dask scheduler {address} (from {origin})"
+    if t.is_alive():
+        raise SweepError(f"sweep: {where} did not answer as a Dask scheduler within "
+                         f"{CONNECT_TIMEOUT_S + 5.0:g} s (is it the scheduler's port, not its dashboard's?)")
+    exc = box.get("error")
+    if exc is not None:
+        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+            raise exc
+        timed_out = isinstance(exc, TimeoutError) or "timed out" in str(exc).lower()
+        raise SweepError(f"sweep: cannot reach {where}"
+                         + (f" within {CONNECT_TIMEOUT_S:g} s" if timed_out else "")
+                         + f": {error_line(exc)}") from None
+    return box["client"]
+
+
 def _client(spec: SweepSpec, workers: int | None = None):
     from dask.distributed import Client
     address, origin = scheduler_address(spec)
     if address:
-        try:
-            client = Client(address, timeout=CONNECT_TIMEOUT_S)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SweepError(f"sweep: cannot reach the Dask scheduler {address} (from {origin}) "
-                             f"within {CONNECT_TIMEOUT_S:g} s: {error_line(exc)}") from None
+        client = _connect(address, origin)
         try:
             client.wait_for_workers(1, timeout=WORKER_WAIT_S)
         except (TimeoutError, OSError) as exc:
@@ -528,15 +547,57 @@ def _complete(out: Path, name, fp: str, records: bool) -> Optional[dict]:
     return row
 
 
+#: the mark of a sweep's output folder (a folder without it that holds anything is refused)
+SWEEP_MARKER = ".pyid-sweep"
+_VARIANT_FILE = re.compile(r"^\.?(\d+|nominal)\.(json|npz)(\.tmp)?$")
+
+
+def _sweep_files() -> set:
+    from .sweep_report import REPORT_FILES
+    return {"sweep.csv", "sweep_summary.csv", SWEEP_MARKER, *REPORT_FILES}
+
+
+def check_out(out: Path) -> None:
+    """SweepError unless ``out`` may be written by a sweep: missing, empty, marked as a sweep's
+    folder (SWEEP_MARKER), or holding a sweep's table and only what a sweep writes (a folder of
+    an older pyid).
+    Checked before anything is removed or the cluster is asked for: a sweep never deletes or
+    overwrites a file it did not write."""
+    if not out.exists():
+        return
+    if not out.is_dir():
+        raise SweepError(f"sweep: the output folder {out} is a file")
+    try:
+        entries = sorted(p.name for p in out.iterdir())
+        var = out / "variants"
+        inside = sorted(p.name for p in var.iterdir()) if var.is_dir() else []
+    except OSError as exc:
+        raise SweepError(f"sweep: cannot read the output folder {out}: {exc.strerror or exc}") from None
+    from .results import MARKER_NAME
+    if MARKER_NAME in entries:
+        raise SweepError(f"sweep: the output folder {out} holds the results of a pyid run; give "
+                         "the sweep a folder of its own (--out or output_dir)")
+    if SWEEP_MARKER in entries:
+        return
+    # a folder of an older pyid (no mark): a sweep's table and only a sweep's files
+    older = "sweep.csv" in entries or "sweep_summary.csv" in entries
+    foreign = [e for e in entries if e != "variants" and (not older or e not in _sweep_files())] + \
+              [f"variants/{e}" for e in inside if not older or not _VARIANT_FILE.match(e)]
+    if foreign:
+        raise SweepError(f"sweep: the output folder {out} holds files a sweep did not write (e.g. "
+                         f"'{foreign[0]}'); nothing was changed: give another folder (--out or "
+                         "output_dir), or empty it")
+
+
 def _clean(out: Path) -> None:
-    """Remove the files a previous sweep wrote into ``out`` (only those: ``out`` may hold others)."""
+    """Remove the files a previous sweep wrote into ``out`` (only those: a file the user put
+    there, in ``variants/`` too, stays)."""
     var = out / "variants"
     if var.is_dir():
         for p in var.iterdir():
-            if p.is_file() and (p.suffix in (".json", ".npz", ".tmp")):
+            if p.is_file() and _VARIANT_FILE.match(p.name):
                 p.unlink()
-    from .sweep_report import REPORT_FILES
-    for f in ("sweep.csv", "sweep_summary.csv", *REPORT_FILES):
+    for f in _sweep_files() - {SWEEP_MARKER}:
         (out / f).unlink(missing_ok=True)
 
 
@@ -584,8 +645,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     scenario, fmu_path, fmu_bytes, fmu_sha, jobs = variant_jobs(spec)
     fp = fingerprint(spec, scenario, fmu_sha)
 
-    if out.exists() and not out.is_dir():
-        raise SweepError(f"sweep: the output folder {out} is a file")
+    check_out(out)
     rows: dict = {}
     if resume:                        # read only: nothing is removed before the cluster is checked
         for name in jobs:
@@ -598,6 +658,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         """The previous sweep's files go only once this one can start."""
         try:
             (out / "variants").mkdir(parents=True, exist_ok=True)
+            (out / SWEEP_MARKER).touch()
         except OSError as exc:
             raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
         if resume:
@@ -611,6 +672,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     own = client is None
     cluster = None
     interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)
+    lost = None                       # the error with which the scheduler was lost
     if not todo:
         prepare_out()
     else:
@@ -619,8 +681,12 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         try:
             checked = set(check_environment(client))          # before any variant is submitted
             prepare_out()
-            interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
-                                   todo, rows, out, fp, checked, progress)
+            try:
+                interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
+                                       todo, rows, out, fp, checked, progress)
+            except SchedulerLost as exc:
+                lost = str(exc)
+                interrupted = "the loss of the scheduler"
         finally:
             with interrupt.deferred(raise_after=False):     # a signal now: the cluster is
                 if own:                                      # still closed
@@ -635,6 +701,11 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     if interrupt.pending() and not interrupted:
         warnings.warn(f"sweep {spec.name}: {interrupt.pending()} came while the results were "
                       f"written; every variant had finished, and all are in {out}/", stacklevel=2)
+    if lost is not None:
+        n_done = len([n for n in rows if n != "nominal"])
+        raise SweepError(f"sweep {spec.name}: the connection to the Dask scheduler was lost ({lost}); "
+                         f"{n_done} of {spec.variants} variants had finished and are written to {out}/; "
+                         "run again with --resume to run the others")
     if interrupted:
         exc = SweepInterrupted(f"sweep {spec.name}: interrupted ({interrupted}); {len(table)} of "
                                f"{spec.variants} variants finished and written to {out}/")
@@ -790,6 +861,10 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
         with interrupt.deferred(raise_after=False):   # a second signal: the cancelling goes on
             client.cancel(list(pending))
         return _interrupt_name(exc)
+    except Exception as exc:
+        if _connection_lost(client, exc):
+            raise SchedulerLost(error_line(exc)) from exc
+        raise
     finally:
         with interrupt.deferred(raise_after=False):   # and the clean-up, after the last variant
             if bar is not None:
@@ -799,6 +874,19 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
             except Exception:       # the cluster is gone or interrupted: nothing left to clean
                 pass
     return None
+
+
+class SchedulerLost(Exception):
+    """The client lost its scheduler during the collection (run_sweep writes what finished and
+    raises SweepError, exit 2)."""
+
+
+def _connection_lost(client, exc: BaseException) -> bool:
+    """``exc`` (raised while collecting) means the scheduler is gone, not a bug of the sweep."""
+    if type(exc).__name__ in ("FuturesCancelledError", "CommClosedError", "StreamClosedError",
+                              "CancelledError") or isinstance(exc, (OSError, TimeoutError)):
+        return True
+    return getattr(client, "status", "running") not in ("running", "newly-created")
 
 
 def _scheduler_info(client) -> dict:
@@ -928,6 +1016,11 @@ def _require_dask() -> None:
 
 
 def _main(args) -> int:
+    import logging
+    # Dask logs a lost connection or a dying worker at ERROR level, with tracebacks; the sweep
+    # reports each in its own line (and in report.md), so the command shows only those
+    for name in ["distributed", *(n for n in logging.root.manager.loggerDict if n.startswith("distributed."))]:
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     try:
         _require_dask()
         spec = load_sweep(args.sweep)

@@ -203,6 +203,7 @@ def test_version_mismatch_on_a_worker_is_one_line_error_before_submission(tmp_pa
     old = tmp_path / "o" / "variants" / "0.json"      # a previous sweep's result: it stays
     old.parent.mkdir(parents=True)
     old.write_text("{}")
+    (tmp_path / "o" / ".pyid-sweep").touch()          # the mark of a sweep's folder
     try:
         with pytest.raises(SweepError) as ei:
             run_sweep(sweep_file(tmp_path, name="fake"), tmp_path / "o", progress=False, client=client)
@@ -210,7 +211,8 @@ def test_version_mismatch_on_a_worker_is_one_line_error_before_submission(tmp_pa
         assert "\n" not in msg
         assert msg == (f"sweep: environment differs from the client's: worker {addr} has pyid "
                        f"0.0.1-fake (client: {pyid.__version__}; install pyid=={pyid.__version__})")
-        assert sorted((tmp_path / "o").rglob("*")) == [old.parent, old] and old.read_text() == "{}"
+        assert sorted((tmp_path / "o").rglob("*")) == [tmp_path / "o" / ".pyid-sweep", old.parent, old]
+        assert old.read_text() == "{}"
         with pytest.raises(SweepError):
             check_environment(client, workers=[addr])
     finally:
@@ -506,3 +508,97 @@ def test_the_bench_ceiling_runs_the_sweeps_variants_in_plain_processes():
     out = bench.sweep_speedup_ceiling(variants=2, blocks=1)
     assert out["variants"] == 2 and len(out["t_1_worker_s"]) == 2 and len(out["t_2_workers_s"]) == 2
     assert min(out["t_1_worker_s"] + out["t_2_workers_s"]) > 0 and out["median"] > 0
+
+
+def test_a_sweep_never_deletes_or_overwrites_files_it_did_not_write(tmp_path, client):
+    """A probe's sweep into a folder with the user's report.md and variants/important.json
+    replaced the one and deleted the other, exit 0. A folder a sweep did not write is refused
+    before anything changes, a pyid run's results folder too; in the sweep's own folder
+    (marked .pyid-sweep) a file the user added stays through a rerun."""
+    from pyid.errors import SweepError
+    spec = sweep_file(tmp_path, variants=2, records=False)
+    user = tmp_path / "userdir"
+    (user / "variants").mkdir(parents=True)
+    (user / "variants" / "important.json").write_text('{"mine": 1}')
+    (user / "report.md").write_text("notes")
+    with pytest.raises(SweepError, match=r"holds files a sweep did not write \(e\.g\. 'report\.md'\); "
+                                         r"nothing was changed"):
+        run_sweep(spec, user, client=client)
+    (user / "report.md").unlink()
+    with pytest.raises(SweepError, match=r"e\.g\. 'variants/important\.json'"):
+        run_sweep(spec, user, client=client)
+    assert (user / "variants" / "important.json").read_text() == '{"mine": 1}'
+    run_dir = tmp_path / "run"
+    run_dir.mkdir()
+    (run_dir / ".pyid-results").write_text("")
+    with pytest.raises(SweepError, match="holds the results of a pyid run"):
+        run_sweep(spec, run_dir, client=client)
+    own = tmp_path / "own"
+    run_sweep(spec, own, client=client)
+    assert (own / ".pyid-sweep").is_file()
+    (own / "variants" / "mine.json").write_text("{}")
+    (own / "my_notes.txt").write_text("x")
+    table = run_sweep(spec, own, client=client)
+    assert len(table) == 2 and (own / "variants" / "mine.json").read_text() == "{}"
+    assert (own / "my_notes.txt").read_text() == "x"
+
+
+def test_a_sweep_name_is_a_plain_name_and_its_file_has_each_key_once(tmp_path):
+    """name '..' wrote the sweep into the working directory (a probe's finding); a key given
+    twice was taken silently (the last one), as a scenario file refuses."""
+    for bad in ("..", ".", "a/b", ""):
+        with pytest.raises(ScenarioError, match="name"):
+            sweep_file(tmp_path, name=bad)
+    p = tmp_path / "dup.yaml"
+    p.write_text(f"name: d\nscenario: {short2(tmp_path)}\nvariants: 2\nvariants: 3\n")
+    with pytest.raises(ScenarioError, match=r"duplicate key 'variants' at line 4 \(first given at line 3\)"):
+        load_sweep(p)
+
+
+def test_a_scheduler_address_that_is_not_a_dask_scheduler_is_one_line_exit_2(tmp_path, monkeypatch):
+    """A probe pointed sweeps at a server of another protocol: one answering HTTP garbage gave a
+    40-line traceback (numpy asked for 3 EiB) and exit 1; one that accepts and never answers
+    hung without a limit; tls:// and ucx:// gave tracebacks. Each is now one SweepError line
+    (exit 2) within the connection timeout and its margin, and nothing is written."""
+    import socket
+    import threading
+    import time
+    from pyid import sweep
+    from pyid.errors import SweepError
+    monkeypatch.setattr(sweep, "CONNECT_TIMEOUT_S", 1.0)
+    spec = sweep_file(tmp_path, variants=2, records=False)
+
+    def server(reply: bytes | None):
+        srv = socket.socket()
+        srv.bind(("127.0.0.1", 0))
+        srv.listen(8)
+        held = []
+
+        def serve():
+            while True:
+                try:
+                    c, _ = srv.accept()
+                except OSError:
+                    return
+                if reply is None:
+                    held.append(c)            # accepted, never answered
+                else:
+                    c.sendall(reply)
+                    c.close()
+        threading.Thread(target=serve, daemon=True).start()
+        return srv, held
+    for reply in (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 40, None):
+        srv, held = server(reply)
+        monkeypatch.setenv("PYID_DASK_SCHEDULER", f"tcp://127.0.0.1:{srv.getsockname()[1]}")
+        t0 = time.monotonic()
+        with pytest.raises(SweepError) as ei:
+            run_sweep(spec, tmp_path / "out")
+        assert time.monotonic() - t0 < 15 and "\n" not in str(ei.value)
+        assert str(ei.value).startswith("sweep: ") and "127.0.0.1" in str(ei.value)
+        assert ei.value.exit_code == 2 and not (tmp_path / "out").exists()
+        srv.close()
+        for c in held:
+            c.close()
+    monkeypatch.setenv("PYID_DASK_SCHEDULER", "tls://127.0.0.1:1")
+    with pytest.raises(SweepError, match="cannot reach the Dask scheduler tls://127.0.0.1:1"):
+        run_sweep(spec, tmp_path / "out")

@@ -283,3 +283,55 @@ def test_worker_without_pyid_is_one_line_error_before_any_submission(cluster, tm
     r = pyid_sweep(client_dir, sweep, client_dir / "out", cluster.address)
     assert r.returncode == 0, r.stderr
     assert "envcheck-variant" in prefixes()
+
+
+def test_a_scheduler_killed_mid_sweep_is_one_line_exit_2_and_resume_completes_it(tmp_path):
+    """A probe killed the scheduler during a sweep: a Dask traceback, exit 1, no summary, no
+    report. Now one line (exit 2) naming the loss and --resume, sweep_summary.csv and report.md
+    of the variants that finished; --resume on a new cluster runs the others, and the rows
+    equal those of an uninterrupted sweep on a LocalCluster."""
+    from pyid.sweep import load_sweep, run_sweep
+    c = Cluster(tmp_path / "c1")
+    client_dir = tmp_path / "client" / "cwd"
+    client_dir.mkdir(parents=True)
+    sweep = write_sweep(tmp_path / "sweeps", "lost8", 8, records=False)
+    out = client_dir / "out"
+    try:
+        c.start_scheduler()
+        c.start_worker("w0")
+        wait_workers(c.address, ["w0"])
+        p = pyid_sweep(client_dir, sweep, out, c.address, popen=True)
+        t0 = time.monotonic()
+        while not list((out / "variants").glob("*.json")) and time.monotonic() - t0 < 120:
+            time.sleep(0.1)
+        os.kill(c.procs["scheduler"].pid, signal.SIGKILL)
+        stdout, stderr = p.communicate(timeout=120)
+    finally:
+        c.stop()
+    err = [line for line in stderr.splitlines() if line.strip()]
+    assert p.returncode == 2, stderr
+    assert len(err) == 1 and err[0].startswith("error: sweep lost8: the connection to the Dask scheduler "
+                                               "was lost ("), stderr
+    assert "run again with --resume" in err[0]
+    done = rows(out)
+    assert 1 <= len(done) < 8
+    assert (out / "sweep_summary.csv").is_file()
+    assert "**Interrupted** by the loss of the scheduler" in (out / "report.md").read_text()
+    c2 = Cluster(tmp_path / "c2")
+    try:
+        c2.start_scheduler()
+        c2.start_worker("w0")
+        wait_workers(c2.address, ["w0"])
+        env = env_for(tmp_path / "client-tmp2", PYID_DASK_SCHEDULER=c2.address)
+        r = subprocess.run([str(BIN / "pyid"), "sweep", str(sweep), "--out", str(out), "--no-progress",
+                            "--resume"], cwd=client_dir, env=env, capture_output=True, text=True, timeout=300)
+    finally:
+        c2.stop()
+    assert r.returncode == 0, r.stderr
+    os.environ.pop("PYID_DASK_SCHEDULER", None)
+    run_sweep(load_sweep(sweep), tmp_path / "local", workers=1, progress=False)
+    remote, local = rows(out), rows(tmp_path / "local")
+    assert sorted(remote) == sorted(local) == [str(i) for i in range(8)]
+    for k in remote:
+        assert {x: y for x, y in remote[k].items() if x not in VOLATILE} == \
+            {x: y for x, y in local[k].items() if x not in VOLATILE}, k
