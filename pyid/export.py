@@ -140,9 +140,10 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
     obs = sc.design.observer
     rec = {
         "format": RECORD_FORMAT,
-        "scenario": {"name": sc.name, "description": sc.description, "file": sc.source,
+        "scenario": {"name": sc.name, "description": sc.description,
+                     "file": str(Path(sc.source).resolve()) if sc.source else None,
                      "sha256": _sha_file(sc.source) if sc.source else None},
-        "plant": {"fmu": str(sc.fmu_path), "fmu_sha256": _sha_file(sc.fmu_path),
+        "plant": {"fmu": str(Path(sc.fmu_path).resolve()), "fmu_sha256": _sha_file(sc.fmu_path),
                   "input": sc.plant.input.name, "output": sc.plant.output.name,
                   "signals": {"u": _signal_dict(sc, sc.plant.input), "y": _signal_dict(sc, sc.plant.output)}},
         "units": {"y": _unit(sc, sc.plant.output), "u": _unit(sc, sc.plant.input)},

@@ -492,3 +492,16 @@ def test_a_plant_in_other_units_is_driven_from_controller_json_alone(tmp_path):
     y, u = fmu_only_loop(sc.fmu_path, ctrl / CTRL["2"], r, noise, sc.sampling_time, sc.plant.tolerance,
                          tmp_path)
     assert np.max(np.abs(y - df["y"].to_numpy())) <= 1e-9 and np.max(np.abs(u - df["u"].to_numpy())) <= 1e-9
+
+
+def test_the_record_names_scenario_and_fmu_by_absolute_paths(tmp_path, monkeypatch):
+    """controllers.json (and an export's provenance) named the FMU relative to the run's working
+    directory (a probe's doubt): useless from anywhere else. Absolute now."""
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    monkeypatch.chdir(ROOT)
+    sc = load_scenario("scenarios/short.yaml").model_copy(update={"estimations": 1})
+    run_experiment(sc, tmp_path / "o", progress=False)
+    rec = json.loads((tmp_path / "o" / "controllers.json").read_text())
+    assert rec["plant"]["fmu"] == str((ROOT / "fmus" / "CSTR.fmu").resolve())
+    assert rec["scenario"]["file"] == str((ROOT / "scenarios" / "short.yaml").resolve())
