@@ -218,6 +218,21 @@ class FmuPlugin(_WorkerPlugin):
         _cached_fmu(self.blob, self.sha, self.name)
 
 
+class LocalWorkerPlugin(_WorkerPlugin):
+    """The local cluster's workers ignore SIGINT: a Ctrl-C in the terminal reaches the whole
+    process group, and each worker printed its KeyboardInterrupt traceback while the client,
+    which handles the signal, was stopping them anyway (it cancels the variants and closes the
+    cluster). Only for the cluster a sweep starts itself: a user's own workers keep theirs."""
+    idempotent = True
+
+    def setup(self, worker=None):
+        import signal
+        try:
+            signal.signal(signal.SIGINT, signal.SIG_IGN)
+        except ValueError:                    # not the worker process's main thread: leave it
+            pass
+
+
 def _cached_path(sha: str, name: str) -> Path:
     path = fmu_cache_dir() / sha / (Path(name).name or "plant.fmu")
     if path not in _VERIFIED or not path.is_file():
@@ -514,7 +529,9 @@ def _client(spec: SweepSpec, workers: int | None = None):
                              f"{WORKER_WAIT_S:g} s") from None
         return client, None
     cluster = local_cluster(spec.workers if workers is None else workers)
-    return Client(cluster), cluster
+    client = Client(cluster)
+    client.register_plugin(LocalWorkerPlugin(), name="pyid-local-worker")
+    return client, cluster
 
 
 # -- the client --------------------------------------------------------------------------------
