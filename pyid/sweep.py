@@ -219,16 +219,20 @@ class FmuPlugin(_WorkerPlugin):
 
 
 class LocalWorkerPlugin(_WorkerPlugin):
-    """The local cluster's workers ignore SIGINT: a Ctrl-C in the terminal reaches the whole
-    process group, and each worker printed its KeyboardInterrupt traceback while the client,
-    which handles the signal, was stopping them anyway (it cancels the variants and closes the
-    cluster). Only for the cluster a sweep starts itself: a user's own workers keep theirs."""
+    """The local cluster's workers ignore SIGINT and SIGTERM: a Ctrl-C in the terminal (or a
+    batch system's SIGTERM) reaches the whole process group, and each worker printed its
+    KeyboardInterrupt traceback, or died at once leaving its variant's temporary folder behind,
+    while the client, which handles the signal, stops them anyway: it cancels the variants and
+    closes the cluster, whose nannies ask each worker to stop and kill it after a timeout (a
+    worker whose client died exits by itself). Only for the cluster a sweep starts itself: a
+    user's own workers keep theirs."""
     idempotent = True
 
     def setup(self, worker=None):
         import signal
         try:
-            signal.signal(signal.SIGINT, signal.SIG_IGN)
+            for sig in (signal.SIGINT, signal.SIGTERM):
+                signal.signal(sig, signal.SIG_IGN)
         except ValueError:                    # not the worker process's main thread: leave it
             pass
 

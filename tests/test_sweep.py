@@ -604,28 +604,35 @@ def test_a_scheduler_address_that_is_not_a_dask_scheduler_is_one_line_exit_2(tmp
         run_sweep(spec, tmp_path / "out")
 
 
-def test_ctrl_c_to_the_process_group_of_a_local_sweep_is_one_line_exit_130(tmp_path):
-    """A terminal's Ctrl-C reaches every process of the group: each local worker printed its
-    KeyboardInterrupt traceback (63 lines of stderr, a probe's finding). The sweep's own
-    workers ignore SIGINT (the client stops them): one line, exit 130, what finished is
-    written; the local cluster's workers ignore it, a user's own are not touched."""
+@pytest.mark.parametrize("signame,code", [("SIGINT", 130), ("SIGTERM", 143)])
+def test_a_signal_to_the_process_group_of_a_local_sweep_is_one_line_and_leaves_no_variant_folder(
+        tmp_path, signame, code):
+    """A terminal's Ctrl-C (or a batch system's SIGTERM) reaches every process of the group:
+    each local worker printed its KeyboardInterrupt traceback (63 lines of stderr), or died at
+    once and left its variant's temporary folder (probes' findings). The sweep's own workers
+    ignore both (the client stops them): one line, the signal's exit code, what finished is
+    written, no pyid-variant-* folder left in TMPDIR (the FMU cache and Dask's scratch space
+    stay, by design)."""
     import os
     import signal
     import subprocess
     import sys
     import time
     spec = sweep_file(tmp_path, variants=60, records=False)     # far from done at the signal
-    out = tmp_path / "out"
+    out, tmp = tmp_path / "out", tmp_path / "tmp"
+    tmp.mkdir()
     p = subprocess.Popen([sys.executable, "-m", "pyid", "sweep", spec.source, "--workers", "2", "--out", str(out),
                           "--no-progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                         start_new_session=True)
+                         start_new_session=True, env=dict(os.environ, TMPDIR=str(tmp)))
     t0 = time.monotonic()
     while not (out / "variants").is_dir() or not list((out / "variants").glob("*.json")):
         assert time.monotonic() - t0 < 120 and p.poll() is None, p.communicate()
         time.sleep(0.05)
-    os.killpg(p.pid, signal.SIGINT)
+    os.killpg(p.pid, getattr(signal, signame))
     _, err = p.communicate(timeout=120)
     lines = [line for line in err.splitlines() if line.strip()]
-    assert p.returncode == 130 and len(lines) == 1, err[-3000:]
-    assert lines[0].startswith("error: sweep t4: interrupted (SIGINT); ")
-    assert (out / "sweep_summary.csv").is_file() and "Interrupted** by SIGINT" in (out / "report.md").read_text()
+    assert p.returncode == code and len(lines) == 1, err[-3000:]
+    assert lines[0].startswith(f"error: sweep t4: interrupted ({signame}); ")
+    assert (out / "sweep_summary.csv").is_file() and f"Interrupted** by {signame}" in (out / "report.md").read_text()
+    time.sleep(1.0)                                     # the workers' last clean-up
+    assert not [x.name for x in tmp.iterdir() if x.name.startswith("pyid-variant-")], list(tmp.iterdir())
