@@ -19,8 +19,9 @@ One home for what a run needs before its first record (docs/method.md section 8)
    ``operating_point.tolerance`` from y_op, u_op is held and the plant simulated until the
    output is steady (at most ``operating_point.settle_time``, default 10 time constants of the
    nominal model); the record starts from there. With ``canGetAndSetFMUState`` the settled state
-   is saved once and restored before each record (a restore after which y is not the saved y
-   did not take effect: the FMU is reset instead, and not saved again); otherwise the FMU is reset (re-instantiated
+   is saved once and restored before each record (a restore after which y is not the saved y,
+   or the outputs with u_op held for a few steps are not those after the save, did not take
+   effect: the FMU is reset instead, and not saved again); otherwise the FMU is reset (re-instantiated
    when its reset fails) and settled again. Still off after settling: a one-line error with
    y(0), y_op, u_op and the time settled.
 
@@ -271,6 +272,17 @@ def check_setpoints(search: _Search, values, y_op: float, u_op: float) -> list[S
     return checks
 
 
+#: steps of the check that a restored FMU state is the saved one (outputs with u_op held)
+PROBE_STEPS = 5
+
+
+def _same_outputs(a, b) -> bool:
+    """The outputs of two probes are the same (a deterministic FMU gives the same bits)."""
+    return len(a) == len(b) and all(
+        len(x) == len(y) and all(abs(u - v) <= 1e-9 * max(1.0, abs(v)) for u, v in zip(x, y))
+        for x, y in zip(a, b))
+
+
 class PlantStarter:
     """Brings the plant to the operating point before every record (see the module docstring).
 
@@ -339,18 +351,25 @@ class PlantStarter:
         p = self.plant
         first = self._records == 0
         self._records += 1
-        prefix = "" if self._restore_works else "FMU state restore does not take effect; "
+        prefix = "" if self._restore_works else "FMU state restore not used (it did not restore the saved state); "
         if self._saved is not None:
-            state, settled, y_saved = self._saved
+            state, settled, y_saved, probe = self._saved
             p.restore_state(state)
             y0 = p.get_outputs()[0]
             # an FMU that declares canGetAndSetFMUstate but whose restore does not take effect
-            # would start the record where the last one ended: checked, then reset instead
+            # would start the record where the last one ended: checked, then reset instead; and
+            # one that restores its output but not a hidden state (a delay line, a second lag)
+            # gives other outputs when u_op is held for a few steps than it gave after the save
             if abs(y0 - y_saved) <= 0.01 * self.tolerance and abs(y0 - self.y_op) <= self.tolerance:
-                return RecordStart(y0, settled, f"settled {settled:g} s at u_op once, FMU state restored")
+                again = self._probe(state)
+                if again is not None and _same_outputs(again, probe):
+                    return RecordStart(y0, settled, f"settled {settled:g} s at u_op once, FMU state restored")
+                prefix = ("FMU state restore incomplete (with u_op held for "
+                          f"{PROBE_STEPS} steps the outputs differ from those after the save); ")
+            else:
+                prefix = (f"FMU state restore ignored (y = {y0:.6g} after it, {y_saved:.6g} when "
+                          "saved); ")
             self._saved, self._restore_works = None, False
-            prefix = (f"FMU state restore ignored (y = {y0:.6g} after it, {y_saved:.6g} when "
-                      "saved); ")
         if first and p.step_index == 0 and p.time == 0.0 and \
                 abs(p.initial_inputs[0] - self.u_op) <= 1e-12 * max(1.0, abs(self.u_op)):
             how = "initialised at u_op"          # the plant was created with u_op as its input
@@ -370,8 +389,28 @@ class PlantStarter:
                 "(raise operating_point.settle_time, or check the FMU's initialisation)")
         if p.can_save_state and self._restore_works:
             try:
-                self._saved = (p.save_state(), settled, y0)
-                return RecordStart(y0, settled, f"{how}, settled {settled:g} s, FMU state saved")
+                state = p.save_state()
+                probe = self._probe(state)
             except PlantError:
-                self._saved = None
+                state = probe = None
+            if probe is not None and abs(p.get_outputs()[0] - y0) <= 0.01 * self.tolerance:
+                self._saved = (state, settled, y0, probe)
+                return RecordStart(y0, settled, f"{how}, settled {settled:g} s, FMU state saved")
+            self._saved = None
         return RecordStart(y0, settled, f"{how}, settled {settled:g} s")
+
+    def _probe(self, state):
+        """The outputs after holding u_op for PROBE_STEPS steps from ``state``; the plant is then
+        restored to ``state`` again. None when a restore fails."""
+        p, h = self.plant, _step_for(self.plant, self.Ts)
+        try:
+            p.restore_state(state)
+            out = []
+            for _ in range(PROBE_STEPS):
+                p.set_inputs([self.u_op])
+                p.do_step(h)
+                out.append(list(p.get_outputs()))
+            p.restore_state(state)
+        except PlantError:
+            return None
+        return out

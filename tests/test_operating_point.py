@@ -146,8 +146,8 @@ def test_a_state_restore_that_does_not_take_effect_is_caught_and_the_plant_reset
     assert "FMU state saved" in s["start_method"][0]
     assert s["start_method"][1].startswith("FMU state restore ignored (y = ")
     assert "settled" in s["start_method"][1] and "saved" not in s["start_method"][1].split(";")[1]
-    assert s["start_method"][2].startswith("FMU state restore does not take effect; reset")
-    assert "settled" in s["start_method"][2] and "saved" not in s["start_method"][2]
+    assert s["start_method"][2].startswith("FMU state restore not used (it did not restore the saved state); reset")
+    assert "settled" in s["start_method"][2] and "state saved" not in s["start_method"][2]
     for i in (1, 2, 3):
         rec = pd.read_csv(tmp_path / "o" / f"estimation_{i}" / "plant_loop.csv")
         assert abs(rec["y"].iloc[0]) <= 1e-3
@@ -437,3 +437,70 @@ def test_an_unstable_linearisation_for_the_nominal_model_names_the_file_and_key(
     msg = str(ei.value)
     assert msg.startswith(f"{sc.source}: nominal.linearise (no nominal.polynomials given): the "
                           "linearisation is not stable") and msg.endswith("give nominal.polynomials")
+
+
+class _TwoLags:
+    """A stand-in plant: x' = (u - x) / 50, y' = (x - y) / 20 (exact steps, u, x, y from 0), whose
+    state restore brings back y but not x when ``partial`` (a probe's FMU did so: pythonfmu
+    saves only the variables it registers)."""
+    path = "twolags.fmu"
+    can_save_state = True
+
+    class md:
+        class coSimulation:
+            canHandleVariableCommunicationStepSize = True
+
+    def __init__(self, partial):
+        self.partial, self.x, self.y, self.time, self.step_index = partial, 0.0, 0.0, 0.0, 0
+        self.initial_inputs, self.u = [0.0], 0.0
+
+    def reset(self, inputs):
+        self.x = self.y = self.time = 0.0
+        self.u, self.step_index = inputs[0], 0
+        return "reset"
+
+    def set_inputs(self, u):
+        self.u = u[0]
+
+    def do_step(self, h):
+        import scipy.linalg
+        A = np.array([[-1 / 50, 0.0], [1 / 20, -1 / 20]])
+        Phi = scipy.linalg.expm(A * h)
+        xu = np.linalg.solve(A, (Phi - np.eye(2)) @ np.array([1 / 50, 0.0])) * self.u
+        self.x, self.y = Phi @ np.array([self.x, self.y]) + xu
+        self.time += h
+        self.step_index += 1
+
+    def get_outputs(self):
+        return [self.y]
+
+    def save_state(self):
+        return (self.x, self.y, self.time)
+
+    def restore_state(self, s):
+        if not self.partial:
+            self.x = s[0]
+        self.y, self.time, self.step_index = s[1], s[2], 0
+
+
+@pytest.mark.parametrize("partial", [False, True])
+def test_a_state_restore_that_misses_a_hidden_state_is_caught(partial):
+    """A restore that brings the output back but not a hidden state passed the check of y and
+    the record started in a wrong state (settling 0 s, J^Delta 170 times too large, exit 0: a
+    probe's finding). The outputs with u_op held for a few steps are compared with those after
+    the save: a partial restore is found, the plant is reset and settled; the hidden state at
+    the start is then the steady one (x = y = u_op), as after a complete restore."""
+    from pyid.operating_point import PlantStarter
+    p = _TwoLags(partial)
+    st = PlantStarter(p, 1.0, 1.0, 1e-6, settle_time=5000.0, Ts=1.0)
+    first = st.start()
+    assert "FMU state saved" in first.how and abs(p.x - 1.0) < 1e-6
+    for _ in range(300):                      # a record: the input elsewhere
+        p.set_inputs([2.0])
+        p.do_step(1.0)
+    again = st.start()
+    assert abs(p.x - 1.0) < 1e-6 and abs(p.y - 1.0) < 1e-6, (p.x, p.y, again.how)
+    if partial:
+        assert again.how.startswith("FMU state restore incomplete") and "settled" in again.how
+    else:
+        assert again.how == f"settled {first.settled_s:g} s at u_op once, FMU state restored"
