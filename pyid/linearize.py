@@ -153,9 +153,12 @@ def linearise(fmu, inp, out, y_op: float, start_values: dict | None = None,
                                                 u_range[1] * inp.scale + inp.offset]
         sol = me_steady_state(me, y_op, rng_fmu)
         if sol is None:
-            raise OperatingPointError(f"{path}: no steady state found at {out.name} = {y_op} for the "
-                                      "linearisation (the root search did not converge); give "
-                                      "nominal.polynomials instead")
+            raise OperatingPointError(f"{path}: no steady state found at y_op = {y_op:g} ({out.name} = "
+                                      f"{y_op * out.scale + out.offset:g} in the FMU's units) for the "
+                                      "linearisation, with the FMU's parameters and the given overrides "
+                                      "only (the root search did not converge); give "
+                                      "nominal.polynomials instead, or in nominal.linearise.start_values "
+                                      "what the model shares with the plant")
         x_ss, u_ss = sol
         u_user = (u_ss - inp.offset) / inp.scale
         n = me.nx
