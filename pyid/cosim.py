@@ -18,6 +18,7 @@ record up to that point.
 from __future__ import annotations
 
 import csv
+import math
 import operator
 import pickle
 import sys
@@ -185,6 +186,10 @@ class ReferenceBlock:
     updates = False
 
     def __init__(self, steps, y_op: float):
+        times = [float(st[0]) for st in steps]
+        if not times or any(not b > a for a, b in zip(times, times[1:])) or not all(map(math.isfinite, times)):
+            raise WiringError(f"ReferenceBlock: steps must be (time, value) pairs with finite, strictly "
+                              f"increasing times, got times {times}")
         self.times = [st[0] for st in steps]
         self.values = [st[1] - y_op for st in steps]
         self._span = (float("inf"), float("-inf"), 0.0)    # (lo, hi, value): none yet
@@ -242,6 +247,8 @@ class NoiseBlock:
     updates = False
 
     def __init__(self, sigma: float, seed: int, n: int, y_op: float):
+        if not (sigma >= 0 and math.isfinite(sigma)):
+            raise WiringError(f"NoiseBlock: sigma must be finite and >= 0, got {sigma!r}")
         self.noise = (np.random.default_rng(seed).normal(0.0, sigma, n) if sigma > 0
                       else np.zeros(n)).tolist()
         self.y_op = y_op
@@ -606,6 +613,10 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     >>> df = rec.frame(); bool(df["y"].iloc[-1] < df["y"].iloc[0])    # more coolant cools
     True
     """
+    if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
+        raise WiringError(f"run: n_steps must be a whole number >= 0, got {n_steps!r}")
+    if not (isinstance(Ts, (int, float, np.integer, np.floating)) and math.isfinite(Ts) and Ts > 0):
+        raise WiringError(f"run: Ts must be a sampling period > 0 [s], got {Ts!r}")
     _check_wiring(blocks)
     s: dict = {}
     bar = None

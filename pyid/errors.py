@@ -105,7 +105,8 @@ class ExportError(PyidError, RuntimeError):
 
 
 class WiringError(PyidError, ValueError):
-    """Blocks of a co-simulation read signals that no block publishes, or publish one twice."""
+    """Blocks of a co-simulation read signals that no block publishes, or publish one twice; or a
+    block or the master loop got an argument it cannot use (a negative sigma, Ts <= 0, ...)."""
 
 
 class GoldenError(PyidError, ValueError):

@@ -55,7 +55,7 @@ from .redesign import Outcome, choose_design, evidence_phi
 from .standard_yk import identify_standard
 from .results import ResultWriter, results_error
 from .validation import ValidationModel, validation_model
-from .scenario import Scenario
+from .scenario import Scenario, load_scenario
 from .yk import Identification, Model, identify
 
 __all__ = ["Estimation", "run_experiment", "nominal_model", "ExperimentError"]
@@ -433,8 +433,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
 
     Parameters
     ----------
-    sc : Scenario
-        From :func:`load_scenario`.
+    sc : Scenario, str or pathlib.Path
+        From :func:`load_scenario`, or the path of a scenario file (loaded with it).
     out_dir : str or pathlib.Path, optional
         Results folder (default ``sc.output_dir``): summary.csv, iterations.csv, the records,
         figures and report.md (see :mod:`pyid.results`).
@@ -475,6 +475,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     >>> import pathlib; (pathlib.Path(out) / "status.txt").read_text().split(":")[0]
     'finished'
     """
+    if isinstance(sc, (str, Path)):                # a scenario file, as the CLI takes it
+        sc = load_scenario(sc)
+    elif not isinstance(sc, Scenario):
+        raise ExperimentError(f"run_experiment: sc must be a Scenario (pyid.load_scenario) or the path "
+                              f"of a scenario file, got {type(sc).__name__}")
     e = sc.estimations
     if isinstance(e, bool) or not (e == "auto" or (isinstance(e, int) and 1 <= e <= 100)):
         # a Scenario changed with model_copy(update=...) is not validated again

@@ -322,6 +322,13 @@ class PlantStarter:
                  settle_time: float, Ts: float):
         self.plant, self.u_op, self.y_op = plant, float(u_op), float(y_op)
         self.tolerance, self.settle_time, self.Ts = float(tolerance), float(settle_time), float(Ts)
+        for name, x, ok in (("u_op", self.u_op, math.isfinite(self.u_op)), ("y_op", self.y_op, math.isfinite(self.y_op)),
+                            ("tolerance", self.tolerance, self.tolerance > 0 and math.isfinite(self.tolerance)),
+                            ("settle_time", self.settle_time, self.settle_time >= 0 and math.isfinite(self.settle_time)),
+                            ("Ts", self.Ts, self.Ts > 0 and math.isfinite(self.Ts))):
+            if not ok:
+                raise OperatingPointError(f"PlantStarter: {name} = {x!r} (u_op, y_op finite; tolerance and "
+                                          "Ts > 0; settle_time >= 0)")
         self._saved = None
         self._restore_works = True      # until a restore is seen not to take effect
         self._records = 0

@@ -74,6 +74,18 @@ class Signal:
     scale: float = 1.0
     offset: float = 0.0
 
+    def __post_init__(self):
+        def number(x):
+            try:
+                return None if isinstance(x, bool) else float(x)
+            except (TypeError, ValueError):
+                return None
+        sc, off = number(self.scale), number(self.offset)
+        if sc is None or not math.isfinite(sc) or sc == 0:
+            raise PlantError(f"Signal '{self.name}': scale must be a finite nonzero number, got {self.scale!r}")
+        if off is None or not math.isfinite(off):
+            raise PlantError(f"Signal '{self.name}': offset must be a finite number, got {self.offset!r}")
+
     @staticmethod
     def of(spec) -> "Signal":
         return spec if isinstance(spec, Signal) else Signal(str(spec))
@@ -632,6 +644,9 @@ class FMUPlant:
             self.start_values = dict(start_values)
             self._check_start_values()
         if inputs is not None:
+            if len(inputs) != len(self.inputs):
+                raise PlantError(f"{self.path}: {len(inputs)} input values for {len(self.inputs)} mapped "
+                                 f"input(s) ({', '.join(s.name for s in self.inputs)})")
             for i, (v, (sc, off)) in enumerate(zip(inputs, self._in_scale)):
                 x = float(v)
                 if not math.isfinite(x):

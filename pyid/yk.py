@@ -395,7 +395,8 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
     Raises
     ------
     IdentificationError
-        Bad record shapes or values, or a filter that is not proper.
+        Bad arguments (Ts, in_loop, iterations, initial_nR), bad record shapes or values, or a
+        filter that is not proper.
     ExcitationError
         The record does not excite the regression (eq. (16) below ``min_excitation``, or
         collinear regressors).
@@ -426,8 +427,23 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
         raise IdentificationError(f"record u, y must be 1-D of equal length >= 10, got {u.shape}, {y.shape}")
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
         raise IdentificationError("record contains NaN or inf")
+    if isinstance(Ts, bool) or not isinstance(Ts, (int, float, np.integer, np.floating)) \
+            or not (np.isfinite(Ts) and Ts > 0):
+        raise IdentificationError(f"Ts must be a sampling period > 0 [s], got {Ts!r}")
+    if not isinstance(in_loop, Controller):
+        raise IdentificationError(f"in_loop must be the continuous Controller of the loop (from lq_design, the "
+                                  f"one discretise was given), got {type(in_loop).__name__}")
+    if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
+        raise IdentificationError(f"iterations must be a whole number >= 1, got {iterations!r}")
+    n_coef = poly.degree(model0.a) + poly.degree(model0.b) + 1
+    if initial_nR is not None and np.asarray(initial_nR, float).shape != (n_coef,):
+        raise IdentificationError(f"initial_nR must have deg a + deg b + 1 = {n_coef} coefficients, got "
+                                  f"shape {np.asarray(initial_nR).shape}")
     model = model0
-    m3m4, filters = first_iteration_filters(Ts, in_loop, model0)         # (m3m4)_0 from G_N
+    try:
+        m3m4, filters = first_iteration_filters(Ts, in_loop, model0)     # (m3m4)_0 from G_N
+    except poly.PolynomialError as exc:
+        raise IdentificationError(f"the filters of iteration 1: {exc}") from exc
     hist = []
     converged = False
     for i in range(1, iterations + 1):

@@ -10,6 +10,9 @@ import numpy as np
 import pytest
 
 import pyid
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
 from pyid import (Controller, DiscreteController, Model, PyidError, discretise, identify,
                   lq_design)
 from pyid.errors import DesignError, IdentificationError
@@ -166,3 +169,41 @@ def test_identify_accepts_a_transfer_function_nominal_model():
 def test_public_classes_are_the_module_classes_and_errors_derive_from_pyiderror():
     assert pyid.Controller is Controller and pyid.DiscreteController is DiscreteController
     assert issubclass(DesignError, PyidError) and issubclass(IdentificationError, PyidError)
+
+
+def test_bad_arguments_of_the_loop_api_are_one_clear_error_naming_the_argument(tmp_path):
+    """A probe's findings: Signal(scale=0) was accepted (ZeroDivisionError later), PlantStarter(Ts=0)
+    raised ZeroDivisionError, settle_time=nan settled 0 s, unsorted ReferenceBlock steps were
+    dropped, NoiseBlock(sigma=-1) gave no noise, run(n_steps=-1) returned {}, run(Ts=0) ran at
+    t = 0, FMUPlant took two initial inputs for one input, run_experiment("file.yaml") raised
+    AttributeError. Each is a PyidError naming the argument; run_experiment takes a path."""
+    import pyid
+    from pyid.cosim import NoiseBlock, ReferenceBlock, run
+    from pyid.errors import OperatingPointError, PlantError, WiringError
+    with pytest.raises(PlantError, match="scale must be a finite nonzero number, got 0"):
+        pyid.Signal("u", scale=0)
+    with pytest.raises(PlantError, match="offset must be a finite number"):
+        pyid.Signal("u", offset=float("nan"))
+    assert pyid.Signal("u", scale=np.float64(2.0)).scale == 2.0
+    with pytest.raises(WiringError, match="strictly increasing times"):
+        ReferenceBlock([(0.0, 1.0), (200.0, 2.0), (100.0, 3.0)], 0.0)
+    with pytest.raises(WiringError, match="sigma must be finite and >= 0, got -1"):
+        NoiseBlock(-1, 0, 10, 0.0)
+    with pytest.raises(WiringError, match="n_steps must be a whole number >= 0, got -1"):
+        run([], -1, 1.0, progress=False)
+    with pytest.raises(WiringError, match="Ts must be a sampling period > 0"):
+        run([], 10, 0.0, progress=False)
+    fmu = ROOT / "fmus" / "CSTR.fmu"
+    with pytest.raises(PlantError, match="2 input values for 1 mapped input"):
+        pyid.FMUPlant(fmu, [pyid.Signal("q_CH_cmd", 1e-6)], ["T"], initial_inputs=[1.5, 99])
+    with pyid.FMUPlant(fmu, [pyid.Signal("q_CH_cmd", 1e-6)], ["T"]) as plant:
+        for kw, name in ((dict(Ts=0.0), "Ts"), (dict(settle_time=float("nan")), "settle_time"),
+                         (dict(tolerance=-1.0), "tolerance")):
+            args = {**dict(u_op=1.5, y_op=303.15, tolerance=1e-3, settle_time=100.0, Ts=1.0), **kw}
+            with pytest.raises(OperatingPointError, match=f"PlantStarter: {name} = "):
+                pyid.PlantStarter(plant, **args)
+    sc = pyid.load_scenario(ROOT / "scenarios" / "short.yaml")
+    est = pyid.run_experiment(str(sc.source), tmp_path / "o", progress=False)
+    assert len(est) == sc.estimations
+    with pytest.raises(pyid.PyidError, match="sc must be a Scenario"):
+        pyid.run_experiment(42, tmp_path / "o2")

@@ -124,3 +124,22 @@ def test_second_order_plant_recovered_from_a_second_order_nominal():
     res = identify(rec.u, rec.y_meas, 1.0, ctrl, nom, iterations=15)
     err = np.max(np.abs(res.model.coefficients() - true.coefficients()) / np.abs(true.coefficients()))
     assert err < 2e-5 and res.iterations[-1].n_R_rel < 1e-10
+
+
+def test_bad_arguments_of_identify_are_one_clear_error_naming_the_argument():
+    """Ts = -1 returned a wrong model, iterations = -3 the nominal one, a DiscreteController or
+    None an AttributeError, a wrong-length initial_nR a misleading UnstableModelError (a probe's
+    findings): each is an IdentificationError naming the argument."""
+    from pyid.errors import IdentificationError
+    rec = record(1.0)
+    cases = [(dict(Ts=-1.0), "Ts must be a sampling period > 0"), (dict(Ts=0.0), "Ts must be"),
+             (dict(Ts=float("nan")), "Ts must be"), (dict(in_loop=None), "in_loop must be the continuous Controller"),
+             (dict(in_loop=discretise(CTRL, 1.0)), "got DiscreteController"),
+             (dict(iterations=-3), "iterations must be a whole number >= 1"), (dict(iterations=2.5), "iterations"),
+             (dict(initial_nR=[1.0]), "initial_nR must have deg a \\+ deg b \\+ 1 = 2 coefficients")]
+    for change, msg in cases:
+        kw = {"iterations": 3, **{k: v for k, v in change.items() if k not in ("Ts", "in_loop")}}
+        Ts, ctrl = change.get("Ts", 1.0), change.get("in_loop", CTRL)
+        with pytest.raises(IdentificationError, match=msg):
+            identify(rec.u, rec.y, Ts, ctrl, NOMINAL, **kw)
+    assert identify(rec.u, rec.y, 1.0, CTRL, NOMINAL, iterations=3).model.a.size == 2     # the good call
