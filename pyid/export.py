@@ -96,9 +96,19 @@ def _unit(sc, spec) -> str:
 
 
 def _signal_dict(sc, spec) -> dict:
-    """How a controller signal (the scenario's user units) maps to the plant FMU's variable."""
-    return {"fmu_variable": spec.name, "fmu_unit": _fmu_unit(sc.fmu_path, spec.name),
-            "scale": float(spec.scale), "offset": float(spec.offset)}
+    """How a controller signal (the scenario's user units) maps to the plant FMU's variable; for
+    an element ``x[i]`` of an FMI 3 array, the array and the element's (1-based) index too."""
+    import re
+    m = re.fullmatch(r"(.+)\[(\d+)\]", spec.name)
+    base = m.group(1) if m else spec.name
+    out = {"fmu_variable": spec.name, "fmu_unit": _fmu_unit(sc.fmu_path, base),
+           "scale": float(spec.scale), "offset": float(spec.offset)}
+    if m:
+        out.update(fmu_array=base, fmu_index=int(m.group(2)),
+                   array_note=f"an element of the FMI 3 array '{base}': get and set the whole array "
+                              f"(element {m.group(2)}, counted from 1; the others as the scenario's "
+                              "plant.start_values give them, else their start values)")
+    return out
 
 
 def _plant_signals(rec: dict) -> dict:

@@ -505,3 +505,23 @@ def test_the_record_names_scenario_and_fmu_by_absolute_paths(tmp_path, monkeypat
     rec = json.loads((tmp_path / "o" / "controllers.json").read_text())
     assert rec["plant"]["fmu"] == str((ROOT / "fmus" / "CSTR.fmu").resolve())
     assert rec["scenario"]["file"] == str((ROOT / "scenarios" / "short.yaml").resolve())
+
+
+def test_plant_signals_of_an_fmi3_array_element_name_the_array_and_index(tmp_path):
+    """plant_signals said fmu_variable 'u[1]', which is not a name of the model description (a
+    probe's finding): the array and the element's index are given too."""
+    from pyid.experiment import run_experiment
+    from pyid.export import export
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "state_space.yaml").read_text())
+    d["plant"]["fmu"] = str((ROOT / "scenarios" / d["plant"]["fmu"]).resolve())
+    d.update(estimations=1, horizon=1000.0, output={"figures": False})
+    p = tmp_path / "ss.yaml"
+    p.write_text(yaml.safe_dump(d))
+    run_experiment(load_scenario(p), tmp_path / "run", progress=False)
+    sig = json.loads((export(tmp_path / "run", 1) / "controller.json").read_text())["plant_signals"]
+    md = read_model_description(str(d["plant"]["fmu"]))
+    names = {v.name for v in md.modelVariables}
+    for key, var in (("u", "u"), ("y", "y")):
+        assert sig[key]["fmu_variable"] == f"{var}[1]" and sig[key]["fmu_array"] == var in names
+        assert sig[key]["fmu_index"] == 1 and "whole array" in sig[key]["array_note"]
