@@ -391,7 +391,8 @@ def _main(argv=None) -> int:
                 interrupt.ignore_on_exit()    # and a signal from here on changes nothing
             return rc
     except PyidError as exc:
-        for line in problem_lines(str(exc)) or [type(exc).__name__]:   # several problems: one line each
+        text = getattr(exc, "where", None) or str(exc)     # a run's failure: with its estimation
+        for line in problem_lines(text) or [type(exc).__name__]:   # several problems: one line each
             print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
     except Interrupted as exc:

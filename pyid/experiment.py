@@ -640,8 +640,15 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
-        err = _failed(writer, exc, lambda e: f"estimation {i}{stage}: {_without(str(e), f'estimation {i}: ')}{where}"
-                      if i else f"before the first record: {e}")
+        def message(e):
+            return f"estimation {i}{stage}: {_without(str(e), f'estimation {i}: ')}{where}" if i \
+                else f"before the first record: {e}"
+        err = _failed(writer, exc, message)
+        if i:
+            try:
+                err.where = message(err)     # the estimation it stopped in: the command line says it
+            except AttributeError:           # an exception type without attributes of its own
+                pass
         if err is not exc:
             raise err from exc
         raise

@@ -108,3 +108,26 @@ def test_a_failure_that_names_its_estimation_is_not_named_twice_in_the_status(tm
     status = (tmp_path / "o" / "status.txt").read_text()
     assert status.startswith("failed: estimation 2") and status.count("estimation 2") == 1, status
     assert "no design meets the bound" in status
+
+
+def test_a_run_that_fails_in_an_estimation_says_which_on_the_command_line(tmp_path, monkeypatch, capsys):
+    """The CLI line of a failed run gave the error alone; status.txt said where (a probe's
+    finding): the line names the estimation as the status does."""
+    from pyid import experiment
+    from pyid.__main__ import main
+    from pyid.errors import PolynomialError
+    real, calls = experiment.choose_design, []
+
+    def fail_second(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise PolynomialError("filter denominator [1. 2.] is not Hurwitz")
+        return real(*a, **k)
+    monkeypatch.setattr(experiment, "choose_design", fail_second)
+    short = tmp_path / "s.yaml"
+    short.write_text((ROOT / "scenarios" / "short.yaml").read_text().replace("../fmus/", f"{ROOT}/fmus/")
+                     .replace("estimations: 1", "estimations: 2"))
+    rc = main(["run", str(short), "--out", str(tmp_path / "o"), "--quiet"])
+    err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
+    assert rc == 2 and len(err) == 1, err
+    assert err[0].startswith("error: estimation 2") and "is not Hurwitz" in err[0], err
