@@ -385,7 +385,12 @@ class PlantStarter:
                             else "re-instantiated (reset failed), initialised at u_op")
         y_init = p.get_outputs()[0]
         if abs(y_init - self.y_op) <= self.tolerance:
-            return RecordStart(y_init, 0.0, how)
+            # y(0) is at y_op; a hidden state may still not be (a second lag that initialises
+            # empty): an FMU that can save its state is held at u_op for a few steps from a copy
+            drift = self._drift()
+            if drift <= 0.01 * self.tolerance:
+                return RecordStart(y_init, 0.0, how)
+            how += f", y(0) at y_op but not steady (y moved {drift:.3g} in {PROBE_STEPS} steps at u_op)"
         settled = self._settle()
         y0 = p.get_outputs()[0]
         if not abs(y0 - self.y_op) <= self.tolerance:
@@ -405,6 +410,31 @@ class PlantStarter:
                 return RecordStart(y0, settled, f"{how}, settled {settled:g} s, FMU state saved")
             self._saved = None
         return RecordStart(y0, settled, f"{how}, settled {settled:g} s")
+
+    def _drift(self) -> float:
+        """Largest |y - y(0)| over PROBE_STEPS steps at u_op from the initialised plant, which is
+        then brought back: restored from a saved copy of its state when the FMU can save it,
+        else reset and initialised at u_op again (the same initialisation)."""
+        p = self.plant
+        y0 = p.get_outputs()[0]
+        if p.can_save_state:
+            try:
+                state = p.save_state()
+            except PlantError:
+                state = None
+            out = self._probe(state) if state is not None else None
+            if out is not None and abs(p.get_outputs()[0] - y0) <= 0.01 * self.tolerance:
+                return max(abs(o[0] - y0) for o in out)
+        h = _step_for(p, self.Ts)
+        out = []
+        for _ in range(PROBE_STEPS):
+            p.set_inputs([self.u_op])
+            p.do_step(h)
+            out.append(p.get_outputs()[0])
+        p.reset(inputs=[self.u_op])
+        if abs(p.get_outputs()[0] - y0) > 0.01 * self.tolerance:
+            return float("inf")              # the reset does not initialise where it did: settle
+        return max(abs(o - y0) for o in out)
 
     def _probe(self, state):
         """The outputs after holding u_op for PROBE_STEPS steps from ``state``; the plant is then

@@ -450,12 +450,13 @@ class _TwoLags:
         class coSimulation:
             canHandleVariableCommunicationStepSize = True
 
-    def __init__(self, partial):
-        self.partial, self.x, self.y, self.time, self.step_index = partial, 0.0, 0.0, 0.0, 0
+    def __init__(self, partial, y_init=0.0):
+        self.partial, self.y_init = partial, y_init
+        self.x, self.y, self.time, self.step_index = 0.0, y_init, 0.0, 0
         self.initial_inputs, self.u = [0.0], 0.0
 
     def reset(self, inputs):
-        self.x = self.y = self.time = 0.0
+        self.x, self.y, self.time = 0.0, self.y_init, 0.0
         self.u, self.step_index = inputs[0], 0
         return "reset"
 
@@ -504,3 +505,21 @@ def test_a_state_restore_that_misses_a_hidden_state_is_caught(partial):
         assert again.how.startswith("FMU state restore incomplete") and "settled" in again.how
     else:
         assert again.how == f"settled {first.settled_s:g} s at u_op once, FMU state restored"
+
+
+def test_an_output_at_y_op_over_a_hidden_state_that_is_not_steady_is_settled():
+    """A probe's two-lag FMU initialised its output at y_op and its first lag empty: the record
+    started 'initialised at u_op' and y dipped by 4 times the step before the step came (the
+    identified tau 191 s instead of 326 s). An FMU that can save its state is held at u_op for a
+    few steps from a copy; when y moves it is settled first. One that is steady starts at once."""
+    from pyid.operating_point import PlantStarter
+    p = _TwoLags(False, y_init=1.0)            # y(0) = y_op = 1 at u_op = 1, x(0) = 0 instead of 1
+    st = PlantStarter(p, 1.0, 1.0, 1e-6, settle_time=5000.0, Ts=1.0)
+    start = st.start()
+    assert "y(0) at y_op but not steady" in start.how and start.settled_s > 0, start.how
+    assert abs(p.x - 1.0) < 1e-6 and abs(p.y - 1.0) < 1e-6
+    steady = _TwoLags(False, y_init=1.0)
+    steady.reset = lambda inputs: (setattr(steady, "x", 1.0), setattr(steady, "y", 1.0), "reset")[-1]
+    steady.x = 1.0
+    st2 = PlantStarter(steady, 1.0, 1.0, 1e-6, settle_time=5000.0, Ts=1.0)
+    assert st2.start().settled_s == 0.0 and steady.time == 0.0
