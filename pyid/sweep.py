@@ -33,11 +33,13 @@ from __future__ import annotations
 
 import copy
 import csv
+import fcntl
 import hashlib
 import io
 import json
 import os
 import re
+import socket
 import sys
 import tempfile
 import threading
@@ -67,6 +69,8 @@ EXIT_OK, EXIT_FAILED, EXIT_INPUT, EXIT_INTERRUPTED = 0, 1, 2, 130
 
 CONNECT_TIMEOUT_S = 5.0          # an unreachable scheduler is an error after this
 WORKER_WAIT_S = 60.0             # an external scheduler without workers: error after this
+SCHEDULER_TIMEOUT_S = 30.0       # a scheduler that does not answer for this long is lost
+CLEANUP_TIMEOUT_S = 10.0         # the plugin's removal at the end waits at most this
 MAX_RECORD_BYTES = 8 * 2 ** 20   # compressed record of one variant (after decimation)
 PACKAGES = ("pyid", "fmpy", "numpy", "scipy", "dask", "distributed", "cloudpickle")
 
@@ -573,9 +577,47 @@ SWEEP_MARKER = ".pyid-sweep"
 _VARIANT_FILE = re.compile(r"^\.?(\d+|nominal)\.(json|npz)(\.tmp)?$")
 
 
+SWEEP_LOCK = ".lock"
+
+
 def _sweep_files() -> set:
     from .sweep_report import REPORT_FILES
-    return {"sweep.csv", "sweep_summary.csv", SWEEP_MARKER, *REPORT_FILES}
+    return {"sweep.csv", "sweep_summary.csv", SWEEP_MARKER, SWEEP_LOCK, *REPORT_FILES}
+
+
+def _older_sweep(var: Path) -> bool:
+    """``var`` (a folder's variants/) holds a variant file an older pyid's sweep wrote."""
+    for p in sorted(var.glob("*.json"))[:5]:
+        try:
+            if _VARIANT_FILE.match(p.name) and "sweep_fingerprint" in json.loads(p.read_text()):
+                return True
+        except (OSError, ValueError):
+            continue
+    return False
+
+
+def lock_out(out: Path) -> int:
+    """An exclusive flock on the sweep folder's .lock for the whole sweep (the fd; closing it
+    releases): a second sweep into the same folder is refused naming the holder, before it
+    removes anything. The kernel drops the flock of a process that dies."""
+    from .results import _holder
+    path = out / SWEEP_LOCK
+    try:
+        fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
+    except OSError as exc:
+        raise SweepError(f"sweep: cannot create the lock file {path}: {exc.strerror or exc}") from None
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except BlockingIOError:
+        holder = _holder(fd)
+        os.close(fd)
+        who = f"PID {holder[0]}" if holder else "another process"
+        raise SweepError(f"sweep: the output folder {out} is in use by {who} (another sweep; lock file "
+                         f"{path}); wait for it or give another folder") from None
+    me = f"{os.getpid()} {socket.gethostname()}\n".encode()
+    os.pwrite(fd, me, 0)
+    os.ftruncate(fd, len(me))
+    return fd
 
 
 def check_out(out: Path) -> None:
@@ -584,25 +626,41 @@ def check_out(out: Path) -> None:
     an older pyid).
     Checked before anything is removed or the cluster is asked for: a sweep never deletes or
     overwrites a file it did not write."""
-    if not out.exists():
-        return
-    if not out.is_dir():
-        raise SweepError(f"sweep: the output folder {out} is a file")
+    from .results import MARKER_NAME
     try:
+        # inside a pyid run's results folder (its estimation_<i>/ or controller/): the run's
+        # next rerun or export would remove the sweep's files
+        for up in out.resolve().parents:
+            if (up / MARKER_NAME).is_file():
+                raise SweepError(f"sweep: the output folder {out} is inside the results folder {up} of a "
+                                 "pyid run, which removes what it did not write there; give the sweep "
+                                 "a folder of its own")
+        if not out.exists():
+            return
+        if not out.is_dir():
+            raise SweepError(f"sweep: the output folder {out} is a file")
         entries = sorted(p.name for p in out.iterdir())
         var = out / "variants"
+        if var.is_symlink() or (var.exists() and not var.is_dir()):
+            raise SweepError(f"sweep: {var} is a symbolic link or a file, not the sweep's folder of "
+                             "variants; give another folder")
         inside = sorted(p.name for p in var.iterdir()) if var.is_dir() else []
+        odd = [e for e in entries if e in _sweep_files() and ((out / e).is_symlink() or not (out / e).is_file())]
+        odd += [f"variants/{e}" for e in inside if _VARIANT_FILE.match(e)
+                and ((var / e).is_symlink() or not (var / e).is_file())]
+        older = ("sweep.csv" in entries or "sweep_summary.csv" in entries) and var.is_dir() and _older_sweep(var)
     except OSError as exc:
-        raise SweepError(f"sweep: cannot read the output folder {out}: {exc.strerror or exc}") from None
-    from .results import MARKER_NAME
+        raise SweepError(f"sweep: cannot use the output folder {out}: {exc.strerror or exc}") from None
+    if odd:
+        raise SweepError(f"sweep: {out / odd[0]} is not a regular file (a folder or a symbolic link) where "
+                         "the sweep writes one; give another folder")
     if MARKER_NAME in entries:
         raise SweepError(f"sweep: the output folder {out} holds the results of a pyid run; give "
                          "the sweep a folder of its own (--out or output_dir)")
     if SWEEP_MARKER in entries:
         return
-    # a folder of an older pyid (no mark): a sweep's table and only a sweep's files
-    older = "sweep.csv" in entries or "sweep_summary.csv" in entries
-    foreign = [e for e in entries if e != "variants" and (not older or e not in _sweep_files())] + \
+    # a folder of an older pyid (no mark): a sweep's table, its variant files, only a sweep's files
+    foreign = [e for e in entries if e not in ("variants", SWEEP_LOCK) and (not older or e not in _sweep_files())] + \
               [f"variants/{e}" for e in inside if not older or not _VARIANT_FILE.match(e)]
     if foreign:
         raise SweepError(f"sweep: the output folder {out} holds files a sweep did not write (e.g. "
@@ -618,7 +676,7 @@ def _clean(out: Path) -> None:
         for p in var.iterdir():
             if p.is_file() and _VARIANT_FILE.match(p.name):
                 p.unlink()
-    for f in _sweep_files() - {SWEEP_MARKER}:
+    for f in _sweep_files() - {SWEEP_MARKER, SWEEP_LOCK}:
         (out / f).unlink(missing_ok=True)
 
 
@@ -651,7 +709,6 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     """Run every variant on Dask; write each result when it finishes; return the table (one row
     per variant, sorted). Raises SweepError before submitting anything when the cluster cannot
     be reached or its environment differs, SweepInterrupted on Ctrl-C (after writing)."""
-    from .sweep_report import write_report
     out = Path(out_dir) if out_dir else default_out(spec)
     if client is None:
         address, origin = scheduler_address(spec)
@@ -679,9 +736,11 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         """The previous sweep's files go only once this one can start."""
         try:
             (out / "variants").mkdir(parents=True, exist_ok=True)
-            (out / SWEEP_MARKER).touch()
         except OSError as exc:
             raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
+        held.append(lock_out(out))     # before anything is removed: one sweep at a time
+        check_out(out)                 # again, under the lock: what another one left meanwhile
+        (out / SWEEP_MARKER).touch()
         if resume:
             for f in ("sweep.csv", "sweep_summary.csv"):
                 (out / f).unlink(missing_ok=True)
@@ -690,6 +749,19 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         for name in sorted((n for n in rows if n != "nominal"), key=int):
             _append_csv(out / "sweep.csv", rows[name], sweep_parameters(spec))
 
+    held: list = []                   # the lock's fd, once taken (prepare_out)
+    try:
+        return _run(spec, out, workers, progress, client, resume, jobs, rows, todo, fp, scenario,
+                    fmu_bytes, fmu_sha, fmu_path, prepare_out)
+    finally:
+        for fd in held:
+            os.close(fd)
+
+
+def _run(spec, out, workers, progress, client, resume, jobs, rows, todo, fp, scenario, fmu_bytes, fmu_sha,
+         fmu_path, prepare_out) -> pd.DataFrame:
+    """run_sweep from the collection on (the folder's lock is taken in ``prepare_out``)."""
+    from .sweep_report import write_report
     own = client is None
     cluster = None
     interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)
@@ -711,7 +783,10 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
         finally:
             with interrupt.deferred(raise_after=False):     # a signal now: the cluster is
                 if own:                                      # still closed
-                    client.close()
+                    try:                # bounded: a frozen scheduler would hold the stop for good
+                        _bounded(client.close, CLEANUP_TIMEOUT_S, "the client's close")
+                    except Exception:
+                        pass
                     if cluster is not None:
                         cluster.close()
     with interrupt.deferred(raise_after=False):             # and what finished is written
@@ -880,7 +955,10 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
             fill(info)
     except (KeyboardInterrupt, interrupt.Interrupted) as exc:
         with interrupt.deferred(raise_after=False):   # a second signal: the cancelling goes on
-            client.cancel(list(pending))
+            try:
+                _bounded(lambda: client.cancel(list(pending)), CLEANUP_TIMEOUT_S, "the cancelling")
+            except Exception:   # a frozen or lost scheduler: its variants go with it
+                pass
         return _interrupt_name(exc)
     except Exception as exc:
         if _connection_lost(client, exc):
@@ -890,8 +968,9 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
         with interrupt.deferred(raise_after=False):   # and the clean-up, after the last variant
             if bar is not None:
                 bar.close()
-            try:
-                client.unregister_worker_plugin(plugin)
+            try:                    # bounded: a frozen scheduler would hold the stop for good
+                _bounded(lambda: client.unregister_worker_plugin(plugin), CLEANUP_TIMEOUT_S,
+                         "the plugin's removal")
             except Exception:       # the cluster is gone or interrupted: nothing left to clean
                 pass
     return None
@@ -910,12 +989,36 @@ def _connection_lost(client, exc: BaseException) -> bool:
     return getattr(client, "status", "running") not in ("running", "newly-created")
 
 
+def _bounded(fn, timeout: float, what: str):
+    """``fn()`` in a thread of its own, waited for at most ``timeout`` s: a scheduler process
+    that is frozen (stopped, swapping) keeps its connections open, and distributed waits for
+    its answer without a limit. SchedulerLost when it does not answer in time."""
+    box: dict = {}
+
+    def call():
+        try:
+            box["value"] = fn()
+        except BaseException as exc:
+            box["error"] = exc
+    t = threading.Thread(target=call, name="pyid-sweep-call", daemon=True)
+    t.start()
+    t.join(timeout)
+    if t.is_alive():
+        raise SchedulerLost(f"the scheduler did not answer {what} within {timeout:g} s")
+    if "error" in box:
+        raise box["error"]
+    return box.get("value")
+
+
 def _scheduler_info(client) -> dict:
-    """All workers (distributed >= 2025 returns only some unless asked for all)."""
-    try:
-        return client.scheduler_info(n_workers=-1)
-    except TypeError:            # older distributed: no n_workers, always all
-        return client.scheduler_info()
+    """All workers (distributed >= 2025 returns only some unless asked for all); SchedulerLost
+    when the scheduler does not answer within SCHEDULER_TIMEOUT_S."""
+    def info():
+        try:
+            return client.scheduler_info(n_workers=-1)
+        except TypeError:            # older distributed: no n_workers, always all
+            return client.scheduler_info()
+    return _bounded(info, SCHEDULER_TIMEOUT_S, "a request for its workers")
 
 
 def _check_late(client, new: list, checked: set) -> None:

@@ -636,3 +636,66 @@ def test_a_signal_to_the_process_group_of_a_local_sweep_is_one_line_and_leaves_n
     assert (out / "sweep_summary.csv").is_file() and f"Interrupted** by {signame}" in (out / "report.md").read_text()
     time.sleep(1.0)                                     # the workers' last clean-up
     assert not [x.name for x in tmp.iterdir() if x.name.startswith("pyid-variant-")], list(tmp.iterdir())
+
+
+def test_one_sweep_at_a_time_per_folder_and_no_folder_inside_a_run_or_odd_entries(tmp_path, client):
+    """Probe findings: two sweeps into one folder both exited 0, the second deleting the first's
+    results; a sweep into a run's controller/ was wiped by the run's next export; a folder named
+    report.md gave a traceback, a symlinked variants/ let the sweep overwrite and delete files
+    elsewhere, an over-long path gave a traceback. Each is one SweepError line, exit 2, and
+    nothing changes."""
+    import os
+    from pyid.errors import SweepError
+    from pyid.sweep import check_out, lock_out
+    spec = sweep_file(tmp_path, variants=2, records=False)
+    busy = tmp_path / "busy"
+    busy.mkdir()
+    fd = lock_out(busy)
+    try:
+        with pytest.raises(SweepError, match=rf"is in use by PID {os.getpid()} \(another sweep"):
+            run_sweep(spec, busy, client=client)
+    finally:
+        os.close(fd)
+    assert len(run_sweep(spec, busy, client=client)) == 2          # free again: it runs
+    run = tmp_path / "run"
+    (run / "controller").mkdir(parents=True)
+    (run / ".pyid-results").write_text("")
+    with pytest.raises(SweepError, match="is inside the results folder .* of a pyid run"):
+        run_sweep(spec, run / "controller", client=client)
+    odd = tmp_path / "odd"
+    (odd / "report.md").mkdir(parents=True)
+    (odd / ".pyid-sweep").touch()
+    with pytest.raises(SweepError, match=r"report\.md is not a regular file"):
+        check_out(odd)
+    elsewhere = tmp_path / "userdata"
+    elsewhere.mkdir()
+    (elsewhere / "0.json").write_text("mine")
+    linked = tmp_path / "linked"
+    linked.mkdir()
+    (linked / ".pyid-sweep").touch()
+    (linked / "variants").symlink_to(elsewhere)
+    with pytest.raises(SweepError, match="is a symbolic link or a file"):
+        run_sweep(spec, linked, client=client)
+    assert (elsewhere / "0.json").read_text() == "mine"
+    with pytest.raises(SweepError, match="cannot use the output folder"):
+        check_out(tmp_path / ("x" * 300))
+    mine = tmp_path / "mine"                 # a user's own sweep.csv and report.md: not an older sweep
+    mine.mkdir()
+    (mine / "sweep.csv").write_text("a,b\n")
+    (mine / "report.md").write_text("notes")
+    with pytest.raises(SweepError, match="holds files a sweep did not write"):
+        check_out(mine)
+
+
+def test_a_call_the_scheduler_does_not_answer_is_bounded():
+    """A frozen scheduler (SIGSTOP: its connections stay open) held the sweep for good, signals
+    too (a probe's finding): the client's calls to it are bounded (SchedulerLost)."""
+    import time
+    from pyid.sweep import SchedulerLost, _bounded
+    t0 = time.monotonic()
+    with pytest.raises(SchedulerLost, match="did not answer a test within 0.3 s"):
+        _bounded(lambda: time.sleep(5), 0.3, "a test")
+    assert time.monotonic() - t0 < 2
+    assert _bounded(lambda: 42, 1.0, "x") == 42
+    with pytest.raises(ZeroDivisionError):
+        _bounded(lambda: 1 / 0, 1.0, "x")

@@ -335,3 +335,44 @@ def test_a_scheduler_killed_mid_sweep_is_one_line_exit_2_and_resume_completes_it
     for k in remote:
         assert {x: y for x, y in remote[k].items() if x not in VOLATILE} == \
             {x: y for x, y in local[k].items() if x not in VOLATILE}, k
+
+
+def test_a_frozen_scheduler_is_lost_after_the_timeout_not_waited_for_forever(tmp_path, monkeypatch):
+    """A probe froze the scheduler (SIGSTOP) mid-sweep: the sweep hung for good, Ctrl-C and
+    SIGTERM too. Its calls are bounded: the scheduler is lost after SCHEDULER_TIMEOUT_S (2 s
+    here), what finished is written, one SweepError line."""
+    import threading
+    from pyid import sweep
+    from pyid.errors import SweepError
+    from pyid.sweep import load_sweep, run_sweep
+    monkeypatch.setattr(sweep, "SCHEDULER_TIMEOUT_S", 2.0)
+    monkeypatch.setattr(sweep, "CLEANUP_TIMEOUT_S", 2.0)
+    c = Cluster(tmp_path / "c")
+    out = tmp_path / "out"
+    sweep_path = write_sweep(tmp_path / "sweeps", "frozen8", 8, records=False)
+    try:
+        c.start_scheduler()
+        c.start_worker("w0")
+        wait_workers(c.address, ["w0"])
+        monkeypatch.setenv("PYID_DASK_SCHEDULER", c.address)
+
+        def freeze():
+            t0 = time.monotonic()
+            while not list((out / "variants").glob("*.json")) if (out / "variants").is_dir() else True:
+                if time.monotonic() - t0 > 120:
+                    return
+                time.sleep(0.05)
+            os.kill(c.procs["scheduler"].pid, signal.SIGSTOP)
+        threading.Thread(target=freeze, daemon=True).start()
+        t0 = time.monotonic()
+        with pytest.raises(SweepError) as ei:
+            run_sweep(load_sweep(sweep_path), out, progress=False)
+        took = time.monotonic() - t0
+    finally:
+        if c.procs.get("scheduler") and c.procs["scheduler"].poll() is None:
+            os.kill(c.procs["scheduler"].pid, signal.SIGCONT)
+        c.stop()
+    msg = str(ei.value)
+    assert "the connection to the Dask scheduler was lost" in msg and "did not answer" in msg, msg
+    assert took < 90 and (out / "sweep_summary.csv").is_file()
+    assert "**Interrupted** by the loss of the scheduler" in (out / "report.md").read_text()
