@@ -485,7 +485,6 @@ def main(out_dir: Path | None = None) -> dict:
                                         "min": speed["min"] / ceiling["max"],
                                         "max": speed["max"] / ceiling["min"],
                                         "repeats": min(speed["repeats"], ceiling["repeats"])}
-    if speed.get("median") is not None:
         res["sweep_variants_per_s"] = {
             "1": speed["variants"] / statistics.median(speed["t_1_worker_s"]),
             "2": speed["variants"] / statistics.median(speed["t_2_workers_s"])}

@@ -109,26 +109,31 @@ def fmu_secant_gain(sc, y0: float, y1: float, fmu=None) -> tuple[float, str]:
     except PyidError as exc:
         # no Model Exchange (or its search failed): the Co-Simulation steady-state search
         try:
-            u0, u1 = _cs_inputs(sc, fmu, inp, out, (y0, y1))
+            op0, op1 = _steady_states(sc, fmu, inp, out, (y0, y1))
         except PyidError as exc2:
             cache[key] = (NAN, f"secant gain unavailable: {exc2} (Model Exchange: {exc})")
         else:
-            cache[key] = (secant_gain(y0, y1, u0, u1), "steady states by the Co-Simulation search")
+            how = {op0.method, op1.method}      # the search may still use Model Exchange
+            note = ("steady states by the Co-Simulation search"
+                    if how == {"Co-Simulation steady-state search"}
+                    else f"steady states by the operating-point search ({', '.join(sorted(how))})")
+            cache[key] = (secant_gain(y0, y1, op0.u, op1.u), note)
     else:
         cache[key] = (secant_gain(y0, y1, u0, u1), "")
     return cache[key]
 
 
-def _cs_inputs(sc, fmu, inp, out, ys) -> list:
-    """The steady-state inputs (user units) at the outputs ``ys`` by the Co-Simulation search
-    (the FMU initialised at trial inputs and simulated until its output settles)."""
+def _steady_states(sc, fmu, inp, out, ys) -> list:
+    """The operating points (user units) at the outputs ``ys`` by the operating-point search:
+    its Model Exchange root search where that converges, else the Co-Simulation search (the FMU
+    initialised at trial inputs and simulated until its output settles)."""
     from .operating_point import find_operating_point
     from .plant import FMUArchive
     own = not isinstance(fmu, FMUArchive)
     archive = FMUArchive(fmu) if own else fmu
     try:
         return [find_operating_point(archive, inp, out, y, sc.plant.input.range, sc.sampling_time,
-                                     sc.plant.tolerance, sc.plant.start_values).u for y in ys]
+                                     sc.plant.tolerance, sc.plant.start_values) for y in ys]
     finally:
         if own:
             archive.close()

@@ -190,7 +190,7 @@ class ReferenceBlock:
         if not times or any(not b > a for a, b in zip(times, times[1:])) or not all(map(math.isfinite, times)):
             raise WiringError(f"ReferenceBlock: steps must be (time, value) pairs with finite, strictly "
                               f"increasing times, got times {times}")
-        self.times = [st[0] for st in steps]
+        self.times = times
         self.values = [st[1] - y_op for st in steps]
         self._span = (float("inf"), float("-inf"), 0.0)    # (lo, hi, value): none yet
         self._constant = len(self.times) <= 1

@@ -96,7 +96,7 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
     per_window = max(1, int(round(window / h)))
     y_first = y_prev = plant.get_outputs()[0]
     t = 0.0
-    changes = []
+    changes, runaway = [], False
     while t < max_time:
         for _ in range(per_window):
             plant.set_inputs([u])
@@ -108,9 +108,10 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
         changes.append(abs(y - y_prev))
         y_prev = y
         # the change per window grows geometrically: no steady state to wait for
-        if len(changes) >= 4 and all(b > 1.5 * a for a, b in zip(changes[-4:], changes[-3:])):
+        runaway = len(changes) >= 4 and all(b > 1.5 * a for a, b in zip(changes[-4:], changes[-3:]))
+        if runaway:
             break
-    if len(changes) >= 4 and all(b > 1.5 * a for a, b in zip(changes[-4:], changes[-3:])):
+    if runaway:
         raise OperatingPointError(
             f"{plant.path}: at input {u:g} the output runs away ({y_first:.6g} -> {y_prev:.6g} in {t:g} s, "
             "faster every window): the plant looks unstable in open loop, and the steady-state searches "
@@ -386,7 +387,7 @@ class PlantStarter:
         y_init = p.get_outputs()[0]
         if abs(y_init - self.y_op) <= self.tolerance:
             # y(0) is at y_op; a hidden state may still not be (a second lag that initialises
-            # empty): an FMU that can save its state is held at u_op for a few steps from a copy
+            # empty): u_op is held for a few steps, and the plant brought back (_drift)
             drift = self._drift()
             if drift <= 0.01 * self.tolerance:
                 return RecordStart(y_init, 0.0, how)
@@ -425,28 +426,29 @@ class PlantStarter:
             out = self._probe(state) if state is not None else None
             if out is not None and abs(p.get_outputs()[0] - y0) <= 0.01 * self.tolerance:
                 return max(abs(o[0] - y0) for o in out)
-        h = _step_for(p, self.Ts)
+        out = self._hold()
+        p.reset(inputs=[self.u_op])
+        if abs(p.get_outputs()[0] - y0) > 0.01 * self.tolerance:
+            return float("inf")              # the reset does not initialise where it did: settle
+        return max(abs(o[0] - y0) for o in out)
+
+    def _hold(self) -> list:
+        """The outputs after each of PROBE_STEPS steps with u_op held, from where the plant is."""
+        p, h = self.plant, _step_for(self.plant, self.Ts)
         out = []
         for _ in range(PROBE_STEPS):
             p.set_inputs([self.u_op])
             p.do_step(h)
-            out.append(p.get_outputs()[0])
-        p.reset(inputs=[self.u_op])
-        if abs(p.get_outputs()[0] - y0) > 0.01 * self.tolerance:
-            return float("inf")              # the reset does not initialise where it did: settle
-        return max(abs(o - y0) for o in out)
+            out.append(list(p.get_outputs()))
+        return out
 
     def _probe(self, state):
         """The outputs after holding u_op for PROBE_STEPS steps from ``state``; the plant is then
         restored to ``state`` again. None when a restore fails."""
-        p, h = self.plant, _step_for(self.plant, self.Ts)
+        p = self.plant
         try:
             p.restore_state(state)
-            out = []
-            for _ in range(PROBE_STEPS):
-                p.set_inputs([self.u_op])
-                p.do_step(h)
-                out.append(list(p.get_outputs()))
+            out = self._hold()
             p.restore_state(state)
         except PlantError:
             return None

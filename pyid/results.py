@@ -230,7 +230,6 @@ class ResultWriter:
         killed one) is free to take: that is the stale case, reported with a note. The PID in
         the file only names the holder in the message of a run that is refused."""
         lock = self.dir / LOCK_NAME
-        me = f"{os.getpid()} {socket.gethostname()}\n".encode()
         for _ in range(20):
             fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o644)
             try:
@@ -262,8 +261,7 @@ class ResultWriter:
                         "(that run has ended)")
                 print(note, file=sys.stderr)
                 self.notes.append(note)
-            os.pwrite(fd, me, 0)      # the PID in one write, then the old line's rest cut:
-            os.ftruncate(fd, len(me))  # a refused run never reads an empty file from here on
+            claim(fd)
             return
         raise ResultsLockedError(f"output folder {self.requested}: could not take the lock file "
                                  f"{lock} (it keeps being replaced)")
@@ -553,6 +551,14 @@ def goal_problem(missed, scenario) -> str:
     return (f"set point {sp:g} not reached in estimation {', '.join(parts)}: the plant loop's "
             f"error over the last fifth of the record stays above "
             f"{int(100 * missed[0].CONVERGED_SHARE)} % of the step")
+
+
+def claim(fd: int) -> None:
+    """Write "PID host" into a lock file whose flock this process holds: in one write, then the
+    old line's rest is cut, so a refused process never reads an empty file (see :func:`_holder`)."""
+    me = f"{os.getpid()} {socket.gethostname()}\n".encode()
+    os.pwrite(fd, me, 0)
+    os.ftruncate(fd, len(me))
 
 
 def _holder(fd: int, wait: float = 0.5) -> list:

@@ -39,7 +39,6 @@ import io
 import json
 import os
 import re
-import socket
 import sys
 import tempfile
 import threading
@@ -499,29 +498,18 @@ def _connect(address: str, origin: str):
     CONNECT_TIMEOUT_S plus a margin: the connection is made in a thread of its own, since a
     server that accepts but never answers Dask's handshake held distributed without a limit."""
     from dask.distributed import Client
-    box: dict = {}
-
-    def connect():
-        try:
-            box["client"] = Client(address, timeout=CONNECT_TIMEOUT_S)
-        except BaseException as exc:          # reported below, in the caller's thread
-            box["error"] = exc
-    t = threading.Thread(target=connect, name="pyid-sweep-connect", daemon=True)
-    t.start()
-    t.join(CONNECT_TIMEOUT_S + 5.0)
     where = f"the Dask scheduler {address} (from {origin})"
-    if t.is_alive():
+    try:
+        return _bounded(lambda: Client(address, timeout=CONNECT_TIMEOUT_S), CONNECT_TIMEOUT_S + 5.0,
+                        "the connection")
+    except SchedulerLost:
         raise SweepError(f"sweep: {where} did not answer as a Dask scheduler within "
-                         f"{CONNECT_TIMEOUT_S + 5.0:g} s (is it the scheduler's port, not its dashboard's?)")
-    exc = box.get("error")
-    if exc is not None:
-        if isinstance(exc, (KeyboardInterrupt, SystemExit)):
-            raise exc
+                         f"{CONNECT_TIMEOUT_S + 5.0:g} s (is it the scheduler's port, not its dashboard's?)") from None
+    except Exception as exc:
         timed_out = isinstance(exc, TimeoutError) or "timed out" in str(exc).lower()
         raise SweepError(f"sweep: cannot reach {where}"
                          + (f" within {CONNECT_TIMEOUT_S:g} s" if timed_out else "")
                          + f": {error_line(exc)}") from None
-    return box["client"]
 
 
 def _client(spec: SweepSpec, workers: int | None = None):
@@ -600,7 +588,7 @@ def lock_out(out: Path) -> int:
     """An exclusive flock on the sweep folder's .lock for the whole sweep (the fd; closing it
     releases): a second sweep into the same folder is refused naming the holder, before it
     removes anything. The kernel drops the flock of a process that dies."""
-    from .results import _holder
+    from .results import _holder, claim
     path = out / SWEEP_LOCK
     try:
         fd = os.open(path, os.O_RDWR | os.O_CREAT, 0o644)
@@ -614,9 +602,7 @@ def lock_out(out: Path) -> int:
         who = f"PID {holder[0]}" if holder else "another process"
         raise SweepError(f"sweep: the output folder {out} is in use by {who} (another sweep; lock file "
                          f"{path}); wait for it or give another folder") from None
-    me = f"{os.getpid()} {socket.gethostname()}\n".encode()
-    os.pwrite(fd, me, 0)
-    os.ftruncate(fd, len(me))
+    claim(fd)
     return fd
 
 
@@ -696,8 +682,7 @@ def variant_jobs(spec: SweepSpec):
     except OSError as exc:
         raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
     fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
-    base = _base_values(base_sc, sorted(set(spec.perturb) | {k for o in spec.overrides.values() for k in o}),
-                        spec.source)
+    base = _base_values(base_sc, sweep_parameters(spec), spec.source)
     jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
     if spec.records:
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
@@ -709,6 +694,17 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
     """Run every variant on Dask; write each result when it finishes; return the table (one row
     per variant, sorted). Raises SweepError before submitting anything when the cluster cannot
     be reached or its environment differs, SweepInterrupted on Ctrl-C (after writing)."""
+    held: list = []                   # the output folder's lock (its fd), once taken
+    try:
+        return _run_sweep(spec, out_dir, workers, progress, client, resume, held)
+    finally:
+        for fd in held:
+            os.close(fd)
+
+
+def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> pd.DataFrame:
+    """run_sweep; the lock taken before the folder is changed goes into ``held``."""
+    from .sweep_report import write_report
     out = Path(out_dir) if out_dir else default_out(spec)
     if client is None:
         address, origin = scheduler_address(spec)
@@ -740,28 +736,19 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
             raise SweepError(f"sweep: cannot create the output folder {out}: {exc.strerror or exc}") from None
         held.append(lock_out(out))     # before anything is removed: one sweep at a time
         check_out(out)                 # again, under the lock: what another one left meanwhile
-        (out / SWEEP_MARKER).touch()
+        try:
+            (out / SWEEP_MARKER).touch()
+        except OSError as exc:
+            raise SweepError(f"sweep: cannot write into the output folder {out}: {exc.strerror or exc}") from None
         if resume:
             for f in ("sweep.csv", "sweep_summary.csv"):
                 (out / f).unlink(missing_ok=True)
         else:
             _clean(out)
+        names = sweep_parameters(spec)
         for name in sorted((n for n in rows if n != "nominal"), key=int):
-            _append_csv(out / "sweep.csv", rows[name], sweep_parameters(spec))
+            _append_csv(out / "sweep.csv", rows[name], names)
 
-    held: list = []                   # the lock's fd, once taken (prepare_out)
-    try:
-        return _run(spec, out, workers, progress, client, resume, jobs, rows, todo, fp, scenario,
-                    fmu_bytes, fmu_sha, fmu_path, prepare_out)
-    finally:
-        for fd in held:
-            os.close(fd)
-
-
-def _run(spec, out, workers, progress, client, resume, jobs, rows, todo, fp, scenario, fmu_bytes, fmu_sha,
-         fmu_path, prepare_out) -> pd.DataFrame:
-    """run_sweep from the collection on (the folder's lock is taken in ``prepare_out``)."""
-    from .sweep_report import write_report
     own = client is None
     cluster = None
     interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)

@@ -88,20 +88,27 @@ def test_a_numpy_array_over_several_lines_stays_in_its_problems_line():
     assert problem_lines("a ] b\nc") == ["a ] b", "c"]       # a stray bracket never swallows the rest
 
 
+def _second_design_fails(monkeypatch, exc: Exception) -> None:
+    """pyid.experiment.choose_design raises ``exc`` at its second call (the design of
+    estimation 2)."""
+    from pyid import experiment
+    real, calls = experiment.choose_design, []
+
+    def fail_second(*a, **k):
+        calls.append(1)
+        if len(calls) == 2:
+            raise exc
+        return real(*a, **k)
+    monkeypatch.setattr(experiment, "choose_design", fail_second)
+
+
 def test_a_failure_that_names_its_estimation_is_not_named_twice_in_the_status(tmp_path, monkeypatch):
     """status.txt said 'estimation 2 ...: estimation 2: ...' (a probe's finding)."""
     import pytest
     from pyid import experiment
     from pyid.errors import DesignError, ExperimentError
     from pyid.scenario import load_scenario
-    real, calls = experiment.choose_design, []
-
-    def fail_second(*a, **k):
-        calls.append(1)
-        if len(calls) == 2:
-            raise DesignError("no design meets the bound")
-        return real(*a, **k)
-    monkeypatch.setattr(experiment, "choose_design", fail_second)
+    _second_design_fails(monkeypatch, DesignError("no design meets the bound"))
     sc = load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": 2})
     with pytest.raises(ExperimentError):
         experiment.run_experiment(sc, tmp_path / "o", progress=False)
@@ -113,17 +120,9 @@ def test_a_failure_that_names_its_estimation_is_not_named_twice_in_the_status(tm
 def test_a_run_that_fails_in_an_estimation_says_which_on_the_command_line(tmp_path, monkeypatch, capsys):
     """The CLI line of a failed run gave the error alone; status.txt said where (a probe's
     finding): the line names the estimation as the status does."""
-    from pyid import experiment
     from pyid.__main__ import main
     from pyid.errors import PolynomialError
-    real, calls = experiment.choose_design, []
-
-    def fail_second(*a, **k):
-        calls.append(1)
-        if len(calls) == 2:
-            raise PolynomialError("filter denominator [1. 2.] is not Hurwitz")
-        return real(*a, **k)
-    monkeypatch.setattr(experiment, "choose_design", fail_second)
+    _second_design_fails(monkeypatch, PolynomialError("filter denominator [1. 2.] is not Hurwitz"))
     short = tmp_path / "s.yaml"
     short.write_text((ROOT / "scenarios" / "short.yaml").read_text().replace("../fmus/", f"{ROOT}/fmus/")
                      .replace("estimations: 1", "estimations: 2"))
