@@ -62,7 +62,7 @@ def _goal(sc, results) -> None:
 
 def cmd_run(args) -> int:
     sc = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else sc.output_dir
+    out = Path(args.out).expanduser() if args.out else sc.output_dir
     t0 = time.perf_counter()
     results = _run(sc, out, progress=None if not args.quiet else False,
                    compare_designs=args.compare_designs)
@@ -80,7 +80,7 @@ def cmd_run(args) -> int:
 def cmd_bless(args) -> int:
     from .golden import bless, golden_dir
     sc = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else sc.output_dir
+    out = Path(args.out).expanduser() if args.out else sc.output_dir
     gdir = golden_dir(args.golden)         # before the run: an installed package has none
     _goal(sc, _run(sc, out, progress=False))
     g = bless(out, sc.name, args.reason, golden=gdir)
@@ -92,13 +92,16 @@ def cmd_check(args) -> int:
     from .errors import GoldenError
     from .golden import compare, golden_dir
     sc = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else sc.output_dir
+    out = Path(args.out).expanduser() if args.out else sc.output_dir
     gdir = golden_dir(args.golden)
     if not (gdir / sc.name).is_dir():
         raise GoldenError(f"no golden result for scenario '{sc.name}' in {gdir} (bless one first: "
                           f"make bless S={args.scenario} REASON=\"...\")")
     if not args.no_run:
         _run(sc, out, progress=False)
+    elif not out.is_dir():          # nothing to compare: bad input (2), not a result outside the bands (1)
+        raise GoldenError(f"--no-run: no results folder {out} to compare (run `pyid check "
+                          f"{args.scenario}` without --no-run, or give the run's folder with --out)")
     problems = compare(out, sc.name, golden=gdir)
     for p in problems:
         print(p, file=sys.stderr)

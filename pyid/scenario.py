@@ -287,8 +287,9 @@ class Scenario(_Strict):
 
     # -- derived paths ---------------------------------------------------------------------------
     def path(self, p: str) -> Path:
+        """A path of the scenario file: ``~`` is the user's home; relative to the file's folder."""
         base = Path(self.source).parent if self.source else Path.cwd()
-        q = Path(p)
+        q = Path(p).expanduser()
         return q if q.is_absolute() else (base / q)
 
     @property

@@ -163,7 +163,7 @@ def main(argv=None) -> int:
         args.scenario = str(repository("pyid study without a scenario", "name a scenario file")
                             / "scenarios" / "paper.yaml")
     sc = load_scenario(args.scenario)
-    out = Path(args.out) if args.out else Path("results") / "study" / sc.name
+    out = Path(args.out).expanduser() if args.out else Path("results") / "study" / sc.name
     runs = run_study(sc, args.seeds, args.sigma, args.estimations)
     summary = summarise(runs)
     write(out, sc, runs, summary, args.seeds)

@@ -112,7 +112,8 @@ class SweepSpec(_Strict):
     source: Optional[str] = Field(None, exclude=True)
 
     def path(self, p: str) -> Path:
-        q = Path(p)
+        """A path of the sweep file: ``~`` is the user's home; relative to the file's folder."""
+        q = Path(p).expanduser()
         return q if q.is_absolute() else Path(self.source).parent / q
 
 
@@ -1148,7 +1149,7 @@ def _main(args) -> int:
     try:
         _require_dask()
         spec = load_sweep(args.sweep)
-        out = Path(args.out) if args.out else default_out(spec)
+        out = Path(args.out).expanduser() if args.out else default_out(spec)
         table = run_sweep(spec, out, args.workers, progress=args.progress, resume=args.resume)
     except PyidError as exc:
         print(f"error: {exc}", file=sys.stderr)

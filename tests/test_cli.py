@@ -130,3 +130,14 @@ def test_a_run_that_fails_in_an_estimation_says_which_on_the_command_line(tmp_pa
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert rc == 2 and len(err) == 1, err
     assert err[0].startswith("error: estimation 2") and "is not Hurwitz" in err[0], err
+
+
+def test_out_with_a_tilde_is_the_home_folder_and_check_without_a_run_folder_is_exit_2(tmp_path, monkeypatch):
+    """``--out=~/x`` (which the shell leaves as it is) is the home folder's x; ``check --no-run``
+    of a folder that does not exist is bad input (2, one line), not a result outside the bands (1)."""
+    import os
+    env = {**os.environ, "HOME": str(tmp_path)}
+    p = subprocess.run([sys.executable, "-m", "pyid", "check", "scenarios/short.yaml", "--no-run",
+                        "--out=~/nowhere"], capture_output=True, text=True, cwd=ROOT, env=env)
+    assert p.returncode == 2, p
+    assert p.stderr.count("\n") == 1 and f"no results folder {tmp_path / 'nowhere'} " in p.stderr, p.stderr

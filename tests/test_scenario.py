@@ -94,3 +94,25 @@ def test_a_setpoint_step_between_samples_is_refused(tmp_path):
     assert "\n" not in msg and "setpoint step 1 (100.5 s) is not at a sample" in msg and "(e.g. 100 or 101)" in msg
     d["sampling_time"], d["horizon"] = 0.5, 3000.0
     assert load_scenario(write(tmp_path, d, "ok.yaml")).setpoint[1].time == 100.5
+
+
+def test_a_path_that_starts_with_a_tilde_is_in_the_home_folder(tmp_path, monkeypatch):
+    """``fmu: ~/plants/x.fmu`` and ``output.dir: ~/runs/x``, in scenario and sweep files and
+    ``--out``, are the user's home folder's, not a folder named '~' beside the file."""
+    import shutil
+    from pyid.sweep import default_out, load_sweep
+    home = tmp_path / "home"
+    (home / "plants").mkdir(parents=True)
+    shutil.copy(ROOT / "fmus" / "CSTR.fmu", home / "plants" / "x.fmu")
+    monkeypatch.setenv("HOME", str(home))
+    d = paper()
+    d["plant"]["fmu"] = "~/plants/x.fmu"
+    d.setdefault("output", {})["dir"] = "~/runs/x"
+    sc = load_scenario(write(tmp_path, d))
+    assert sc.fmu_path == home / "plants" / "x.fmu" and sc.output_dir == home / "runs" / "x"
+    sw = write(tmp_path, {"name": "s", "scenario": "~/s.yaml", "variants": 2, "perturb": {"k": 0.1},
+                          "output_dir": "~/sweeps/s"}, "sw.yaml")
+    write(home, d, "s.yaml")
+    spec = load_sweep(sw)
+    assert default_out(spec) == home / "sweeps" / "s"
+    assert not (tmp_path / "~").exists()
