@@ -655,13 +655,15 @@ def check_out(out: Path) -> None:
                          "output_dir), or empty it")
 
 
-def _clean(out: Path) -> None:
+def _clean(out: Path, keep=()) -> None:
     """Remove the files a previous sweep wrote into ``out`` (only those: a file the user put
-    there, in ``variants/`` too, stays)."""
+    there, in ``variants/`` too, stays), except the variant files of the variants ``keep``."""
+    keep = {str(n) for n in keep}
     var = out / "variants"
     if var.is_dir():
         for p in var.iterdir():
-            if p.is_file() and _VARIANT_FILE.match(p.name):
+            m = _VARIANT_FILE.match(p.name)
+            if p.is_file() and m and not (m.group(1) in keep and not p.name.startswith(".")):
                 p.unlink()
     for f in _sweep_files() - {SWEEP_MARKER, SWEEP_LOCK}:
         (out / f).unlink(missing_ok=True)
@@ -741,11 +743,9 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
             (out / SWEEP_MARKER).touch()
         except OSError as exc:
             raise SweepError(f"sweep: cannot write into the output folder {out}: {exc.strerror or exc}") from None
-        if resume:
-            for f in ("sweep.csv", "sweep_summary.csv"):
-                (out / f).unlink(missing_ok=True)
-        else:
-            _clean(out)
+        # --resume keeps the variants complete for this sweep and nothing else: files of
+        # another sweep (another fingerprint, or more variants) would be mixed with this one's
+        _clean(out, keep=rows if resume else ())
         names = sweep_parameters(spec)
         for name in sorted((n for n in rows if n != "nominal"), key=int):
             _append_csv(out / "sweep.csv", rows[name], names)

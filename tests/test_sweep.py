@@ -252,11 +252,14 @@ def test_resume_skips_complete_variants_only(tmp_path, client):
     assert json.loads((var / "2.json").read_text())["status"] == "ok"
     pd.testing.assert_frame_equal(a.drop(columns=["wall_s"]), b.drop(columns=["wall_s"]))
     assert len(pd.read_csv(out / "sweep.csv")) == 4
-    # another sweep (other seed) into the same folder: nothing of the old one is reused
-    spec2 = sweep_file(tmp_path, seed=10)
+    # another sweep (other seed, fewer variants) into the same folder: nothing of the old one
+    # is reused, and nothing of it stays beside the new one's files
+    spec2 = sweep_file(tmp_path, seed=10, variants=2)
     c = run_sweep(spec2, out, progress=False, client=client, resume=True)
-    assert (c["param_k"] != a["param_k"]).all()
+    assert (c["param_k"] != a["param_k"][:2]).all()
     assert (var / "0.json").read_text() != kept[0]
+    assert sorted(p.name for p in var.iterdir()) == ["0.json", "0.npz", "1.json", "1.npz",
+                                                     "nominal.json", "nominal.npz"]
 
 
 def test_rerun_without_resume_leaves_no_stale_variant(tmp_path, client):
