@@ -48,7 +48,7 @@ from . import __version__
 from .controller import DiscreteController, discretise
 from .design import Controller
 from .errors import ExportError, PyidError
-from .results import json_numbers, json_text
+from .results import CONTROLLER_FILES, json_numbers, json_text
 
 __all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
            "rebuild_problems", "modelica_source", "modelica_for", "INTERFACE"]
@@ -590,9 +590,17 @@ def export(results_dir, estimation: int | None = None) -> Path:
     """Write RESULTS_DIR/controller/ (see the module docstring); returns that folder."""
     results_dir = Path(results_dir)
     final = results_dir / "controller"
-    tmp = Path(tempfile.mkdtemp(prefix=".controller-", dir=results_dir)) if results_dir.is_dir() else None
-    if tmp is None:
+    if not results_dir.is_dir():
         raise ExportError(f"{results_dir}: results folder not found")
+    if final.is_symlink() or final.exists() and not final.is_dir():
+        raise ExportError(f"{final} is not a folder of a pyid export: move it (nothing was changed)")
+    if final.is_dir():          # the export replaces the folder: nothing in it but its own files
+        foreign = sorted(e.name for e in os.scandir(final)
+                         if e.is_symlink() or not e.is_file() or e.name not in CONTROLLER_FILES)
+        if foreign:
+            raise ExportError(f"{final} holds files pyid did not write ({', '.join(foreign[:3])}"
+                              f"{', ...' if len(foreign) > 3 else ''}): move them (nothing was changed)")
+    tmp = Path(tempfile.mkdtemp(prefix=".controller-", dir=results_dir))
     try:
         try:
             _artefacts(results_dir, estimation, tmp)

@@ -33,7 +33,6 @@ import csv
 import fcntl
 import os
 import re
-import shutil
 import socket
 import sys
 import time
@@ -129,19 +128,38 @@ def json_numbers(obj):
 #: removed (a folder holding such files is refused)
 RESULT_FILES = {"status.txt", ".status.txt.tmp", "summary.csv", "iterations.csv", "comparison.csv",
                 "steps.csv", "controllers.json", "report.md", MARKER_NAME, LOCK_NAME}
-_RESULT_DIRS = re.compile(r"^(estimation_\d+|controller)$")
-_RESULT_FIGURES = re.compile(r"^(\.)?[A-Za-z0-9_]+\.png(?(1)\.tmp)$")   # a figure, or one being written
+# the figures of a run (report.py, figures.py), or one being written
+_RESULT_FIGURES = re.compile(r"^(\.)?(J_delta|campaign|nR_iterations|estimation_\d+_loops)\.png(?(1)\.tmp)$")
+#: what a run writes into estimation_<i>/, and `pyid export` into controller/ (pyid.export)
+ESTIMATION_FILES = frozenset({"plant_loop.csv", "model_loop.csv", "reference_response.csv"})
+CONTROLLER_FILES = frozenset({"Controller.mo", "controller.json", "MANIFEST.json", "Controller.fmu",
+                              "Controller_fmi3.fmu"})
+_RESULT_DIRS = {re.compile(r"^estimation_\d+$"): ESTIMATION_FILES, re.compile(r"^controller$"): CONTROLLER_FILES,
+                # an export being written, or one killed while it was (pyid.export.export)
+                re.compile(r"^\.controller-[A-Za-z0-9_]+$"): CONTROLLER_FILES}
+
+
+def _owned_dir(name: str):
+    """The files a run or an export writes into the results' sub-folder ``name`` (None: no
+    sub-folder of theirs)."""
+    return next((files for pat, files in _RESULT_DIRS.items() if pat.match(name)), None)
 
 
 def _foreign_entries(d: Path) -> list[str]:
-    """Entries of d that no run writes (the user's files), sorted."""
+    """Entries of d, and of its sub-folders that a run writes, that no run or export writes
+    (the user's files), sorted; those inside a sub-folder as "estimation_1/notes.txt"."""
     out = []
     for e in os.scandir(d):
-        if e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name) and e.is_file(follow_symlinks=False):
+        if e.is_symlink():
+            out.append(e.name)
+        elif e.is_file() and (e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name)):
             continue
-        if _RESULT_DIRS.match(e.name) and e.is_dir(follow_symlinks=False):
-            continue
-        out.append(e.name)
+        elif e.is_dir() and _owned_dir(e.name) is not None:
+            files = _owned_dir(e.name)
+            out += [f"{e.name}/{f.name}" for f in os.scandir(e.path)
+                    if f.is_symlink() or not f.is_file() or f.name not in files]
+        else:
+            out.append(e.name)
     return sorted(out)
 
 
@@ -200,6 +218,10 @@ class ResultWriter:
         if req.exists() and not req.is_dir():
             raise ResultsError(f"output folder {req} exists and is not a folder")
         d = req.resolve()
+        outer = next((a for a in d.parents if (a / MARKER_NAME).is_file()), None)
+        if outer is not None:       # the outer run's next run would remove this one's files
+            raise ResultsError(f"output folder {req} is inside the pyid results folder {outer}: "
+                               "choose a folder outside it (nothing was changed)")
         try:
             if d.is_dir() and not _is_results_folder(d):
                 foreign = _foreign_entries(d)
@@ -211,8 +233,9 @@ class ResultWriter:
             d.mkdir(parents=True, exist_ok=True)
             self.dir = d
             self._lock()              # a run holding the folder stops us here, before any change
-            (d / MARKER_NAME).write_text("results folder written by pyid; the whole folder is "
-                                         "replaced by the next run\n")
+            (d / MARKER_NAME).write_text("results folder written by pyid; the next run replaces "
+                                         "what pyid wrote here, and refuses the folder while it "
+                                         "holds anything else\n")
             self._clean()
         except OSError as exc:
             self._unlock()
@@ -276,15 +299,22 @@ class ResultWriter:
             self._locked = False
 
     def _clean(self) -> None:
-        """Remove everything in the owned folder except the lock and the marker."""
+        """Remove what an earlier run or export wrote into the owned folder (the lock and the
+        marker stay): only its files, by name, and its sub-folders once they are empty; the
+        folder was refused before if it held anything else (:func:`_foreign_entries`)."""
         for e in os.scandir(self.dir):
-            if e.name in (LOCK_NAME, MARKER_NAME):
+            if e.name in (LOCK_NAME, MARKER_NAME) or e.is_symlink():
                 continue
-            p = Path(e.path)
-            if e.is_symlink() or not e.is_dir(follow_symlinks=False):
-                p.unlink()
-            else:
-                shutil.rmtree(p)
+            if e.is_file() and (e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name)):
+                os.unlink(e.path)
+            elif e.is_dir() and _owned_dir(e.name) is not None:
+                for f in os.scandir(e.path):
+                    if f.is_file() and not f.is_symlink() and f.name in _owned_dir(e.name):
+                        os.unlink(f.path)
+                try:
+                    os.rmdir(e.path)
+                except OSError:         # not empty: something came in meanwhile, it stays
+                    pass
 
     def close(self) -> None:
         """Give the folder up (remove the lock file). Idempotent."""

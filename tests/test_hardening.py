@@ -288,6 +288,46 @@ def test_rerun_leaves_no_stale_file(tmp_path, short_run):
     assert (outside / "keep.txt").read_text() == "keep" and (d / "estimation_9").is_symlink()
 
 
+def test_a_users_file_inside_the_runs_folders_is_never_removed(tmp_path, short_run):
+    """A file of the user's inside estimation_<i>/ or controller/, a figure of their own, a
+    folder estimation_<n> of their own: the rerun and the export are refused naming them, and
+    nothing is removed (they deleted them all, exit 0). A run and an export write only the
+    names the ownership check knows."""
+    from pyid.errors import ExportError
+    from pyid.experiment import run_experiment
+    from pyid.export import export
+    from pyid.results import CONTROLLER_FILES, ResultsError, _foreign_entries
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    export(d)
+    assert _foreign_entries(d) == [] and {p.name for p in (d / "controller").iterdir()} == CONTROLLER_FILES
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml")
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False})})
+    for mine in ("estimation_1/my_analysis.txt", "my_bode.png", "estimation_7/notes.txt",
+                 "controller/wiring.txt"):
+        (d / mine).parent.mkdir(exist_ok=True)
+        (d / mine).write_text("the user's\n")
+        with pytest.raises(ResultsError, match=f"holds files pyid did not write \\({mine}\\)"):
+            run_experiment(sc, d, progress=False)
+        if mine.startswith("controller/"):
+            with pytest.raises(ExportError, match="holds files pyid did not write \\(wiring.txt\\)"):
+                export(d)
+        assert (d / mine).read_text() == "the user's\n"
+        assert (d / "summary.csv").is_file() and (d / "controller" / "controller.json").is_file()
+        (d / mine).unlink()
+        if mine == "estimation_7/notes.txt":
+            (d / "estimation_7").rmdir()
+    # nor is a run's folder inside another run's (the outer run's next run removed it)
+    with pytest.raises(ResultsError, match=f"output folder {d / 'estimation_1' / 'nested'} is inside "
+                                           f"the pyid results folder {d}: "):
+        run_experiment(sc, d / "estimation_1" / "nested", progress=False)
+    assert not (d / "estimation_1" / "nested").exists()
+    # without them, the rerun replaces the earlier run's files, its export too
+    run_experiment(sc, d, progress=False)
+    assert not (d / "controller").exists() and _foreign_entries(d) == []
+    assert golden.compare(d, "short") == []
+
+
 def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
     d = tmp_path / "res"
     shutil.copytree(short_run, d)
