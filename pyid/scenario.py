@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import typing
 from pathlib import Path
 from typing import Literal, Optional, Union
 
@@ -25,9 +26,44 @@ __all__ = ["Scenario", "ScenarioError", "load_scenario", "read_yaml", "RESERVED_
 from .errors import ScenarioError  # noqa: E402  (re-exported)
 
 
+def _types(ann) -> set:
+    """``ann`` and every type inside it (Optional[list[float]] -> NoneType, list, float ...)."""
+    out = {ann}
+    for a in typing.get_args(ann):
+        out |= _types(a)
+    return out
+
+
+def _bool_at(v, where: str = "") -> Optional[str]:
+    """Where in ``v`` a boolean is ("" for v itself, ".k", "[0]"); None when there is none."""
+    if isinstance(v, bool):
+        return where
+    items = v.items() if isinstance(v, dict) else enumerate(v) if isinstance(v, (list, tuple)) else ()
+    for k, x in items:
+        found = _bool_at(x, f"{where}.{k}" if isinstance(v, dict) else f"{where}[{k}]")
+        if found is not None:
+            return found
+    return None
+
+
 class _Strict(BaseModel):
     # allow_inf_nan=False: NaN or inf in any float (also inside lists and dicts) is an error
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
+
+    @field_validator("*", mode="before")
+    @classmethod
+    def _no_boolean_for_a_number(cls, v, info):
+        """YAML's yes/no/on/off/true/false are booleans, and pydantic takes a boolean for the
+        number 1 or 0 (``sampling_time: yes`` ran with 1 s): refused where no boolean belongs."""
+        ts = _types(cls.model_fields[info.field_name].annotation)
+        if bool in ts:
+            return v
+        nested = any(isinstance(t, type) and issubclass(t, BaseModel) for t in ts)   # checks its own
+        where = "" if isinstance(v, bool) else None if nested else _bool_at(v)
+        if where is not None:
+            raise ValueError(f"a boolean{f' at {where[1:]!r}' if where else ''} (YAML's true/false, "
+                             "yes/no, on/off) where a number or a name is expected")
+        return v
 
 
 #: a scenario name: a letter or underscore, then letters, digits, ``_`` or ``-`` (so never
@@ -103,7 +139,7 @@ class SetpointStep(_Strict):
 
 class NoiseSpec(_Strict):
     sigma: float = Field(0.0, ge=0)
-    seed: int = 0
+    seed: int = Field(0, ge=0)          # numpy's generators take no negative seed
 
 
 class Polynomials(_Strict):
@@ -349,7 +385,9 @@ def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
         else:
             got = err.get("input")
             got_s = repr(got) if not isinstance(got, (dict, list)) else type(got).__name__
-            lines.append(f"{file}: key '{key}': {err['msg']} (got {got_s})")
+            msg = err["msg"]
+            msg = msg[len("Value error, "):] if msg.startswith("Value error, ") else msg
+            lines.append(f"{file}: key '{key}': {msg} (got {got_s})")
     return "\n".join(lines)
 
 
@@ -364,9 +402,12 @@ class _DuplicateKey(yaml.YAMLError):
 
 
 def _construct_unique_mapping(loader, node, deep=False):
-    loader.flatten_mapping(node)
+    # the mapping's own keys, each once; the keys a merge (<<: *anchor) brings in yield to them,
+    # as YAML says (they were taken for duplicates of the keys that override them)
     seen = {}
     for key_node, _ in node.value:
+        if key_node.tag == "tag:yaml.org,2002:merge":
+            continue
         key = loader.construct_object(key_node, deep=deep)
         try:
             first = seen.get(key)
@@ -376,6 +417,7 @@ def _construct_unique_mapping(loader, node, deep=False):
             raise _DuplicateKey(f"duplicate key '{key}' at line {key_node.start_mark.line + 1} "
                                 f"(first given at line {first})")
         seen[key] = key_node.start_mark.line + 1
+    loader.flatten_mapping(node)
     return yaml.SafeLoader.construct_mapping(loader, node, deep=deep)
 
 

@@ -47,7 +47,7 @@ import traceback
 import uuid
 import warnings
 from pathlib import Path
-from typing import Optional
+from typing import Annotated, Optional
 
 import numpy as np
 import pandas as pd
@@ -102,7 +102,8 @@ class SweepSpec(_Strict):
     scenario: str
     variants: int = Field(ge=1, le=100000)
     seed: int = Field(0, ge=0)
-    perturb: dict[str, float] = Field(default_factory=dict)      # FMU parameter -> relative +-X
+    # FMU parameter -> relative +-X (0.1: +-10 %; below 1, so that the sign stays)
+    perturb: dict[str, Annotated[float, Field(ge=0, lt=1)]] = Field(default_factory=dict)
     overrides: dict[int, dict[str, float]] = Field(default_factory=dict)   # variant -> start values
     workers: int = Field(2, ge=1, le=256)
     scheduler: Optional[str] = None

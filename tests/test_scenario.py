@@ -116,3 +116,40 @@ def test_a_path_that_starts_with_a_tilde_is_in_the_home_folder(tmp_path, monkeyp
     spec = load_sweep(sw)
     assert default_out(spec) == home / "sweeps" / "s"
     assert not (tmp_path / "~").exists()
+
+
+@pytest.mark.parametrize("path, value", [(("sampling_time",), True), (("noise", "seed"), True),
+                                         (("plant", "start_values"), {"k": True}),
+                                         (("setpoint",), [{"time": 50.0, "value": "yes"}])])
+def test_a_yaml_boolean_is_no_number(tmp_path, path, value):
+    """yes/no/on/off/true/false are booleans in YAML, and were taken for 1 and 0."""
+    d = paper()
+    if path == ("setpoint",):
+        value = [{"time": d["setpoint"][0]["time"], "value": True}]
+    node = d
+    for k in path[:-1]:
+        node = node.setdefault(k, {})
+    node[path[-1]] = value
+    p = write(tmp_path, d)
+    with pytest.raises(ScenarioError, match=r"s\.yaml: key '[a-z_.0-9]+': a boolean \(YAML's true/false"):
+        load_scenario(p)
+    d = paper()
+    d.setdefault("output", {})["figures"] = False            # a boolean where one belongs
+    assert load_scenario(write(tmp_path, d, "ok.yaml")).output.figures is False
+
+
+def test_a_negative_noise_seed_is_refused_before_the_run(tmp_path):
+    d = paper()
+    d["noise"]["seed"] = -1
+    with pytest.raises(ScenarioError, match=r"key 'noise\.seed': Input should be greater than or equal to 0"):
+        load_scenario(write(tmp_path, d))
+
+
+def test_a_yaml_merge_key_whose_keys_are_overridden_is_no_duplicate(tmp_path):
+    from pyid.scenario import read_yaml
+    p = tmp_path / "m.yaml"
+    p.write_text("a: &s {name: x, range: [1, 2]}\nb: [{<<: *s, name: y, range: null}]\n")
+    assert read_yaml(p)["b"] == [{"name": "y", "range": None}]
+    p.write_text("a: {k: 1, k: 2}\n")
+    with pytest.raises(ScenarioError, match="duplicate key 'k' at line 1"):
+        read_yaml(p)

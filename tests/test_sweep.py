@@ -725,3 +725,14 @@ def test_the_report_figure_drafted_while_the_last_variants_run_is_the_fresh_one(
     sr.write_report(fresh, spec, t, __import__("json").loads((tmp_path / "d" / "variants" / "nominal.json").read_text()))
     for f in ("scatter.png", "envelope.png", "report.md"):
         assert (fresh / f).read_bytes() == (tmp_path / "d" / f).read_bytes(), f
+
+
+@pytest.mark.parametrize("x", [-0.1, 1.0, True])
+def test_a_perturbation_outside_0_to_1_is_bad_input(tmp_path, x):
+    """perturb is a relative +-X: a negative one crashed with numpy's 'high - low < 0' (exit 1,
+    which a sweep gives for failed variants); from 1 on a parameter could change sign."""
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump({"name": "x", "scenario": str(ROOT / "scenarios" / "short.yaml"),
+                                 "variants": 2, "perturb": {"k": x}}))
+    with pytest.raises(ScenarioError, match=r"bad\.yaml: key 'perturb(\.k': |': a boolean at 'k')"):
+        load_sweep(p)
