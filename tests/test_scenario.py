@@ -131,7 +131,7 @@ def test_a_yaml_boolean_is_no_number(tmp_path, path, value):
         node = node.setdefault(k, {})
     node[path[-1]] = value
     p = write(tmp_path, d)
-    with pytest.raises(ScenarioError, match=r"s\.yaml: key '[a-z_.0-9]+': a boolean \(YAML's true/false"):
+    with pytest.raises(ScenarioError, match=r"s\.yaml: key '[a-z_.0-9]+': a boolean( at '\w+')? \(YAML's true/false"):
         load_scenario(p)
     d = paper()
     d.setdefault("output", {})["figures"] = False            # a boolean where one belongs
