@@ -296,7 +296,7 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
         except PlantError as exc:
             raise PlantError(f"{src}: nominal.linearise (no nominal.polynomials given): {exc}; give "
                              "nominal.polynomials") from exc
-    steps = setpoint_steps([(s.time, s.value) for s in sc.setpoint], y_op, sc.horizon)
+    steps = setpoint_steps(sc.setpoint_profile(), y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)
 
@@ -516,7 +516,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         writer.start(model, u_op, prep)
         r0, r1, t_step, profile = design_steps(steps)
         rd = sc.design.redesign
-        ref = ReferenceBlock([(s.time, s.value) for s in sc.setpoint], sc.operating_point.y)
+        ref = ReferenceBlock(sc.setpoint_profile(), sc.operating_point.y)
         r_design = np.array([ref.value(k * Ts) for k in range(N)])
         limits = (lo - u_op, hi - u_op)
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]

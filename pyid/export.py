@@ -145,7 +145,7 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
     from .experiment import design_steps
     from .metrics import setpoint_steps
     r0, r1, t_step, profile = design_steps(
-        setpoint_steps([(x.time, x.value) for x in sc.setpoint], sc.operating_point.y, sc.horizon))
+        setpoint_steps(sc.setpoint_profile(), sc.operating_point.y, sc.horizon))
     rd = sc.design.redesign
     obs = sc.design.observer
     rec = {
@@ -160,7 +160,7 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
         "Ts": float(sc.sampling_time), "steps": int(sc.steps),
         "y_op": float(sc.operating_point.y), "u_op": float(u_op),
         "range": [float(x) for x in sc.plant.input.range],
-        "setpoint": [[float(s.time), float(s.value)] for s in sc.setpoint],
+        "setpoint": [[float(t), float(v)] for t, v in sc.setpoint_profile()],
         "step": {"r0": float(r0), "r1": float(r1), "t_step": float(t_step)},
         "profile": None if profile is None else [[float(x.time), float(x.r_from), float(x.r_to), float(x.end)]
                                                  for x in profile],

@@ -338,6 +338,13 @@ class Scenario(_Strict):
         the working directory, as ``make scenario`` expects)."""
         return self.path(self.output.dir) if self.output.dir else Path("results") / self.name
 
+    def setpoint_profile(self) -> list[tuple[float, float]]:
+        """The set-point steps as (time [s], value), each time at its sample: k Ts, k =
+        round(time / Ts), the very float the loop's t = k Ts takes (a time given as 50.0 with
+        Ts = 0.3333333333 is sample 150, 49.999999995 s: compared with t, it fell to 151)."""
+        Ts = self.sampling_time
+        return [(round(s.time / Ts) * Ts, s.value) for s in self.setpoint]
+
     @property
     def steps(self) -> int:
         return int(round(self.horizon / self.sampling_time))

@@ -1,6 +1,7 @@
 """Scenario files: validation errors name the file, the key and what was expected."""
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -153,3 +154,20 @@ def test_a_yaml_merge_key_whose_keys_are_overridden_is_no_duplicate(tmp_path):
     p.write_text("a: {k: 1, k: 2}\n")
     with pytest.raises(ScenarioError, match="duplicate key 'k' at line 1"):
         read_yaml(p)
+
+
+def test_a_setpoint_step_happens_at_the_sample_its_time_is_accepted_for(tmp_path):
+    """sampling_time 0.3333333333 s and a step at 50 s: accepted as sample 150 (the time is a
+    multiple within rounding), and the loop must step there, not at 151 (t = 150 Ts is
+    49.999999995 s, which compared with 50.0 fell a sample late)."""
+    from pyid.experiment import run_experiment
+    d = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    d.update(sampling_time=0.3333333333, horizon=1499.99999985, estimations=1)
+    d.setdefault("output", {})["figures"] = False
+    sc = load_scenario(write(tmp_path, d))
+    (t_step, _), = [p for p in sc.setpoint_profile() if p[0] > 0]
+    assert t_step == 150 * sc.sampling_time
+    rec = run_experiment(sc, tmp_path / "o", progress=False)[0].record
+    r = np.asarray(rec["r"])
+    assert np.flatnonzero(r != 0)[0] == 150
