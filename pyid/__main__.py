@@ -49,7 +49,10 @@ def _import_command(command) -> None:
 
 
 def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
-    """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt."""
+    """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt
+    (bad input found against the FMU first: the folder is then left as it is)."""
+    from .experiment import check_scenario
+    check_scenario(sc)
     with ResultWriter(out, sc) as writer:
         return run_experiment(sc, out, progress=progress, writer=writer, compare_designs=compare_designs)
 

@@ -220,18 +220,21 @@ class Preparation:
         return [c for c in self.setpoints if not c.reachable]
 
 
-def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
-    """Operating point, set-point reachability and nominal model, before any record.
-
-    Raises
-    ------
-    OperatingPointError
-        u_op outside the input range, a set point that no input in the range can hold (unless
-        ``operating_point.allow_unreachable_setpoint``), a nominal linearisation on a limit.
-    """
+def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:
+    """The checks of a scenario against its FMU's model description that need no simulation:
+    the mapped variables, the start values (plant and nominal.linearise), the input range
+    against the declared limits, the communication step. A run makes them before it takes its
+    results folder, so that bad input leaves an earlier run's results as they are. PlantError
+    naming the file and key."""
+    if archive is None:
+        try:
+            archive = FMUArchive(sc.fmu_path)
+        except PlantError as exc:
+            raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
+        with archive:
+            return check_scenario(sc, archive)
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
     rng = sc.plant.input.range
-    y_op = sc.operating_point.y
     src = sc.source or sc.name
     md = archive.md
     for key, check in (
@@ -242,11 +245,30 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
             ("plant.output.name", lambda: check_mapping(md, archive.path, "output", [out], sc.plant.start_values)),
             ("plant.monitor", lambda: check_mapping(md, archive.path, "output",
                                                     [_signal(m) for m in sc.plant.monitor], sc.plant.start_values)),
-            ("sampling_time", lambda: check_communication_step(md, archive.path, sc.sampling_time))):
+            ("sampling_time", lambda: check_communication_step(md, archive.path, sc.sampling_time)),
+            # applied alone in the linearisation (docs/method.md): checked as plant.start_values
+            ("nominal.linearise.start_values", lambda: check_start_values(
+                md, archive.path, sc.nominal.linearise.start_values) if sc.nominal.linearise else None)):
         try:
             check()
         except PlantError as exc:
             raise PlantError(f"{src}: {key}: {exc}") from exc
+
+
+def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
+    """Operating point, set-point reachability and nominal model, before any record.
+
+    Raises
+    ------
+    OperatingPointError
+        u_op outside the input range, a set point that no input in the range can hold (unless
+        ``operating_point.allow_unreachable_setpoint``), a nominal linearisation on a limit.
+    """
+    check_scenario(sc, archive)
+    inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
+    rng = sc.plant.input.range
+    y_op = sc.operating_point.y
+    src = sc.source or sc.name
     search = _Search(archive, inp, out, rng, sc.sampling_time, sc.plant.tolerance, sc.plant.start_values)
     try:
         try:
@@ -488,6 +510,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     if not writer._locked:                      # own the folder before anything is written
+        check_scenario(sc)                      # bad input leaves the folder as it is
         writer.open()
         writer._opened_by_start = True
     plant = None

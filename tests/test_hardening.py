@@ -5,6 +5,7 @@ Nothing here writes outside pytest's temporary folders: golden folders are tempo
 """
 import hashlib
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -328,10 +329,33 @@ def test_a_users_file_inside_the_runs_folders_is_never_removed(tmp_path, short_r
     assert golden.compare(d, "short") == []
 
 
+def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_path, short_run):
+    """A start value of a variable the FMU does not have, an observer root that is not negative:
+    bad input, found before the run takes its folder, so the previous run's results stay (they
+    were wiped and replaced by 'failed: before the first record')."""
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    before = {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+    for bad, says in (({"plant__start_values": {"kk": 1.0}}, "plant.start_values: .*'kk' not found"),
+                      ({"nominal__linearise__start_values": {"k": [1.0, 2.0]}},
+                       "nominal.linearise.start_values: .*'k' has 2 values"),
+                      ({"design__observer": 0.5}, "design.observer: the observer factor m1 needs 1 negative")):
+        sc = yaml.safe_load(doc(output__dir=str(d), **bad))
+        if "nominal__linearise__start_values" in bad:
+            sc["nominal"] = {"linearise": {"start_values": bad["nominal__linearise__start_values"]}}
+        out = cli("run", scenario_file(tmp_path, yaml.safe_dump(sc)), "--quiet")
+        assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+        assert re.search(says, out.stderr), out.stderr
+        after = {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+        assert after == before
+
+
 def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
     d = tmp_path / "res"
     shutil.copytree(short_run, d)
-    bad = scenario_file(tmp_path, doc(output__dir=str(d), design__observer=0.5))
+    # a failure of the run (the FMU's exp() overflows), not of the scenario file (which is
+    # refused before the folder is taken, see the test below)
+    bad = scenario_file(tmp_path, doc(output__dir=str(d), plant__start_values={"E": 5.0e6}))
     out = cli("run", bad, "--quiet")
     assert out.returncode == 2, out.stderr
     assert status(d).startswith("failed:")
