@@ -618,6 +618,12 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     if not (isinstance(Ts, (int, float, np.integer, np.floating)) and math.isfinite(Ts) and Ts > 0):
         raise WiringError(f"run: Ts must be a sampling period > 0 [s], got {Ts!r}")
     _check_wiring(blocks)
+    for b in blocks:        # a block made for another period: its record's t would be wrong
+        bts = getattr(b, "Ts", None)
+        bts = getattr(getattr(b, "ctrl", None), "Ts", None) if bts is None else bts
+        if isinstance(bts, (int, float, np.integer, np.floating)) and abs(bts - Ts) > 1e-12 * Ts:
+            raise WiringError(f"run: {type(b).__name__} was made for Ts = {bts:g} s, the loop runs "
+                              f"with Ts = {Ts:g} s: give both the same period")
     s: dict = {}
     bar = None
     if progress is None:

@@ -51,6 +51,7 @@ class OnlineIdentifier:
 
     def __init__(self, Ts: float, in_loop: Controller, model: Model, block: int = BLOCK):
         _, rf = first_iteration_filters(Ts, in_loop, model)
+        self.Ts = float(Ts)                  # its filters' period: run() checks it against its own
         self.rf = rf
         self.block = max(1, int(block))
         m = rf.Wy.shape[1] - 1

@@ -161,3 +161,34 @@ def test_a_writer_process_that_dies_leaves_a_complete_file(tmp_path):
     df = pd.read_csv(tmp_path / "r.csv")
     assert df["k"].tolist() == list(range(100)) and df["a"].tolist() == [1.0 * k for k in range(100)]
     assert rowwriter.writer() is not w                    # a fresh child for the next recorder
+
+
+def test_a_block_made_for_another_sampling_period_is_a_wiring_error():
+    """PlantBlock(plant, 1.0) in run(..., Ts=2.0): the FMU stepped 1 s while the record's t went
+    by 2 s, silently (identified time constants off by the ratio)."""
+    from pyid.cosim import PlantBlock
+    from pyid.errors import WiringError
+    from pyid.plant import FMUPlant, Signal
+    plant = FMUPlant(str(Path(__file__).resolve().parents[1] / "fmus" / "CSTR.fmu"),
+                     [Signal("q_CH_cmd", scale=1e-6)], ["T"])
+    try:
+        class Valve:
+            inputs, outputs = (), ("u",)
+
+            def output(self, k, t, s):
+                s["u"] = 1.6
+
+            def update(self, k, t, s):
+                pass
+        with pytest.raises(WiringError, match=r"PlantBlock was made for Ts = 1 s, the loop runs with Ts = 2 s"):
+            run([PlantBlock(plant, 1.0), Valve(), Recorder(["u", "y"])], 5, 2.0, progress=False)
+        assert plant.time == 0.0                             # refused before any step
+        ref = ReferenceBlock([(0.0, 0.0)], 0.0)
+        with pytest.raises(WiringError, match=r"ControllerBlock was made for Ts = 1 s, .* Ts = 0\.5 s"):
+            run([ref, type("Y", (), {"inputs": (), "outputs": ("y_meas",), "output": lambda self, k, t, s: s.update(y_meas=0.0),
+                                     "update": lambda self, k, t, s: None})(),
+                 ControllerBlock(discretise(CTRL, 1.0), 0.0)], 5, 0.5, progress=False)
+        last = run([PlantBlock(plant, 1.0), Valve(), Recorder(["u", "y"])], 5, 1.0, progress=False)
+        assert plant.time == 5.0 and last["t"] == 4.0
+    finally:
+        plant.close()
