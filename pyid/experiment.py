@@ -55,7 +55,7 @@ from .redesign import Outcome, choose_design, evidence_phi
 from .standard_yk import identify_standard
 from .results import ResultWriter, results_error
 from .validation import ValidationModel, validation_model
-from .scenario import Scenario, load_scenario
+from .scenario import Scenario, load_scenario, revalidated
 from .yk import Identification, Model, identify
 
 __all__ = ["Estimation", "run_experiment", "nominal_model", "ExperimentError"]
@@ -502,11 +502,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     elif not isinstance(sc, Scenario):
         raise ExperimentError(f"run_experiment: sc must be a Scenario (pyid.load_scenario) or the path "
                               f"of a scenario file, got {type(sc).__name__}")
-    e = sc.estimations
-    if isinstance(e, bool) or not (e == "auto" or (isinstance(e, int) and 1 <= e <= 100)):
-        # a Scenario changed with model_copy(update=...) is not validated again
-        raise ExperimentError(f"{sc.source or sc.name}: estimations must be a whole number in "
-                              f"1..100 or 'auto', got {sc.estimations!r}")
+    sc = revalidated(sc)             # a Scenario changed with model_copy(update=...) is not
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     if not writer._locked:                      # own the folder before anything is written

@@ -236,6 +236,9 @@ class Scenario(_Strict):
     (1.0, 1000000.0, 1)
     >>> sc.model_copy(update={"estimations": 2}).estimations
     2
+
+    ``model_copy`` does not validate its update; :func:`pyid.run_experiment` validates the
+    scenario it is given again (:func:`revalidated`).
     """
     name: str = Field(pattern=NAME_PATTERN)
     description: str = ""
@@ -506,3 +509,13 @@ def load_scenario(path) -> Scenario:
         raise ScenarioError(_format_errors(str(path), exc)) from None
     except (TypeError, ValueError) as exc:
         raise ScenarioError(f"{path}: {exc}") from None
+
+
+def revalidated(sc: Scenario) -> Scenario:
+    """``sc`` validated again, as :func:`load_scenario` validates a file: a Scenario changed
+    with ``model_copy(update=...)`` is not (a set-point step off the samples, a horizon that is
+    no whole number of samples ran). ScenarioError naming the key."""
+    try:
+        return Scenario.model_validate({**sc.model_dump(warnings=False), "source": sc.source})
+    except ValidationError as exc:
+        raise ScenarioError(_format_errors(f"{sc.source or sc.name} (as changed by model_copy)", exc)) from None

@@ -1,4 +1,5 @@
 """Rule model_aware, the validation model and campaigns (docs/method.md section 7, issue 13)."""
+import re
 from pathlib import Path
 
 import numpy as np
@@ -245,15 +246,19 @@ def test_exact_model_speeds_up_every_estimation_as_predicted(tmp_path):
         assert e.J_common.J < 1e-8
 
 
-@pytest.mark.parametrize("bad", [0, -1, 101, "abc", True, 2.5])
-def test_run_experiment_refuses_a_bad_estimations_set_without_validation(tmp_path, bad):
-    """model_copy(update=...) does not validate: run_experiment checks estimations itself and
-    writes nothing (no silent run of zero estimations)."""
-    from pyid.errors import ExperimentError
+@pytest.mark.parametrize("update, says", [
+    *(({"estimations": bad}, "key 'estimations': ") for bad in (0, -1, 101, "abc", True, 2.5)),
+    ({"sampling_time": 0.7}, "horizon 1500.0 must be a whole number"),
+    ({"horizon": 1500.5}, "horizon 1500.5 must be a whole number"),
+    ({"horizon": 40.0}, "setpoint time 50 s is not inside the horizon 40 s")])
+def test_run_experiment_validates_a_scenario_changed_without_validation(tmp_path, update, says):
+    """model_copy(update=...) does not validate: run_experiment validates again, names the key
+    and writes nothing (no silent run of zero estimations, of a step between samples, of a
+    horizon cut short; no numpy ValueError for a set point beyond the horizon)."""
     from pyid.experiment import run_experiment
-    from pyid.scenario import load_scenario
-    sc = load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update={"estimations": bad})
-    with pytest.raises(ExperimentError, match="estimations must be a whole number in 1..100 or 'auto'"):
+    from pyid.scenario import ScenarioError, load_scenario
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml").model_copy(update=update)
+    with pytest.raises(ScenarioError, match=r"short\.yaml \(as changed by model_copy\): " + re.escape(says)):
         run_experiment(sc, tmp_path / "out", progress=False)
     assert not (tmp_path / "out").exists()
 
