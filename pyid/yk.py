@@ -96,6 +96,8 @@ class Model:
         elif b is None:
             raise IdentificationError("Model.of: numerator b is missing (or pass a TransferFunction)")
         a, b = poly.as_poly(a), poly.as_poly(b)
+        if not (np.all(np.isfinite(a)) and np.all(np.isfinite(b))):
+            raise IdentificationError(f"Model.of: coefficients must be finite, got a={a}, b={b}")
         if a[0] == 0:
             raise IdentificationError(f"Model.of: denominator a must be nonzero, got {a}")
         return Model(a / a[0], b / a[0])
@@ -422,6 +424,12 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
     elif not isinstance(model0, Model):
         raise IdentificationError(f"model0 must be a Model or a control.TransferFunction, "
                                   f"got {type(model0).__name__}")
+    a0, b0 = np.asarray(model0.a, float), np.asarray(model0.b, float)
+    if not (np.all(np.isfinite(a0)) and np.all(np.isfinite(b0))):
+        raise IdentificationError(f"model0 has coefficients that are not finite: a={a0}, b={b0}")
+    if not np.any(b0) or poly.degree(b0) >= poly.degree(a0):
+        raise IdentificationError(f"model0 must be strictly proper, deg b < deg a with b nonzero, got "
+                                  f"a={a0}, b={b0} (Model.of takes the denominator first: Model.of(a, b))")
     u, y = np.asarray(u, float), np.asarray(y, float)
     if u.shape != y.shape or u.ndim != 1 or u.size < 10:
         raise IdentificationError(f"record u, y must be 1-D of equal length >= 10, got {u.shape}, {y.shape}")

@@ -143,3 +143,19 @@ def test_bad_arguments_of_identify_are_one_clear_error_naming_the_argument():
         with pytest.raises(IdentificationError, match=msg):
             identify(rec.u, rec.y, Ts, ctrl, NOMINAL, **kw)
     assert identify(rec.u, rec.y, 1.0, CTRL, NOMINAL, iterations=3).model.a.size == 2     # the good call
+
+
+def test_an_improper_or_not_finite_model0_is_refused():
+    """Model.of(b, a) (the arguments swapped) as model0 returned a model of gain 4.3 for a true
+    -2 with no error; a NaN coefficient was a bare LinAlgError (a probe's findings)."""
+    from pyid.errors import IdentificationError
+    rec = record(1.0)
+    swapped = Model.of(NOMINAL.b, NOMINAL.a)
+    with pytest.raises(IdentificationError, match=r"model0 must be strictly proper, deg b < deg a .*Model\.of\(a, b\)"):
+        identify(rec.u, rec.y, 1.0, CTRL, swapped, iterations=3)
+    with pytest.raises(IdentificationError, match="model0 must be strictly proper"):
+        identify(rec.u, rec.y, 1.0, CTRL, Model(NOMINAL.a, np.zeros(1)), iterations=3)
+    with pytest.raises(IdentificationError, match="model0 has coefficients that are not finite"):
+        identify(rec.u, rec.y, 1.0, CTRL, Model(NOMINAL.a, np.array([np.nan])), iterations=3)
+    with pytest.raises(IdentificationError, match="Model.of: coefficients must be finite"):
+        Model.of([1, np.nan], [1])
