@@ -373,6 +373,11 @@ class Recorder:
                  writer: str = "process"):
         if writer not in ("process", "inline"):
             raise ValueError(f"Recorder: writer must be 'process' or 'inline', got {writer!r}")
+        if isinstance(columns, str) or not all(isinstance(c, str) for c in columns):
+            raise WiringError(f"Recorder: columns must be a list of signal names, got {columns!r}")
+        twice = sorted({c for c in columns if list(columns).count(c) > 1 or c in ("k", "t")})
+        if twice:       # a frame with two columns of one name: df[name] is then a DataFrame
+            raise WiringError(f"Recorder: columns {twice} given twice (k and t are recorded always)")
         self.inputs = tuple(columns)
         self.columns = ["k", "t", *columns]
         get = operator.itemgetter(*columns) if columns else (lambda s: ())

@@ -28,6 +28,7 @@ record; a failure says where it stopped.
 from __future__ import annotations
 
 import dataclasses
+import os
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -373,6 +374,17 @@ def design_steps(steps) -> tuple:
     return r0, r1, t_step, (list(steps) if len(steps) > 1 else None)
 
 
+def _scenario_arg(sc, who: str) -> Scenario:
+    """``sc`` of the public functions: a Scenario (validated again: one changed with
+    model_copy(update=...) is not) or a scenario file's path."""
+    if isinstance(sc, (str, os.PathLike)):           # a scenario file, as the CLI takes it
+        return load_scenario(sc)
+    if not isinstance(sc, Scenario):
+        raise ExperimentError(f"{who}: sc must be a Scenario (pyid.load_scenario) or the path of a "
+                              f"scenario file, got {type(sc).__name__}")
+    return revalidated(sc)
+
+
 def nominal_model(sc: Scenario):
     """The nominal model of estimation 1 and the operating-point input, before any record.
 
@@ -402,6 +414,7 @@ def nominal_model(sc: Scenario):
     >>> round(u_op, 3), model0.a.size
     (1.503, 2)
     """
+    sc = _scenario_arg(sc, "nominal_model")
     with FMUArchive(sc.fmu_path) as archive:
         prep = prepare(sc, archive)
     return prep.nominal, prep.op.u
@@ -497,12 +510,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     >>> import pathlib; (pathlib.Path(out) / "status.txt").read_text().split(":")[0]
     'finished'
     """
-    if isinstance(sc, (str, Path)):                # a scenario file, as the CLI takes it
-        sc = load_scenario(sc)
-    elif not isinstance(sc, Scenario):
-        raise ExperimentError(f"run_experiment: sc must be a Scenario (pyid.load_scenario) or the path "
-                              f"of a scenario file, got {type(sc).__name__}")
-    sc = revalidated(sc)             # a Scenario changed with model_copy(update=...) is not
+    sc = _scenario_arg(sc, "run_experiment")
+    if out_dir is not None and not isinstance(out_dir, (str, os.PathLike)):
+        raise ExperimentError(f"run_experiment: out_dir must be a folder's path (str or Path), got "
+                              f"{type(out_dir).__name__}")
     out_dir = Path(out_dir) if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     if not writer._locked:                      # own the folder before anything is written

@@ -319,6 +319,13 @@ def _element(md, path, name: str, role: str, start_values: dict):
     return v, flat, size
 
 
+def _has_text_or_bool(v) -> bool:
+    """A str or a bool anywhere in ``v`` (numpy would read "1.5" and True as numbers)."""
+    if isinstance(v, (str, bytes, bool, np.bool_)):
+        return True
+    return isinstance(v, (list, tuple)) and any(_has_text_or_bool(x) for x in v)
+
+
 def check_start_values(md, path, start_values: dict) -> None:
     """Check parameter overrides against the model description: known, settable, finite, of the
     variable's size (whole arrays) and type; PlantError naming the variable."""
@@ -335,7 +342,13 @@ def check_start_values(md, path, start_values: dict) -> None:
             raise PlantError(f"{path}: cannot set a start value of '{name}': it is an {v.causality} "
                              "the FMU calculates (initial 'calculated'), so the value would be ignored; "
                              "set the parameter it depends on")
-        vals = np.ravel(np.asarray(value, dtype=float))
+        try:
+            if _has_text_or_bool(value):
+                raise TypeError
+            vals = np.ravel(np.asarray(value, dtype=float))
+        except (TypeError, ValueError):
+            raise PlantError(f"{path}: start value '{name}' must be a number (or a list of numbers "
+                             f"for an array), got {value!r}") from None
         if not np.all(np.isfinite(vals)):
             raise PlantError(f"{path}: start value '{name}' is not finite: {value}")
         if v.type in _INTEGER and np.any(vals != np.round(vals)):
@@ -524,6 +537,11 @@ class FMUPlant:
     def _setup(self, md, inputs, outputs, tolerance, start_values, instance_name, initial_inputs):
         inspect_fmu(self.path, md)
         self.fmi3 = md.fmiVersion.startswith("3")
+        for role, sigs in (("inputs", inputs), ("outputs", outputs)):
+            if isinstance(sigs, (str, Signal)) or not isinstance(sigs, (list, tuple)):
+                raise PlantError(f"{self.path}: FMUPlant {role} must be a list of variable names or "
+                                 f"Signals, got {sigs!r}" + (f" (did you mean [{sigs!r}]?)"
+                                                             if isinstance(sigs, (str, Signal)) else ""))
         self.inputs = [Signal.of(s) for s in inputs]
         self.outputs = [Signal.of(s) for s in outputs]
         self.tolerance = float(tolerance)
@@ -746,7 +764,10 @@ class FMUPlant:
 
     # -- signals -------------------------------------------------------------------------------
     def set_inputs(self, values) -> None:
-        """Set the mapped inputs (user units)."""
+        """Set the mapped inputs (user units), one value per mapped input, in their order."""
+        if len(values) != len(self._in_idx):        # zip() would drop the extra ones silently
+            raise PlantError(f"{self.path}: set_inputs: {len(values)} values for the "
+                             f"{len(self._in_idx)} mapped inputs {[s.name for s in self.inputs]}")
         if not all(map(math.isfinite, values)):      # one C-level pass in the hot loop
             i, v = next((i, v) for i, v in enumerate(values) if not math.isfinite(v))
             self._fail_input(i, v)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import difflib
 import math
+import os
 import typing
 from pathlib import Path
 from typing import Literal, Optional, Union
@@ -497,6 +498,9 @@ def load_scenario(path) -> Scenario:
     >>> sc.name, sc.sampling_time, sc.steps, sc.fmu_path.name
     ('short', 1.0, 1500, 'CSTR.fmu')
     """
+    if not isinstance(path, (str, os.PathLike)):
+        raise ScenarioError(f"load_scenario: path must be a scenario file's path (str or Path), got "
+                            f"{type(path).__name__}")
     path = Path(path)
     data = read_yaml(path)
     if not isinstance(data, dict):

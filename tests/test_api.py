@@ -207,3 +207,40 @@ def test_bad_arguments_of_the_loop_api_are_one_clear_error_naming_the_argument(t
     assert len(est) == sc.estimations
     with pytest.raises(pyid.PyidError, match="sc must be a Scenario"):
         pyid.run_experiment(42, tmp_path / "o2")
+
+
+def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
+    """A probe's findings: each was a TypeError, AttributeError, ValueError or numpy traceback,
+    or was accepted silently (set_inputs with two values for one input, a string for a list
+    split into characters, a Recorder with two 't' columns)."""
+    import pyid
+    from pyid.cosim import Recorder
+    from pyid.errors import DesignError, ExperimentError, PlantError, ScenarioError, WiringError
+    from pyid.plant import FMUPlant, Signal
+    short = Path(__file__).resolve().parents[1] / "scenarios" / "short.yaml"
+    fmu = str(Path(__file__).resolve().parents[1] / "fmus" / "CSTR.fmu")
+    for bad in ({"name": "x"}, None, 3):
+        with pytest.raises(ScenarioError, match="load_scenario: path must be a scenario file's path"):
+            pyid.load_scenario(bad)
+    model0, u_op = pyid.nominal_model(str(short))             # a path, as run_experiment takes
+    assert model0.a.size == 2 and 1.4 < u_op < 1.6
+    with pytest.raises(ExperimentError, match="out_dir must be a folder's path"):
+        pyid.run_experiment(pyid.load_scenario(short), 5)
+    C = pyid.lq_design(model0.a, model0.b, mu=1.0, phi=1e6, observer=-0.01)
+    with pytest.raises(DesignError, match="discretise: Ts must be a number, got '1'"):
+        pyid.discretise(C, Ts="1")
+    with pytest.raises(PlantError, match=r"inputs must be a list .* \(did you mean \['q_CH_cmd'\]\?\)"):
+        FMUPlant(fmu, "q_CH_cmd", ["T"])
+    for v in ("abc", True, [1.0, "x"]):
+        with pytest.raises(PlantError, match="start value 'k' must be a number"):
+            FMUPlant(fmu, ["q_CH_cmd"], ["T"], start_values={"k": v})
+    with pytest.raises(WiringError, match=r"columns \['t', 'u'\] given twice"):
+        Recorder(["t", "u", "y", "u"])
+    p = FMUPlant(fmu, [Signal("q_CH_cmd", scale=1e-6)], ["T"])
+    try:
+        for v in ([1.0, 2.0], []):
+            with pytest.raises(PlantError, match=rf"set_inputs: {len(v)} values for the 1 mapped inputs"):
+                p.set_inputs(v)
+        p.set_inputs([1.6])
+    finally:
+        p.close()
