@@ -342,7 +342,8 @@ def _main(argv=None) -> int:
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("run", help="run a scenario end to end")
     p.add_argument("scenario")
-    p.add_argument("--out", help="output folder (default results/<scenario name>)")
+    p.add_argument("--out", help="output folder (default: the scenario's output.dir, else "
+                                 "results/<scenario name> in the working directory)")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.add_argument("--compare-designs", action="store_true",
                    help="design a controller from every model of the comparison table (slower)")
@@ -350,12 +351,14 @@ def _main(argv=None) -> int:
     p = sub.add_parser("bless", help="run a scenario and make its results the golden ones")
     p.add_argument("scenario")
     p.add_argument("--reason", required=True, help="why the golden results change (recorded)")
-    p.add_argument("--out", help="results folder of the run (default results/<scenario name>)")
+    p.add_argument("--out", help="results folder of the run (default: the scenario's output.dir, "
+                                 "else results/<scenario name>)")
     p.add_argument("--golden", help="golden folder (default: the repository's tests/golden)")
     p.set_defaults(fn=cmd_bless)
     p = sub.add_parser("check", help="run a scenario and compare with its golden results")
     p.add_argument("scenario")
-    p.add_argument("--out", help="results folder of the run (default results/<scenario name>)")
+    p.add_argument("--out", help="results folder of the run (default: the scenario's output.dir, "
+                                 "else results/<scenario name>)")
     p.add_argument("--no-run", action="store_true", help="compare the existing results folder")
     p.add_argument("--golden", help="golden folder (default: the repository's tests/golden)")
     p.set_defaults(fn=cmd_check)
@@ -383,13 +386,16 @@ def _main(argv=None) -> int:
     p.add_argument("results_dir", help="results folder of a finished run (with controllers.json)")
     p.add_argument("--estimation", type=int, metavar="N",
                    help="N = 1..E: the in-loop controller of estimation N; default E + 1: the controller "
-                        "the campaign would apply next, designed from the last identified model")
+                        "the campaign would apply next (the redesign rule's choice: a design from the last "
+                        "identified model, or an earlier controller kept; controller.json says which)")
     p.add_argument("--verify", action="store_true",
                    help="rebuild into a temporary folder and compare with controller/MANIFEST.json")
     p.set_defaults(fn=cmd_export)
     args = ap.parse_args(argv)
-    # run, bless, check: a signal becomes a recorded stop (sweep and bench keep their own)
-    guard = interrupt.handle_signals() if args.cmd in ("run", "bless", "check") else nullcontext()
+    # run, bless, check: a signal becomes a recorded stop (sweep and bench keep their own);
+    # export: its temporary folder is removed
+    guard = (interrupt.handle_signals() if args.cmd in ("run", "bless", "check", "export")
+             else nullcontext())
     try:
         with guard:
             rc = args.fn(args)
@@ -402,7 +408,11 @@ def _main(argv=None) -> int:
             print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
     except Interrupted as exc:
-        print(f"stopped: {exc}", file=sys.stderr)
+        if args.cmd == "export":      # no run phase: the export's folder is as it was
+            print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "
+                  "before the export", file=sys.stderr)
+        else:
+            print(f"stopped: {exc}", file=sys.stderr)
         return exc.exit_code
 
 

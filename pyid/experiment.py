@@ -715,7 +715,8 @@ def _add_comparisons(results: list, pending: list, writer: ResultWriter):
     first = None
     while pending:
         k, args = pending.pop(0)
-        writer.phase(results[k].index, "comparison")
+        # the comparison of estimation k's record, made after the last record
+        writer.phase(results[k].index, "comparison (after the last record)")
         try:
             rows = _compare_schemes(*args)
         except Exception as exc:

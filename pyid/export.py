@@ -44,7 +44,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import __version__
+from . import __version__, interrupt
 from .controller import DiscreteController, discretise
 from .design import Controller
 from .errors import ExportError, PyidError
@@ -607,9 +607,10 @@ def export(results_dir, estimation: int | None = None) -> Path:
         except OSError as exc:
             raise ExportError(f"{final}: cannot write the export: {exc}") from exc
         tmp.chmod(0o755)                 # mkdtemp makes it private; the export is for sharing
-        if final.exists():
-            shutil.rmtree(final)
-        tmp.rename(final)
+        with interrupt.deferred():       # the old export goes only with the new one in its place
+            if final.exists():
+                shutil.rmtree(final)
+            tmp.rename(final)
     finally:
         shutil.rmtree(tmp, ignore_errors=True)
     return final

@@ -141,3 +141,25 @@ def test_out_with_a_tilde_is_the_home_folder_and_check_without_a_run_folder_is_e
                         "--out=~/nowhere"], capture_output=True, text=True, cwd=ROOT, env=env)
     assert p.returncode == 2, p
     assert p.stderr.count("\n") == 1 and f"no results folder {tmp_path / 'nowhere'} " in p.stderr, p.stderr
+
+
+def test_sigterm_during_an_export_leaves_no_temporary_folder(tmp_path):
+    """A killed export left its .controller-* folder behind (the results folder was then refused
+    by the next run as holding files pyid did not write): now the export stops in one line,
+    exit 143, and the folder is as it was."""
+    import signal
+    import time
+    r = cli("run", "scenarios/short.yaml", "--out", str(tmp_path / "o"), "--quiet")
+    assert r.returncode == 0, r.stderr
+    p = subprocess.Popen([sys.executable, "-m", "pyid", "export", str(tmp_path / "o")], cwd=ROOT,
+                         stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not any(q.name.startswith(".controller-") for q in (tmp_path / "o").iterdir()):
+        assert p.poll() is None and time.monotonic() < deadline, "the export ended before it was signalled"
+        time.sleep(0.01)
+    p.send_signal(signal.SIGTERM)
+    err = p.communicate(timeout=60)[1]
+    assert p.returncode == 143 and err.strip().endswith("controller is as it was before the export"), err
+    assert not [q.name for q in (tmp_path / "o").iterdir() if q.name.startswith(".controller-")]
+    assert not (tmp_path / "o" / "controller").exists()
+    assert cli("run", "scenarios/short.yaml", "--out", str(tmp_path / "o"), "--quiet").returncode == 0
