@@ -105,6 +105,13 @@ def cmd_check(args) -> int:
     elif not out.is_dir():          # nothing to compare: bad input (2), not a result outside the bands (1)
         raise GoldenError(f"--no-run: no results folder {out} to compare (run `pyid check "
                           f"{args.scenario}` without --no-run, or give the run's folder with --out)")
+    else:                           # a run that did not finish is no result to compare either
+        st = out / "status.txt"
+        status = st.read_text(errors="replace").strip() if st.is_file() else ""
+        if not status.startswith("finished"):
+            raise GoldenError(f"--no-run: the run in {out} did not finish (status.txt: "
+                              f"{status.splitlines()[0] if status else 'none'}); run `pyid check "
+                              f"{args.scenario}` without --no-run")
     problems = compare(out, sc.name, golden=gdir)
     for p in problems:
         print(p, file=sys.stderr)

@@ -141,6 +141,11 @@ def test_out_with_a_tilde_is_the_home_folder_and_check_without_a_run_folder_is_e
                         "--out=~/nowhere"], capture_output=True, text=True, cwd=ROOT, env=env)
     assert p.returncode == 2, p
     assert p.stderr.count("\n") == 1 and f"no results folder {tmp_path / 'nowhere'} " in p.stderr, p.stderr
+    # nor is a run that did not finish
+    (tmp_path / "cut").mkdir()
+    (tmp_path / "cut" / "status.txt").write_text("interrupted at estimation 1, co-simulation (SIGINT)\n")
+    p = cli("check", "scenarios/short.yaml", "--no-run", "--out", str(tmp_path / "cut"))
+    assert p.returncode == 2 and "did not finish (status.txt: interrupted at estimation 1" in p.stderr, p
 
 
 def test_sigterm_during_an_export_leaves_no_temporary_folder(tmp_path):
