@@ -293,7 +293,7 @@ def _ceiling_variant(job) -> str:
     return row["status"]
 
 
-def sweep_speedup_ceiling(variants: int = 20, blocks: int = 2) -> dict:
+def sweep_speedup_ceiling(variants: int = 20, blocks: int = 3) -> dict:
     """The speed-up of the bench's sweep (pyid.sweep.bench_spec) without Dask: the same
     variants run by 1 and by 2 plain worker processes (spawned and warmed beforehand, each
     taking the next variant when it is free, nothing written), in the same blocks. What the

@@ -1089,7 +1089,7 @@ def speedup_blocks(timed, blocks: int) -> dict:
             "repeats": blocks, "block_ratios": ratios, "t_1_worker_s": t1s, "t_2_workers_s": t2s}
 
 
-def bench_speedup(variants: int = 20, blocks: int = 3) -> dict:
+def bench_speedup(variants: int = 20, blocks: int = 5) -> dict:
     """Wall time of one sweep (:func:`bench_spec`) on 1 and on 2 workers (clusters started and
     warmed beforehand, the client's report imports done once before: both timings then pay the
     same), in the blocks of :func:`speedup_blocks`."""
