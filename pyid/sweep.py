@@ -708,7 +708,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
 
 def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> pd.DataFrame:
     """run_sweep; the lock taken before the folder is changed goes into ``held``."""
-    from .sweep_report import draft_report, write_report
+    from .sweep_report import write_report
     out = Path(out_dir) if out_dir else default_out(spec)
     if client is None:
         address, origin = scheduler_address(spec)
@@ -751,14 +751,6 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
         for name in sorted((n for n in rows if n != "nominal"), key=int):
             _append_csv(out / "sweep.csv", rows[name], names)
 
-    draft: list = []                  # the report's figure drawn while the last variants run
-
-    def idle():
-        try:
-            draft.append(draft_report(out, spec, _table(rows, sweep_parameters(spec)), rows.get("nominal")))
-        except Exception:   # only a head start: the report draws afresh (and raises, if it must)
-            pass
-
     own = client is None
     cluster = None
     interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)
@@ -773,7 +765,7 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
             prepare_out()
             try:
                 interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
-                                       todo, rows, out, fp, checked, progress, idle)
+                                       todo, rows, out, fp, checked, progress)
             except SchedulerLost as exc:
                 lost = str(exc)
                 interrupted = "the loss of the scheduler"
@@ -790,8 +782,7 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
         table = _table(rows, sweep_parameters(spec))
         if len(table):
             table.to_csv(out / "sweep_summary.csv", index=False, float_format=_float_text)
-        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False,
-                     draft=draft[0] if draft else None)
+        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False)
     if interrupt.pending() and not interrupted:
         warnings.warn(f"sweep {spec.name}: {interrupt.pending()} came while the results were "
                       f"written; every variant had finished, and all are in {out}/", stacklevel=2)
@@ -852,11 +843,10 @@ def _table(rows: dict, names=()) -> pd.DataFrame:
 
 
 def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, rows, out, fp,
-             checked: set, progress, idle=None) -> str | None:
+             checked: set, progress) -> str | None:
     """Submit ``todo``, write each result as it arrives, resubmit once a variant whose worker
-    died; check workers that join late; call ``idle()`` once, when every variant is submitted
-    and fewer run than this machine has cores (the client would only wait, and a core is
-    free). Returns the signal's name (SIGINT, SIGTERM) when interrupted, else None."""
+    died; check workers that join late. Returns the signal's name (SIGINT, SIGTERM) when
+    interrupted, else None."""
     from dask.distributed import wait
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
     plugin = f"pyid-fmu-{fmu_sha[:16]}"
@@ -952,9 +942,6 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                 if new:
                     _check_late(client, sorted(new), checked)
             fill(info)
-            if idle is not None and not queue and len(pending) < (os.cpu_count() or 1):
-                idle()
-                idle = None
     except (KeyboardInterrupt, interrupt.Interrupted) as exc:
         with interrupt.deferred(raise_after=False):   # a second signal: the cancelling goes on
             try:

@@ -18,7 +18,7 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
-__all__ = ["write_report", "draft_report", "ReportDraft", "stabilised_fraction", "REPORT_FILES"]
+__all__ = ["write_report", "stabilised_fraction", "REPORT_FILES"]
 
 REPORT_FILES = ("envelope.png", "scatter.png", "report.md")
 METRICS = [("settling_time_s", "settling time [s]"), ("overshoot_pct", "overshoot [%]"),
@@ -58,21 +58,16 @@ def _envelope_data(out: Path, table: pd.DataFrame, nominal: Optional[dict]) -> O
 
 @dataclass
 class EnvelopeFigure:
-    """envelope.png as a drawn matplotlib figure whose curves can be replaced (as
-    :class:`ScatterFigure`'s points): the axes, their ticks and labels stay."""
+    """envelope.png as a matplotlib figure: its two axes (y, u)."""
     fig: object
     axes: list
 
     def fill(self, data: dict) -> None:
+        """Draw ``data``'s bands and curves (:func:`_envelope_data`)."""
         recs, nom = data["recs"], data["nominal"]
         ref = nom if nom is not None else next(iter(recs.values()))
         t = ref["t"]
         for ax, sig in zip(self.axes, ("y", "u")):
-            for a in [*ax.lines, *ax.collections]:
-                a.remove()
-            if ax.legend_ is not None:
-                ax.legend_.remove()
-            ax.relim()                  # the data limits of what is left: none
             if recs:
                 M = np.vstack([np.interp(t, r["t"], r[sig]) for r in recs.values()])
                 ax.fill_between(t, M.min(0), M.max(0), color="tab:blue", alpha=0.2,
@@ -107,17 +102,11 @@ def _envelope_figure(spec, data: dict) -> EnvelopeFigure:
     return env
 
 
-def _envelope(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict],
-              draft: Optional[EnvelopeFigure] = None) -> bool:
+def _envelope(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict]) -> bool:
     data = _envelope_data(out, table, nominal)
     if data is None:
         return False
-    if draft is not None:
-        env = draft
-        env.fill(data)
-    else:
-        env = _envelope_figure(spec, data)
-    env.fig.savefig(out / "envelope.png", dpi=100)
+    _envelope_figure(spec, data).fig.savefig(out / "envelope.png", dpi=100)
     return True
 
 
@@ -159,26 +148,18 @@ _MARKERS = {"stabilised": ("o", 4, "tab:blue", "stabilised", False),
 
 @dataclass
 class ScatterFigure:
-    """scatter.png as a drawn matplotlib figure whose points can be replaced: drawn from the
-    rows that have come in while the last variants run (:func:`draft_report`), the final
-    drawing reuses its axes, ticks and text layouts, and costs about 60 % of a fresh one.
-    ``layout`` is what the points cannot change: the parameters and which panels have a
-    finite value."""
-    layout: tuple
+    """scatter.png as a matplotlib figure: its panels' lines, one per marker kind."""
     fig: object
     lines: dict                      # (metric, parameter) -> {marker kind: Line2D}
 
     def fill(self, data: dict) -> None:
+        """Set the points of every panel to ``data``'s (:func:`_scatter_data`)."""
         for key, lines in self.lines.items():
             for kind, line in lines.items():
                 line.set_data(*data["panels"][key][kind])
             ax = next(iter(lines.values())).axes
             ax.relim()
             ax.autoscale_view()
-
-
-def _layout(data: dict) -> tuple:
-    return tuple(data["params"]), tuple(sorted((k, v["finite"]) for k, v in data["panels"].items()))
 
 
 def _scatter_figure(spec, data: dict) -> ScatterFigure:
@@ -214,68 +195,32 @@ def _scatter_figure(spec, data: dict) -> ScatterFigure:
     # fixed margins (the panels' labels are short): tight_layout drew the figure twice
     fig.subplots_adjust(left=0.95 / width, right=1 - 0.15 / width, top=0.93, bottom=0.13,
                         wspace=0.32, hspace=0.3)
-    sc = ScatterFigure(_layout(data), fig, lines)
+    sc = ScatterFigure(fig, lines)
     sc.fill(data)
     return sc
 
 
-def _scatter(out: Path, spec, table: pd.DataFrame, draft: Optional[ScatterFigure] = None) -> bool:
-    """scatter.png of ``table``; ``draft``: the figure drawn from part of the rows, used when
-    the final rows leave its layout as it is."""
+def _scatter(out: Path, spec, table: pd.DataFrame) -> bool:
     data = _scatter_data(spec, table)
     if data is None:
         return False
-    if draft is not None and draft.layout == _layout(data):
-        sc = draft
-        sc.fill(data)
-    else:
-        sc = _scatter_figure(spec, data)
-    sc.fig.savefig(out / "scatter.png", dpi=100)
+    _scatter_figure(spec, data).fig.savefig(out / "scatter.png", dpi=100)
     return True
 
 
-@dataclass
-class ReportDraft:
-    """The report's figures drawn from the rows and records that have come in, for
-    :func:`write_report` to complete (None: a figure those rows do not give)."""
-    scatter: Optional[ScatterFigure] = None
-    envelope: Optional[EnvelopeFigure] = None
-
-
-def draft_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None) -> ReportDraft:
-    """The report's figures drawn in memory from the rows so far (and their records in
-    ``out``/variants) while the last variants run: with them, :func:`write_report` after the
-    last variant reuses their axes, ticks and text layouts, and the report costs about 60 % of
-    a fresh one. Nothing is written."""
-    import matplotlib
-    matplotlib.use("Agg")
-    draft = ReportDraft()
-    data = _scatter_data(spec, table) if len(table) else None
-    if data is not None:
-        draft.scatter = _scatter_figure(spec, data)
-        draft.scatter.fig.canvas.draw()
-    env = _envelope_data(out, table, nominal) if spec.records else None
-    if env is not None:
-        draft.envelope = _envelope_figure(spec, env)
-        draft.envelope.fig.canvas.draw()
-    return draft
-
-
 def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None,
-                 interrupted: bool | str = False, draft: Optional[ReportDraft] = None) -> None:
+                 interrupted: bool | str = False) -> None:
     """sweep_summary's figures and report.md; ``interrupted``: True or the signal's name (the
-    report says that the sweep was interrupted, and by what); ``draft``: the figures drawn by
-    :func:`draft_report` from part of the rows (the files are the same with or without it)."""
+    report says that the sweep was interrupted, and by what)."""
     import matplotlib
     matplotlib.use("Agg")
-    draft = draft or ReportDraft()
     n = len(table)
     ok = table[table["status"] == "ok"] if n else table
     k_stable = int(table["stable"].astype(bool).sum()) if n else 0
     n_failed = int((table["status"] != "ok").sum()) if n else 0
     frac, lo, hi = stabilised_fraction(k_stable, n)
-    has_env = _envelope(out, spec, table, nominal, draft.envelope) if spec.records else False
-    has_sc = _scatter(out, spec, table, draft.scatter) if n else False
+    has_env = _envelope(out, spec, table, nominal) if spec.records else False
+    has_sc = _scatter(out, spec, table) if n else False
 
     def spread(col):
         if not len(ok) or col not in ok:

@@ -704,29 +704,6 @@ def test_a_call_the_scheduler_does_not_answer_is_bounded():
         _bounded(lambda: 1 / 0, 1.0, "x")
 
 
-def test_the_report_figure_drafted_while_the_last_variants_run_is_the_fresh_one(tmp_path, client,
-                                                                                 monkeypatch):
-    import os
-    from pyid import sweep_report as sr
-    drafted = []
-    real = sr.draft_report
-
-    def draft(out, spec, table, nominal):
-        drafted.append(len(table))
-        return real(out, spec, table, nominal)
-    monkeypatch.setattr(sr, "draft_report", draft)
-    monkeypatch.setattr(os, "cpu_count", lambda: 2)       # 2 workers on 2 cores: a core frees
-    spec = sweep_file(tmp_path)                           # up when one of the last two ends
-    t = run_sweep(spec, tmp_path / "d", progress=False, client=client)
-    assert len(drafted) == 1 and 1 <= drafted[0] <= 4, drafted
-    fresh = tmp_path / "fresh"
-    fresh.mkdir()
-    (fresh / "variants").symlink_to(tmp_path / "d" / "variants")
-    sr.write_report(fresh, spec, t, __import__("json").loads((tmp_path / "d" / "variants" / "nominal.json").read_text()))
-    for f in ("scatter.png", "envelope.png", "report.md"):
-        assert (fresh / f).read_bytes() == (tmp_path / "d" / f).read_bytes(), f
-
-
 @pytest.mark.parametrize("x", [-0.1, 1.0, True])
 def test_a_perturbation_outside_0_to_1_is_bad_input(tmp_path, x):
     """perturb is a relative +-X: a negative one crashed with numpy's 'high - low < 0' (exit 1,

@@ -1,10 +1,9 @@
-"""The sweep report's scatter figure: what it shows of the table, and that a figure drafted from
-part of the rows (while the last variants run) ends as the same file as a fresh drawing."""
+"""The sweep report's figures: what the scatter shows of the table, and the envelope of the
+records."""
 from types import SimpleNamespace
 
 import numpy as np
 import pandas as pd
-import pytest
 
 from pyid import sweep_report as sr
 
@@ -49,13 +48,6 @@ def test_each_point_of_the_scatter_is_its_variants_value_in_its_kind():
     assert len(sc.lines["overshoot_pct", "param_k"]["inf"].get_xdata()) == 0
 
 
-def _png(tmp_path, name, t, draft=None):
-    out = tmp_path / name
-    out.mkdir()
-    sr.write_report(out, SPEC, t, draft=draft)
-    return (out / "scatter.png").read_bytes(), (out / "report.md").read_text()
-
-
 def _records(out, t, nominal=True):
     """variants/<i>.npz of the variants that ran: a step response each (the not-stabilised one
     oscillates), and the nominal run's."""
@@ -70,32 +62,6 @@ def _records(out, t, nominal=True):
         y = 10 * (1 - np.exp(-tt / 380))
         np.savez(out / "variants" / "nominal.npz", t=tt, r=np.full_like(tt, 10), y=y, u=-y)
     return {"status": "ok", "overshoot_pct": 0.5, "settling_time_s": 700.0, "J_delta": 1.0, "stable": True}
-
-
-@pytest.mark.parametrize("part", [[0, 1, 2, 3, 4, 6, 7],           # the last one still running
-                                  [0, 1],                           # most still running
-                                  [0, 1, 2, 3, 4],                  # the failed one not yet in
-                                  [5]])                             # only the failed one: no finite value
-def test_a_figure_drafted_from_part_of_the_rows_ends_as_the_fresh_file(tmp_path, part):
-    t = table()
-    fresh, fresh_md = _png(tmp_path, "fresh", t)
-    draft = sr.draft_report(tmp_path, SPEC, t.iloc[part].reset_index(drop=True)).scatter
-    assert draft is not None
-    # its axes are reused unless the final rows change the layout (a panel without any finite
-    # value gets no ticks and a note)
-    assert (draft.layout == sr._layout(sr._scatter_data(SPEC, t))) == (part != [5])
-    draft = sr.ReportDraft(scatter=draft)
-    drafted, drafted_md = _png(tmp_path, "drafted", t, draft)
-    assert drafted == fresh and drafted_md == fresh_md
-    # and a draft changes what is drawn: the points come from the final table
-    other, _ = _png(tmp_path, "other", t.assign(J_delta=t["J_delta"] * 1.5))
-    assert other != fresh
-
-
-def test_a_draft_of_no_row_or_without_parameters_has_no_figure(tmp_path):
-    assert sr.draft_report(tmp_path, SPEC, pd.DataFrame()) == sr.ReportDraft()
-    t = table().drop(columns=["param_k", "param_alpha"])
-    assert sr.draft_report(tmp_path, SPEC, t).scatter is None
 
 
 REC = SimpleNamespace(**{**vars(SPEC), "records": True})
@@ -119,19 +85,15 @@ def test_the_envelope_bands_are_the_variants_min_max_and_the_unstable_one_is_dra
     assert len(black) == 1 and np.allclose(black[0].get_ydata(), 10 * (1 - np.exp(-tt / 380)))
 
 
-@pytest.mark.parametrize("part, nominal_first", [([0, 1, 2, 3, 4, 6, 7], True), ([0, 1], False),
-                                                  ([0, 1, 3], True)])
-def test_an_envelope_drafted_from_part_of_the_records_ends_as_the_fresh_file(tmp_path, part, nominal_first):
+def test_the_report_names_its_figures_and_a_changed_value_changes_the_scatter(tmp_path):
     t = table()
     files = {}
-    for name in ("fresh", "drafted"):
+    for name, tab in (("a", t), ("b", t.assign(J_delta=t["J_delta"] * 1.5))):
         out = tmp_path / name
-        nominal = _records(out, t)
-        draft = None
-        if name == "drafted":
-            draft = sr.draft_report(out, REC, t.iloc[part].reset_index(drop=True),
-                                    nominal if nominal_first else None)
-            assert draft.envelope is not None and draft.scatter is not None
-        sr.write_report(out, REC, t, nominal, draft=draft)
-        files[name] = [(out / f).read_bytes() for f in ("envelope.png", "scatter.png", "report.md")]
-    assert files["drafted"] == files["fresh"]
+        nominal = _records(out, tab)
+        sr.write_report(out, REC, tab, nominal)
+        files[name] = {f: (out / f).read_bytes() for f in ("envelope.png", "scatter.png", "report.md")}
+    md = files["a"]["report.md"].decode()
+    assert "![envelope](envelope.png)" in md and "![scatter](scatter.png)" in md and "## Failed variants" in md
+    assert files["a"]["envelope.png"] == files["b"]["envelope.png"]       # J^Δ is not in it
+    assert files["a"]["scatter.png"] != files["b"]["scatter.png"] and files["a"]["report.md"] != files["b"]["report.md"]
