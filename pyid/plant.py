@@ -751,6 +751,10 @@ class FMUPlant:
         self.fmu = _free_instance(getattr(self, "fmu", None))
         self._raw = None                   # hot paths check it: no call into a freed instance
 
+        def closed(*_):                    # set_inputs, get_outputs, do_step after close: the
+            raise PlantError(f"{self.path}: the FMU instance is closed")   # C calls segfaulted
+        self._set = self._get = self._do = closed
+
     def close(self) -> None:
         self._free()
         if getattr(self, "_own_archive", False) and getattr(self, "archive", None) is not None:

@@ -129,14 +129,19 @@ def json_numbers(obj):
 RESULT_FILES = {"status.txt", ".status.txt.tmp", "summary.csv", "iterations.csv", "comparison.csv",
                 "steps.csv", "controllers.json", "report.md", MARKER_NAME, LOCK_NAME}
 # the figures of a run (report.py, figures.py), or one being written
-_RESULT_FIGURES = re.compile(r"^(\.)?(J_delta|campaign|nR_iterations|estimation_\d+_loops)\.png(?(1)\.tmp)$")
+# (names exactly as written: an index without leading zeros, ASCII digits, \Z not $, which
+# also matches before a final newline)
+_INDEX = r"[1-9][0-9]*"
+_RESULT_FIGURES = re.compile(rf"\A(\.)?(J_delta|campaign|nR_iterations|estimation_{_INDEX}_loops)\.png(?(1)\.tmp)\Z")
 #: what a run writes into estimation_<i>/, and `pyid export` into controller/ (pyid.export)
 ESTIMATION_FILES = frozenset({"plant_loop.csv", "model_loop.csv", "reference_response.csv"})
 CONTROLLER_FILES = frozenset({"Controller.mo", "controller.json", "MANIFEST.json", "Controller.fmu",
                               "Controller_fmi3.fmu"})
-_RESULT_DIRS = {re.compile(r"^estimation_\d+$"): ESTIMATION_FILES, re.compile(r"^controller$"): CONTROLLER_FILES,
-                # an export being written, or one killed while it was (pyid.export.export)
-                re.compile(r"^\.controller-[A-Za-z0-9_]+$"): CONTROLLER_FILES}
+_RESULT_DIRS = {re.compile(rf"\Aestimation_{_INDEX}\Z"): ESTIMATION_FILES,
+                re.compile(r"\Acontroller\Z"): CONTROLLER_FILES,
+                # an export being written, or one killed while it was (pyid.export.export: the
+                # 8 characters tempfile.mkdtemp adds; a user's .controller-backup is the user's)
+                re.compile(r"\A\.controller-[a-z0-9_]{8}\Z"): CONTROLLER_FILES}
 
 
 def _owned_dir(name: str):

@@ -564,7 +564,9 @@ def _complete(out: Path, name, fp: str, records: bool) -> Optional[dict]:
 
 #: the mark of a sweep's output folder (a folder without it that holds anything is refused)
 SWEEP_MARKER = ".pyid-sweep"
-_VARIANT_FILE = re.compile(r"^\.?(\d+|nominal)\.(json|npz)(\.tmp)?$")
+# the names exactly as a sweep writes them (no leading zeros, ASCII digits; \Z, not $, which
+# also matches before a final newline)
+_VARIANT_FILE = re.compile(r"\A\.?(0|[1-9][0-9]*|nominal)\.(json|npz)(\.tmp)?\Z")
 
 
 SWEEP_LOCK = ".lock"

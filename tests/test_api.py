@@ -244,3 +244,10 @@ def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
         p.set_inputs([1.6])
     finally:
         p.close()
+    # a closed plant's calls are an error, not a segfault in the freed instance (FMI 2 and 3)
+    for f in (fmu, fmu.replace("CSTR.fmu", "CSTR_fmi3.fmu")):
+        with FMUPlant(f, [Signal("q_CH_cmd", scale=1e-6)], ["T"]) as p:
+            p.do_step(1.0)
+        for call in (p.get_outputs, lambda: p.set_inputs([1.5]), lambda: p.do_step(1.0)):
+            with pytest.raises(PlantError, match="the FMU instance is closed"):
+                call()

@@ -350,6 +350,26 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
         assert after == before
 
 
+@pytest.mark.parametrize("mine", [".controller-bak/Controller.mo", "estimation_01/plant_loop.csv",
+                                  "estimation_\u0661/plant_loop.csv", "J_delta.png\n",
+                                  "estimation_1\n/plant_loop.csv"])
+def test_a_users_entry_named_like_pyids_own_is_the_users(tmp_path, short_run, mine):
+    """Names pyid never writes, though a loose pattern took them for its own and deleted them:
+    a backup .controller-bak/ of an export, estimation_01/ (pyid writes estimation_1/), a
+    Unicode digit, a trailing newline (which '$' let through)."""
+    from pyid.experiment import run_experiment
+    from pyid.results import ResultsError
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    (d / mine).parent.mkdir(exist_ok=True)
+    (d / mine).write_text("the user's\n")
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml")
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False})})
+    with pytest.raises(ResultsError, match="holds files pyid did not write"):
+        run_experiment(sc, d, progress=False)
+    assert (d / mine).read_text() == "the user's\n"
+
+
 def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
     d = tmp_path / "res"
     shutil.copytree(short_run, d)

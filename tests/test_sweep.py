@@ -713,3 +713,13 @@ def test_a_perturbation_outside_0_to_1_is_bad_input(tmp_path, x):
                                  "variants": 2, "perturb": {"k": x}}))
     with pytest.raises(ScenarioError, match=r"bad\.yaml: key 'perturb(\.k': |': a boolean at 'k')"):
         load_sweep(p)
+
+
+def test_a_users_variant_file_named_with_a_leading_zero_is_kept(tmp_path, client):
+    """variants/007.json is no name a sweep writes (it writes 7.json): a rerun deleted it."""
+    spec = sweep_file(tmp_path, variants=2)
+    out = tmp_path / "s"
+    run_sweep(spec, out, progress=False, client=client)
+    (out / "variants" / "007.json").write_text("{}\n")
+    run_sweep(spec, out, progress=False, client=client)
+    assert (out / "variants" / "007.json").read_text() == "{}\n"
