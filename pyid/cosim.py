@@ -164,13 +164,22 @@ def _plant_io(read, advance, u_name, names):
     return output, update
 
 
+def _reached(t: float) -> float:
+    """The time up to which a step counts as due at sample time t = k Ts: t plus 1e-9 of t (at
+    least 1e-9 s), the scenario's tolerance for a step time on a sample. t = k Ts carries the
+    rounding of k Ts: with Ts = 0.3333333333 s a step at 70 s is sample 210 (69.99999999 s),
+    which an absolute 1e-9 s put at 211."""
+    return t + 1e-9 * max(1.0, abs(t))
+
+
 class ReferenceBlock:
     """Piecewise-constant set point r (deviation from y_op) from (time, value) steps.
 
     Parameters
     ----------
     steps : sequence of (float, float)
-        (time [s], absolute set point [K]) pairs in increasing time, the first at 0.
+        (time [s], absolute set point [K]) pairs in increasing time, the first at 0; a step
+        happens at the first sample t with t >= time (within 1e-9 of t).
     y_op : float
         The operating-point output [K]; r = value - y_op.
 
@@ -197,8 +206,9 @@ class ReferenceBlock:
 
     def value(self, t: float) -> float:
         v = self.values[0]
+        x = _reached(t)
         for ti, vi in zip(self.times, self.values):
-            if t + 1e-9 >= ti:
+            if x >= ti:
                 v = vi
         return v
 
@@ -207,9 +217,9 @@ class ReferenceBlock:
             s["r"] = self.values[0]
             return
         lo, hi, v = self._span
-        x = t + 1e-9
+        x = _reached(t)
         if not (x >= lo and x < hi):
-            # value(t) is the same for every t whose x = t + 1e-9 passes the same steps:
+            # value(t) is the same for every t whose x = _reached(t) passes the same steps:
             # lo (the last step passed) <= x < hi (the first step not passed)
             v = self.value(t)
             lo = max((ti for ti in self.times if x >= ti), default=float("-inf"))

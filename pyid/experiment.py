@@ -514,7 +514,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     if out_dir is not None and not isinstance(out_dir, (str, os.PathLike)):
         raise ExperimentError(f"run_experiment: out_dir must be a folder's path (str or Path), got "
                               f"{type(out_dir).__name__}")
-    out_dir = Path(out_dir) if out_dir else sc.output_dir
+    out_dir = Path(out_dir).expanduser() if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     if not writer._locked:                      # own the folder before anything is written
         check_scenario(sc)                      # bad input leaves the folder as it is

@@ -203,7 +203,7 @@ class ResultWriter:
 
     def __init__(self, out_dir: Path, scenario, series: bool = True):
         self.series = bool(series)
-        self.requested = Path(out_dir)
+        self.requested = Path(out_dir).expanduser()      # "~/x": the home folder's, as on the command line
         self.dir = Path(out_dir)
         self.scenario = scenario
         self._locked = False

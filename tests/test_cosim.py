@@ -192,3 +192,16 @@ def test_a_block_made_for_another_sampling_period_is_a_wiring_error():
         assert plant.time == 5.0 and last["t"] == 4.0
     finally:
         plant.close()
+
+
+def test_a_reference_step_happens_at_its_sample_whatever_the_rounding_of_k_ts():
+    """Ts = 0.3333333333 s, a step at 70 s: sample 210 (t = 69.99999999 s), as the scenario
+    accepts it; an absolute 1e-9 s put it at 211 (a probe's finding, examples/pi_in_the_loop)."""
+    for Ts, t_step, k_step in ((0.3333333333, 70.0, 210), (0.1, 50.0, 500), (0.7, 70.0, 100), (1.0, 50.0, 50)):
+        ref = ReferenceBlock([(0.0, 303.15), (t_step, 306.15)], 303.15)
+        s, rs = {}, []
+        for k in range(k_step + 3):
+            ref.output(k, k * Ts, s)
+            rs.append(s["r"])
+        assert rs.index(3.0 if rs[-1] == 3.0 else rs[-1]) == k_step and rs[k_step - 1] == 0.0, (Ts, t_step)
+        assert [ref.value(k * Ts) for k in range(k_step + 3)] == rs

@@ -117,6 +117,13 @@ def test_a_path_that_starts_with_a_tilde_is_in_the_home_folder(tmp_path, monkeyp
     spec = load_sweep(sw)
     assert default_out(spec) == home / "sweeps" / "s"
     assert not (tmp_path / "~").exists()
+    # and the folder given to run_experiment (a probe found it made ./~/x there)
+    from pyid.experiment import run_experiment
+    monkeypatch.chdir(tmp_path)
+    short = load_scenario(ROOT / "scenarios" / "short.yaml")
+    short = short.model_copy(update={"output": short.output.model_copy(update={"figures": False})})
+    run_experiment(short, "~/runs/short", progress=False)
+    assert (home / "runs" / "short" / "summary.csv").is_file() and not (tmp_path / "~").exists()
 
 
 @pytest.mark.parametrize("path, value", [(("sampling_time",), True), (("noise", "seed"), True),
