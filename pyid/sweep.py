@@ -160,6 +160,14 @@ def _base_values(sc: Scenario, names, source=None) -> dict:
         hint = f"; close matches: {', '.join(close)}" if close else ""
         raise ScenarioError(f"{source or 'sweep'}: key 'perturb' or "
                             f"'overrides': parameter '{n}' has no start value in {sc.fmu_path}{hint}")
+    byname = {v.name: v for v in md.modelVariables}
+    mapped = {sc.plant.input.name, sc.plant.output.name, *(m.name for m in sc.plant.monitor)}
+    for n in names:          # the loop sets or computes these: a perturbation would change nothing
+        if n in mapped or byname[n].causality in ("input", "output"):
+            raise ScenarioError(f"{source or 'sweep'}: key 'perturb' or 'overrides': '{n}' is "
+                                f"{'a signal the scenario maps' if n in mapped else 'an ' + byname[n].causality} "
+                                f"of {sc.fmu_path.name}, whose value comes from the loop, not its start value: "
+                                "perturb a parameter of the plant")
     vals = {n: float(starts[n]) for n in names}
     vals.update({k: v for k, v in sc.plant.start_values.items() if k in names})
     return vals

@@ -723,3 +723,14 @@ def test_a_users_variant_file_named_with_a_leading_zero_is_kept(tmp_path, client
     (out / "variants" / "007.json").write_text("{}\n")
     run_sweep(spec, out, progress=False, client=client)
     assert (out / "variants" / "007.json").read_text() == "{}\n"
+
+
+def test_perturbing_the_loops_input_is_bad_input(tmp_path):
+    """perturb: {q_CH_cmd: 0.1} ran every variant the same (the controller sets the input):
+    exit 0, nothing perturbed (a probe's finding)."""
+    p = tmp_path / "bad.yaml"
+    p.write_text(yaml.safe_dump({"name": "x", "scenario": str(short2(tmp_path)), "variants": 2,
+                                 "perturb": {"q_CH_cmd": 0.1}}))
+    from pyid.sweep import variant_jobs        # the sweep's first step, before any cluster
+    with pytest.raises(ScenarioError, match=r"'q_CH_cmd' is a signal the scenario maps of CSTR\.fmu"):
+        variant_jobs(load_sweep(p))
