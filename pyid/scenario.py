@@ -14,6 +14,7 @@ from __future__ import annotations
 import difflib
 import math
 import os
+import re
 import typing
 from pathlib import Path
 from typing import Literal, Optional, Union
@@ -62,7 +63,7 @@ class _Strict(BaseModel):
         nested = any(isinstance(t, type) and issubclass(t, BaseModel) for t in ts)   # checks its own
         where = "" if isinstance(v, bool) else None if nested else _bool_at(v)
         if where is not None:
-            raise ValueError(f"a boolean{f' at {where[1:]!r}' if where else ''} (YAML's true/false, "
+            raise ValueError(f"a boolean{f' at {where.lstrip(chr(46))!r}' if where else ''} (YAML's true/false, "
                              "yes/no, on/off) where a number or a name is expected")
         return v
 
@@ -386,9 +387,30 @@ def _known_keys(model_cls, loc) -> list[str]:
     return list(cls.model_fields)
 
 
+# the loc entries pydantic adds for the branches of a Union (float, list[float] ...): not keys
+_UNION_BRANCH = re.compile(r"\A(float|int|str|bool|none|(list|dict|tuple|set|literal|function-\w+|union)\[.*\])\Z")
+
+
+def _union_errors(errors: list) -> list:
+    """One error per key: those of a Union's branches (a value no branch takes, also deeper in
+    a branch: the key is the Union's) merged, their messages joined by '; or '."""
+    merged: dict = {}
+    for err in errors:
+        loc = tuple(err["loc"])
+        cut = next((i for i, p in enumerate(loc) if isinstance(p, str) and _UNION_BRANCH.match(p)), None)
+        loc = loc if cut is None else loc[:cut]
+        if loc in merged and merged[loc]["type"] not in ("extra_forbidden", "missing") and loc:
+            first = merged[loc]
+            if err["msg"] not in first["msg"]:
+                first["msg"] = f"{first['msg']}; or {err['msg']}"
+            continue
+        merged[loc] = {**err, "loc": loc}
+    return list(merged.values())
+
+
 def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
     lines = []
-    for err in exc.errors():
+    for err in _union_errors(exc.errors()):
         loc = tuple(err["loc"])
         key = ".".join(str(p) for p in loc) or "(top level)"
         if err["type"] == "extra_forbidden":
@@ -424,6 +446,10 @@ def _construct_unique_mapping(loader, node, deep=False):
     # the mapping's own keys, each once; the keys a merge (<<: *anchor) brings in yield to them,
     # as YAML says (they were taken for duplicates of the keys that override them)
     seen = {}
+    merges = [k for k, _ in node.value if k.tag == "tag:yaml.org,2002:merge"]
+    if len(merges) > 1:              # the later one silently won; merge a list instead: <<: [*a, *b]
+        raise _DuplicateKey(f"duplicate key '<<' at line {merges[1].start_mark.line + 1} (first given "
+                            f"at line {merges[0].start_mark.line + 1}; merge several with <<: [*a, *b])")
     for key_node, _ in node.value:
         if key_node.tag == "tag:yaml.org,2002:merge":
             continue

@@ -161,6 +161,17 @@ def test_a_yaml_merge_key_whose_keys_are_overridden_is_no_duplicate(tmp_path):
     p.write_text("a: {k: 1, k: 2}\n")
     with pytest.raises(ScenarioError, match="duplicate key 'k' at line 1"):
         read_yaml(p)
+    p.write_text("a: &a {mu: 1.0}\nb: &b {mu: 2.0}\nc:\n  <<: *a\n  <<: *b\n")    # the later won
+    with pytest.raises(ScenarioError, match=r"duplicate key '<<' at line 5 \(first given at line 4"):
+        read_yaml(p)
+    p.write_text("a: &a {mu: 1.0}\nb: &b {mu: 2.0, phi: 3.0}\nc: {<<: [*a, *b]}\n")
+    assert read_yaml(p) == yaml.safe_load(p.read_text())        # as PyYAML merges a list
+    # and errors of a Union's branches are one line: the key's
+    d = paper()
+    d["design"]["observer"] = [[-0.003]]
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario(write(tmp_path, d))
+    assert "\n" not in str(ei.value) and "key 'design.observer': " in str(ei.value)
 
 
 def test_a_setpoint_step_happens_at_the_sample_its_time_is_accepted_for(tmp_path):
