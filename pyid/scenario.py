@@ -148,6 +148,21 @@ class Polynomials(_Strict):
     num: list[float] = Field(min_length=1)
     den: list[float] = Field(min_length=2)
 
+    @model_validator(mode="after")
+    def _strictly_proper(self):
+        """b/a strictly proper with b nonzero (the model the design and identification take;
+        found here, before a run takes its folder)."""
+        num = list(self.num)
+        while len(num) > 1 and num[0] == 0:
+            num.pop(0)
+        if self.den[0] == 0:
+            raise ValueError("den: the first (highest-power) coefficient must be nonzero")
+        if not any(num) or len(num) >= len(self.den):
+            raise ValueError(f"num/den must be strictly proper with num nonzero "
+                             f"(fewer coefficients in num than in den, highest power first), got "
+                             f"num {list(self.num)}, den {list(self.den)}")
+        return self
+
 
 class Linearise(_Strict):
     start_values: dict[str, Union[float, list[float], list[list[float]]]] = Field(default_factory=dict)

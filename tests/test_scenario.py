@@ -189,3 +189,13 @@ def test_a_setpoint_step_happens_at_the_sample_its_time_is_accepted_for(tmp_path
     rec = run_experiment(sc, tmp_path / "o", progress=False)[0].record
     r = np.asarray(rec["r"])
     assert np.flatnonzero(r != 0)[0] == 150
+
+
+@pytest.mark.parametrize("num, den", [([-0.0095, 1.0], [1.0, 0.0047]), ([0.0], [1.0, 0.0047]),
+                                      ([-0.0095], [0.0, 1.0])])
+def test_a_nominal_model_that_is_not_strictly_proper_is_refused_at_load(tmp_path, num, den):
+    """Found at estimation 1's design before, after the run had taken (and emptied) its folder."""
+    d = paper()
+    d["nominal"] = {"polynomials": {"num": num, "den": den}}
+    with pytest.raises(ScenarioError, match=r"key 'nominal\.polynomials': (num/den must be strictly proper|den: the first)"):
+        load_scenario(write(tmp_path, d))
