@@ -383,8 +383,13 @@ class Recorder:
                  writer: str = "process"):
         if writer not in ("process", "inline"):
             raise ValueError(f"Recorder: writer must be 'process' or 'inline', got {writer!r}")
-        if isinstance(columns, str) or not all(isinstance(c, str) for c in columns):
+        if isinstance(columns, str) or not hasattr(columns, "__iter__"):
             raise WiringError(f"Recorder: columns must be a list of signal names, got {columns!r}")
+        columns = list(columns)          # a generator is read once
+        if not all(isinstance(c, str) for c in columns):
+            raise WiringError(f"Recorder: columns must be a list of signal names, got {columns!r}")
+        if path is not None and Path(path).is_dir():
+            raise WiringError(f"Recorder: path {path} is a folder; give the CSV file's path")
         twice = sorted({c for c in columns if list(columns).count(c) > 1 or c in ("k", "t")})
         if twice:       # a frame with two columns of one name: df[name] is then a DataFrame
             raise WiringError(f"Recorder: columns {twice} given twice (k and t are recorded always)")

@@ -769,6 +769,9 @@ class FMUPlant:
     # -- signals -------------------------------------------------------------------------------
     def set_inputs(self, values) -> None:
         """Set the mapped inputs (user units), one value per mapped input, in their order."""
+        if not hasattr(values, "__len__"):
+            raise PlantError(f"{self.path}: set_inputs: give a list of values (one per mapped input "
+                             f"{[s.name for s in self.inputs]}), got {values!r}")
         if len(values) != len(self._in_idx):        # zip() would drop the extra ones silently
             raise PlantError(f"{self.path}: set_inputs: {len(values)} values for the "
                              f"{len(self._in_idx)} mapped inputs {[s.name for s in self.inputs]}")

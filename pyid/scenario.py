@@ -560,6 +560,11 @@ def revalidated(sc: Scenario) -> Scenario:
     """``sc`` validated again, as :func:`load_scenario` validates a file: a Scenario changed
     with ``model_copy(update=...)`` is not (a set-point step off the samples, a horizon that is
     no whole number of samples ran). ScenarioError naming the key."""
+    unknown = sorted(set(vars(sc)) - set(type(sc).model_fields))
+    if unknown:                      # model_copy(update={"bogus": ...}) keeps it, model_dump drops it
+        close = difflib.get_close_matches(unknown[0], list(type(sc).model_fields), n=1)
+        raise ScenarioError(f"{sc.source or sc.name} (as changed by model_copy): unknown key "
+                            f"'{unknown[0]}'" + (f"; did you mean '{close[0]}'?" if close else ""))
     try:
         return Scenario.model_validate({**sc.model_dump(warnings=False), "source": sc.source})
     except ValidationError as exc:

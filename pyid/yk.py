@@ -443,6 +443,8 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
                                   f"one discretise was given), got {type(in_loop).__name__}")
     if isinstance(iterations, bool) or not isinstance(iterations, (int, np.integer)) or iterations < 1:
         raise IdentificationError(f"iterations must be a whole number >= 1, got {iterations!r}")
+    if isinstance(max_halvings, bool) or not isinstance(max_halvings, (int, np.integer)) or max_halvings < 0:
+        raise IdentificationError(f"max_halvings must be a whole number >= 0, got {max_halvings!r}")
     n_coef = poly.degree(model0.a) + poly.degree(model0.b) + 1
     if initial_nR is not None and np.asarray(initial_nR, float).shape != (n_coef,):
         raise IdentificationError(f"initial_nR must have deg a + deg b + 1 = {n_coef} coefficients, got "

@@ -236,10 +236,20 @@ def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
             FMUPlant(fmu, ["q_CH_cmd"], ["T"], start_values={"k": v})
     with pytest.raises(WiringError, match=r"columns \['t', 'u'\] given twice"):
         Recorder(["t", "u", "y", "u"])
+    assert Recorder(c for c in ["n"]).columns == ["k", "t", "n"]        # a generator, read once
+    with pytest.raises(WiringError, match="path .* is a folder"):
+        Recorder(["n"], path=tmp_path)
+    sc = pyid.load_scenario(short)
+    with pytest.raises(ScenarioError, match=r"unknown key 'estimation'; did you mean 'estimations'\?"):
+        pyid.run_experiment(sc.model_copy(update={"estimation": 2}), tmp_path / "o", progress=False)
+    assert not (tmp_path / "o").exists()
     p = FMUPlant(fmu, [Signal("q_CH_cmd", scale=1e-6)], ["T"])
     try:
         for v in ([1.0, 2.0], []):
             with pytest.raises(PlantError, match=rf"set_inputs: {len(v)} values for the 1 mapped inputs"):
+                p.set_inputs(v)
+        for v in (1.5, None):
+            with pytest.raises(PlantError, match="set_inputs: give a list of values"):
                 p.set_inputs(v)
         p.set_inputs([1.6])
     finally:

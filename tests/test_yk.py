@@ -136,7 +136,9 @@ def test_bad_arguments_of_identify_are_one_clear_error_naming_the_argument():
              (dict(Ts=float("nan")), "Ts must be"), (dict(in_loop=None), "in_loop must be the continuous Controller"),
              (dict(in_loop=discretise(CTRL, 1.0)), "got DiscreteController"),
              (dict(iterations=-3), "iterations must be a whole number >= 1"), (dict(iterations=2.5), "iterations"),
-             (dict(initial_nR=[1.0]), "initial_nR must have deg a \\+ deg b \\+ 1 = 2 coefficients")]
+             (dict(initial_nR=[1.0]), "initial_nR must have deg a \\+ deg b \\+ 1 = 2 coefficients"),
+             (dict(max_halvings=-1), "max_halvings must be a whole number >= 0"),
+             (dict(max_halvings=2.5), "max_halvings must be")]
     for change, msg in cases:
         kw = {"iterations": 3, **{k: v for k, v in change.items() if k not in ("Ts", "in_loop")}}
         Ts, ctrl = change.get("Ts", 1.0), change.get("in_loop", CTRL)
