@@ -48,7 +48,7 @@ from . import __version__, interrupt
 from .controller import DiscreteController, discretise
 from .design import Controller
 from .errors import ExportError, PyidError
-from .results import CONTROLLER_FILES, json_numbers, json_text
+from .results import CONTROLLER_FILES, foreign_files, json_numbers, json_text
 
 __all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
            "rebuild_problems", "modelica_source", "modelica_for", "INTERFACE"]
@@ -595,8 +595,7 @@ def export(results_dir, estimation: int | None = None) -> Path:
     if final.is_symlink() or final.exists() and not final.is_dir():
         raise ExportError(f"{final} is not a folder of a pyid export: move it (nothing was changed)")
     if final.is_dir():          # the export replaces the folder: nothing in it but its own files
-        foreign = sorted(e.name for e in os.scandir(final)
-                         if e.is_symlink() or not e.is_file() or e.name not in CONTROLLER_FILES)
+        foreign = foreign_files(final, CONTROLLER_FILES)
         if foreign:
             raise ExportError(f"{final} holds files pyid did not write ({', '.join(foreign[:3])}"
                               f"{', ...' if len(foreign) > 3 else ''}): move them (nothing was changed)")

@@ -150,20 +150,33 @@ def _owned_dir(name: str):
     return next((files for pat, files in _RESULT_DIRS.items() if pat.match(name)), None)
 
 
+def _own_files(e: os.DirEntry):
+    """The names a run or export writes into the sub-folder entry ``e`` (None: ``e`` is not a
+    folder of theirs, a symbolic link included)."""
+    return None if e.is_symlink() or not e.is_dir() else _owned_dir(e.name)
+
+
+def _own_file(e: os.DirEntry) -> bool:
+    """``e`` is a file a run writes at the top of its folder (not a symbolic link)."""
+    return not e.is_symlink() and e.is_file() and (e.name in RESULT_FILES or bool(_RESULT_FIGURES.match(e.name)))
+
+
+def foreign_files(folder, files) -> list[str]:
+    """The entries of ``folder`` that are not plain files named in ``files`` (the user's),
+    sorted."""
+    return sorted(f.name for f in os.scandir(folder)
+                  if f.is_symlink() or not f.is_file() or f.name not in files)
+
+
 def _foreign_entries(d: Path) -> list[str]:
     """Entries of d, and of its sub-folders that a run writes, that no run or export writes
     (the user's files), sorted; those inside a sub-folder as "estimation_1/notes.txt"."""
     out = []
     for e in os.scandir(d):
-        if e.is_symlink():
-            out.append(e.name)
-        elif e.is_file() and (e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name)):
-            continue
-        elif e.is_dir() and _owned_dir(e.name) is not None:
-            files = _owned_dir(e.name)
-            out += [f"{e.name}/{f.name}" for f in os.scandir(e.path)
-                    if f.is_symlink() or not f.is_file() or f.name not in files]
-        else:
+        files = _own_files(e)
+        if files is not None:
+            out += [f"{e.name}/{n}" for n in foreign_files(e.path, files)]
+        elif not _own_file(e):
             out.append(e.name)
     return sorted(out)
 
@@ -204,7 +217,7 @@ class ResultWriter:
     def __init__(self, out_dir: Path, scenario, series: bool = True):
         self.series = bool(series)
         self.requested = Path(out_dir).expanduser()      # "~/x": the home folder's, as on the command line
-        self.dir = Path(out_dir)
+        self.dir = self.requested
         self.scenario = scenario
         self._locked = False
         self._opened_by_start = False
@@ -308,18 +321,19 @@ class ResultWriter:
         marker stay): only its files, by name, and its sub-folders once they are empty; the
         folder was refused before if it held anything else (:func:`_foreign_entries`)."""
         for e in os.scandir(self.dir):
-            if e.name in (LOCK_NAME, MARKER_NAME) or e.is_symlink():
+            if e.name in (LOCK_NAME, MARKER_NAME):
                 continue
-            if e.is_file() and (e.name in RESULT_FILES or _RESULT_FIGURES.match(e.name)):
-                os.unlink(e.path)
-            elif e.is_dir() and _owned_dir(e.name) is not None:
+            files = _own_files(e)
+            if files is not None:
                 for f in os.scandir(e.path):
-                    if f.is_file() and not f.is_symlink() and f.name in _owned_dir(e.name):
+                    if not f.is_symlink() and f.is_file() and f.name in files:
                         os.unlink(f.path)
                 try:
                     os.rmdir(e.path)
                 except OSError:         # not empty: something came in meanwhile, it stays
                     pass
+            elif _own_file(e):
+                os.unlink(e.path)
 
     def close(self) -> None:
         """Give the folder up (remove the lock file). Idempotent."""
