@@ -221,6 +221,14 @@ class Preparation:
         return [c for c in self.setpoints if not c.reachable]
 
 
+def _archive(sc: Scenario) -> FMUArchive:
+    """The scenario's FMU, read (extracted on first use); PlantError naming file and key."""
+    try:
+        return FMUArchive(sc.fmu_path)
+    except PlantError as exc:
+        raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
+
+
 def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:
     """The checks of a scenario against its FMU's model description that need no simulation:
     the mapped variables, the start values (plant and nominal.linearise), the input range
@@ -228,11 +236,7 @@ def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:
     results folder, so that bad input leaves an earlier run's results as they are. PlantError
     naming the file and key."""
     if archive is None:
-        try:
-            archive = FMUArchive(sc.fmu_path)
-        except PlantError as exc:
-            raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
-        with archive:
+        with _archive(sc) as archive:
             return check_scenario(sc, archive)
     inp, out = _signal(sc.plant.input), _signal(sc.plant.output)
     rng = sc.plant.input.range
@@ -516,20 +520,18 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                               f"{type(out_dir).__name__}")
     out_dir = Path(out_dir).expanduser() if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
+    archive = None                   # read once, extracted once: every FMU use of the run shares it
     if not writer._locked:                      # own the folder before anything is written
-        check_scenario(sc)                      # bad input leaves the folder as it is
+        archive = _archive(sc)                  # (nothing extracted yet: nothing to remove)
+        check_scenario(sc, archive)             # bad input leaves the folder as it is
         writer.open()
         writer._opened_by_start = True
     plant = None
-    archive = None
     results = []
     pending = []                     # (position in results, _compare_schemes arguments)
     i, stage = 0, ""
     try:
-        try:
-            archive = FMUArchive(sc.fmu_path)   # extracted once, shared by every FMU use of the run
-        except PlantError as exc:
-            raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
+        archive = archive or _archive(sc)
         writer.phase(0, "operating point")
         prep = prepare(sc, archive)
         model, u_op, steps = prep.nominal, prep.op.u, prep.steps
