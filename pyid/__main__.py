@@ -93,7 +93,7 @@ def cmd_bless(args) -> int:
 
 def cmd_check(args) -> int:
     from .errors import GoldenError
-    from .golden import compare, golden_dir
+    from .golden import _run_status, compare, golden_dir
     sc = load_scenario(args.scenario)
     out = Path(args.out).expanduser() if args.out else sc.output_dir
     gdir = golden_dir(args.golden)
@@ -106,8 +106,7 @@ def cmd_check(args) -> int:
         raise GoldenError(f"--no-run: no results folder {out} to compare (run `pyid check "
                           f"{args.scenario}` without --no-run, or give the run's folder with --out)")
     else:                           # a run that did not finish is no result to compare either
-        st = out / "status.txt"
-        status = st.read_text(errors="replace").strip() if st.is_file() else ""
+        status = _run_status(out)
         if not status.startswith("finished"):
             raise GoldenError(f"--no-run: the run in {out} did not finish (status.txt: "
                               f"{status.splitlines()[0] if status else 'none'}); run `pyid check "

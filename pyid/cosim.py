@@ -390,7 +390,7 @@ class Recorder:
             raise WiringError(f"Recorder: columns must be a list of signal names, got {columns!r}")
         if path is not None and Path(path).is_dir():
             raise WiringError(f"Recorder: path {path} is a folder; give the CSV file's path")
-        twice = sorted({c for c in columns if list(columns).count(c) > 1 or c in ("k", "t")})
+        twice = sorted({c for c in columns if columns.count(c) > 1 or c in ("k", "t")})
         if twice:       # a frame with two columns of one name: df[name] is then a DataFrame
             raise WiringError(f"Recorder: columns {twice} given twice (k and t are recorded always)")
         self.inputs = tuple(columns)

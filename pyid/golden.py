@@ -214,7 +214,7 @@ def _target(root: Path, scenario: str) -> Path:
 
 def _run_status(run_dir: Path) -> str:
     try:
-        return (run_dir / "status.txt").read_text().strip()
+        return (run_dir / "status.txt").read_text(errors="replace").strip()
     except OSError:
         return ""
 
