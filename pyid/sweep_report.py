@@ -11,7 +11,6 @@
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Optional
 
@@ -56,57 +55,46 @@ def _envelope_data(out: Path, table: pd.DataFrame, nominal: Optional[dict]) -> O
     return {"recs": recs, "nominal": nom, "unstable": [n for n in recs if not stable.get(n, True)]}
 
 
-@dataclass
-class EnvelopeFigure:
-    """envelope.png as a matplotlib figure: its two axes (y, u)."""
-    fig: object
-    axes: list
-
-    def fill(self, data: dict) -> None:
-        """Draw ``data``'s bands and curves (:func:`_envelope_data`)."""
-        recs, nom = data["recs"], data["nominal"]
-        ref = nom if nom is not None else next(iter(recs.values()))
-        t = ref["t"]
-        for ax, sig in zip(self.axes, ("y", "u")):
-            if recs:
-                M = np.vstack([np.interp(t, r["t"], r[sig]) for r in recs.values()])
-                ax.fill_between(t, M.min(0), M.max(0), color="tab:blue", alpha=0.2,
-                                label=f"min–max of {len(recs)} variants")
-                ax.fill_between(t, np.percentile(M, 5, 0), np.percentile(M, 95, 0), color="tab:blue",
-                                alpha=0.35, label="5–95 %")
-                for k, n in enumerate(data["unstable"]):
-                    r = recs[n]
-                    ax.plot(r["t"], r[sig], color="tab:red", lw=0.8, label="not stabilised" if k == 0 else None)
-            if nom is not None:
-                ax.plot(nom["t"], nom[sig], color="k", lw=1.2, label="nominal plant")
-            if sig == "y":
-                ax.plot(ref["t"], ref["r"], color="tab:green", lw=1.0, ls="--", label="set point")
-            ax.legend(loc="best", fontsize=8)
-
-
-def _envelope_figure(spec, data: dict) -> EnvelopeFigure:
+def _envelope_figure(spec, data: dict):
+    """envelope.png's figure of ``data`` (:func:`_envelope_data`): axes y and u, the bands of
+    the variants, those not stabilised one by one, the nominal run and the set point."""
     from matplotlib.figure import Figure
     from matplotlib.backends.backend_agg import FigureCanvasAgg
+    recs, nom = data["recs"], data["nominal"]
+    ref = nom if nom is not None else next(iter(recs.values()))
+    t = ref["t"]
     fig = Figure(figsize=(9, 6.5))
     FigureCanvasAgg(fig)
-    axes = list(fig.subplots(2, 1, sharex=True))
-    for ax, lab in zip(axes, ("y (plant output)", "u (plant input)")):
+    axes = fig.subplots(2, 1, sharex=True)
+    for ax, sig, lab in zip(axes, ("y", "u"), ("y (plant output)", "u (plant input)")):
+        if recs:
+            M = np.vstack([np.interp(t, r["t"], r[sig]) for r in recs.values()])
+            ax.fill_between(t, M.min(0), M.max(0), color="tab:blue", alpha=0.2,
+                            label=f"min–max of {len(recs)} variants")
+            ax.fill_between(t, np.percentile(M, 5, 0), np.percentile(M, 95, 0), color="tab:blue",
+                            alpha=0.35, label="5–95 %")
+            for k, n in enumerate(data["unstable"]):
+                r = recs[n]
+                ax.plot(r["t"], r[sig], color="tab:red", lw=0.8, label="not stabilised" if k == 0 else None)
+        if nom is not None:
+            ax.plot(nom["t"], nom[sig], color="k", lw=1.2, label="nominal plant")
+        if sig == "y":
+            ax.plot(ref["t"], ref["r"], color="tab:green", lw=1.0, ls="--", label="set point")
         ax.set_ylabel(lab)
+        ax.legend(loc="best", fontsize=8)
     axes[-1].set_xlabel("t [s] (last estimation's record)")
     fig.suptitle(f"sweep {spec.name}: plant-loop envelope of the last estimation")
     # fixed margins, as tight_layout puts them for these labels: tight_layout drew the
     # figure an extra time
     fig.subplots_adjust(left=0.085, right=0.98, top=0.925, bottom=0.09, hspace=0.08)
-    env = EnvelopeFigure(fig, axes)
-    env.fill(data)
-    return env
+    return fig
 
 
 def _envelope(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict]) -> bool:
     data = _envelope_data(out, table, nominal)
     if data is None:
         return False
-    _envelope_figure(spec, data).fig.savefig(out / "envelope.png", dpi=100)
+    _envelope_figure(spec, data).savefig(out / "envelope.png", dpi=100)
     return True
 
 
@@ -146,24 +134,9 @@ _MARKERS = {"stabilised": ("o", 4, "tab:blue", "stabilised", False),
             "failed": ("v", 7, "tab:red", "failed", True)}
 
 
-@dataclass
-class ScatterFigure:
-    """scatter.png as a matplotlib figure: its panels' lines, one per marker kind."""
-    fig: object
-    lines: dict                      # (metric, parameter) -> {marker kind: Line2D}
-
-    def fill(self, data: dict) -> None:
-        """Set the points of every panel to ``data``'s (:func:`_scatter_data`)."""
-        for key, lines in self.lines.items():
-            for kind, line in lines.items():
-                line.set_data(*data["panels"][key][kind])
-            ax = next(iter(lines.values())).axes
-            ax.relim()
-            ax.autoscale_view()
-
-
-def _scatter_figure(spec, data: dict) -> ScatterFigure:
-    """The figure of ``data``'s layout, its points set to ``data``'s."""
+def _scatter_figure(spec, data: dict):
+    """scatter.png's figure of ``data`` (:func:`_scatter_data`) and its lines: (metric,
+    parameter) -> {marker kind: Line2D}."""
     from matplotlib.figure import Figure
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     params = data["params"]
@@ -178,7 +151,8 @@ def _scatter_figure(spec, data: dict) -> ScatterFigure:
             lines[col, p] = {}
             for kind, (fmt, ms, color, label, edge) in _MARKERS.items():
                 extra = {"transform": ax.get_xaxis_transform()} if edge else {}   # y: axes fraction
-                lines[col, p][kind], = ax.plot([], [], fmt, ms=ms, color=color, label=label, **extra)
+                lines[col, p][kind], = ax.plot(*data["panels"][col, p][kind], fmt, ms=ms, color=color,
+                                               label=label, **extra)
             if not data["panels"][col, p]["finite"]:
                 ax.set_yticks([])
                 ax.text(0.5, 0.5, "no finite value", ha="center", va="center", transform=ax.transAxes,
@@ -195,16 +169,14 @@ def _scatter_figure(spec, data: dict) -> ScatterFigure:
     # fixed margins (the panels' labels are short): tight_layout drew the figure twice
     fig.subplots_adjust(left=0.95 / width, right=1 - 0.15 / width, top=0.93, bottom=0.13,
                         wspace=0.32, hspace=0.3)
-    sc = ScatterFigure(fig, lines)
-    sc.fill(data)
-    return sc
+    return fig, lines
 
 
 def _scatter(out: Path, spec, table: pd.DataFrame) -> bool:
     data = _scatter_data(spec, table)
     if data is None:
         return False
-    _scatter_figure(spec, data).fig.savefig(out / "scatter.png", dpi=100)
+    _scatter_figure(spec, data)[0].savefig(out / "scatter.png", dpi=100)
     return True
 
 

@@ -29,9 +29,9 @@ def table(n=8, failed=(5,), unstable=(2,), never_settled=(3,)):
 
 def test_each_point_of_the_scatter_is_its_variants_value_in_its_kind():
     t = table()
-    sc = sr._scatter_figure(SPEC, sr._scatter_data(SPEC, t))
-    assert set(sc.lines) == {(m, p) for m, _ in sr.METRICS for p in ("param_k", "param_alpha")}
-    for (metric, p), lines in sc.lines.items():
+    _, lines_of = sr._scatter_figure(SPEC, sr._scatter_data(SPEC, t))
+    assert set(lines_of) == {(m, p) for m, _ in sr.METRICS for p in ("param_k", "param_alpha")}
+    for (metric, p), lines in lines_of.items():
         got = {kind: [tuple(map(float, xy)) for xy in zip(*line.get_data())] for kind, line in lines.items()}
         want = {"stabilised": [], "not stabilised": [], "inf": [], "failed": []}
         for r in t.itertuples():
@@ -44,8 +44,8 @@ def test_each_point_of_the_scatter_is_its_variants_value_in_its_kind():
                 want["stabilised" if r.stable else "not stabilised"].append((x, v))
         assert got == want, (metric, p)
     # the never-settled variant is an inf only in the settling time
-    assert len(sc.lines["settling_time_s", "param_k"]["inf"].get_xdata()) == 1
-    assert len(sc.lines["overshoot_pct", "param_k"]["inf"].get_xdata()) == 0
+    assert len(lines_of["settling_time_s", "param_k"]["inf"].get_xdata()) == 1
+    assert len(lines_of["overshoot_pct", "param_k"]["inf"].get_xdata()) == 0
 
 
 def _records(out, t, nominal=True):
@@ -70,12 +70,12 @@ REC = SimpleNamespace(**{**vars(SPEC), "records": True})
 def test_the_envelope_bands_are_the_variants_min_max_and_the_unstable_one_is_drawn_alone(tmp_path):
     t = table()
     nominal = _records(tmp_path, t)
-    env = sr._envelope_figure(REC, sr._envelope_data(tmp_path, t, nominal))
+    fig = sr._envelope_figure(REC, sr._envelope_data(tmp_path, t, nominal))
     ran = [r.variant for r in t.itertuples() if r.status == "ok"]
     tt = np.linspace(0, 3000, 400)
     ys = np.array([10 * (1 + 0.1 * i) * (1 - np.exp(-tt / 400)) + (0 if i != 2 else 3 * np.sin(tt / 50))
                    for i in ran])
-    y_ax = env.axes[0]
+    y_ax = fig.axes[0]
     band = y_ax.collections[0].get_paths()[0].vertices     # fill_between: the lower edge, then the upper
     assert np.allclose(band[1:401, 1], ys.min(0)) and np.allclose(band[402:802, 1][::-1], ys.max(0))
     assert f"min–max of {len(ran)} variants" == y_ax.collections[0].get_label()
