@@ -95,6 +95,20 @@ def _unit(sc, spec) -> str:
     return ""
 
 
+def _units_note(sc) -> dict:
+    """``{"units_note": ...}`` when a signal's user unit is unknown (the scenario declares no
+    ``unit`` and maps the FMU's variable by a scale or an offset): the note says what the
+    controller's numbers are then, and which key to set; else nothing."""
+    notes = []
+    for sig, spec, key in (("y", sc.plant.output, "plant.output.unit"), ("u", sc.plant.input, "plant.input.unit")):
+        if _unit(sc, spec):
+            continue
+        fu = _fmu_unit(sc.fmu_path, spec.name)
+        notes.append(f"{sig}: unit unknown (the scenario sets no {key}); {sig} = (FMU variable "
+                     f"'{spec.name}'{f' [{fu}]' if fu else ''} - offset {spec.offset:g}) / scale {spec.scale:g}")
+    return {"units_note": "; ".join(notes)} if notes else {}
+
+
 def _signal_dict(sc, spec) -> dict:
     """How a controller signal (the scenario's user units) maps to the plant FMU's variable; for
     an element ``x[i]`` of an FMI 3 array, the array and the element's (1-based) index too."""
@@ -157,6 +171,7 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
                   "input": sc.plant.input.name, "output": sc.plant.output.name,
                   "signals": {"u": _signal_dict(sc, sc.plant.input), "y": _signal_dict(sc, sc.plant.output)}},
         "units": {"y": _unit(sc, sc.plant.output), "u": _unit(sc, sc.plant.input)},
+        **_units_note(sc),
         "Ts": float(sc.sampling_time), "steps": int(sc.steps),
         "y_op": float(sc.operating_point.y), "u_op": float(u_op),
         "range": [float(x) for x in sc.plant.input.range],
@@ -361,7 +376,7 @@ def _provenance(info: dict, rec: dict) -> list[str]:
             f"sha256 {sc.get('sha256') or 'unknown'})",
             f"estimation {info['estimation']}: {info['role']}",
             f"designed from {info['designed_from']}: G(s) = ({_vec(dm['b'])}) / ({_vec(dm['a'])})",
-            f"pyid {__version__}"]
+            f"pyid {__version__}"] + ([rec["units_note"]] if rec.get("units_note") else [])
 
 
 def modelica_source(info: dict, rec: dict, dc: DiscreteController, N, P, A) -> str:
@@ -539,6 +554,7 @@ def _controller_json(info: dict, rec: dict, dc, N, P, A, dropped: float) -> dict
         "estimation": info["estimation"], "role": info["role"],
         "Ts": rec["Ts"], "units": {"r": rec["units"]["y"], "y": rec["units"]["y"], "u": rec["units"]["u"],
                                    "time": "s"},
+        **({"units_note": rec["units_note"]} if rec.get("units_note") else {}),
         "plant_signals": _plant_signals(rec),
         "operating_point": {"u_op": rec["u_op"], "y_op": rec["y_op"]},
         "limits": {"u_min": lo, "u_max": hi, "u_min_deviation": dlo, "u_max_deviation": dhi},

@@ -10,8 +10,8 @@ description: |
   the steady-state search.
 plant:
   fmu: ../fmus/ReactorSteadyInit.fmu
-  input: {name: F_cool, scale: 0.06, range: [0.0, 2.33]}      # cm^3/s -> l/min
-  output: {name: theta, offset: -273.15}                        # K -> degC
+  input: {name: F_cool, scale: 0.06, range: [0.0, 2.33], unit: cm3/s}    # cm^3/s -> l/min
+  output: {name: theta, offset: -273.15, unit: K}               # K -> degC
   monitor:
     - {name: F_applied, scale: 0.06}
 operating_point:

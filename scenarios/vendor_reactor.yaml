@@ -8,8 +8,8 @@ description: |
   first-order step-test model (K = -2.5 K/(cm^3/s), tau = 250 s).
 plant:
   fmu: ../fmus/vendor/ReactorVendor.fmu
-  input: {name: Fc_set, scale: 0.06, range: [0.0, 2.33]}     # cm^3/s -> l/min
-  output: {name: TR, offset: -273.15}                          # K -> degC
+  input: {name: Fc_set, scale: 0.06, range: [0.0, 2.33], unit: cm3/s}   # cm^3/s -> l/min
+  output: {name: TR, offset: -273.15, unit: K}                 # K -> degC
   monitor:
     - {name: Fc, scale: 0.06}
 operating_point:

@@ -488,6 +488,8 @@ def test_a_plant_in_other_units_is_driven_from_controller_json_alone(tmp_path):
     sig = json.loads((ctrl / "controller.json").read_text())["plant_signals"]
     assert (sig["y"]["fmu_variable"], sig["y"]["scale"], sig["y"]["offset"]) == ("TR", 1.0, -273.15)
     assert (sig["u"]["fmu_variable"], sig["u"]["scale"], sig["u"]["offset"]) == ("Fc_set", 0.06, 0.0)
+    cj = json.loads((ctrl / "controller.json").read_text())
+    assert cj["units"] == {"r": "K", "y": "K", "u": "cm3/s", "time": "s"} and "units_note" not in cj
     df, r, noise = _record(sc, out, 1)
     y, u = fmu_only_loop(sc.fmu_path, ctrl / CTRL["2"], r, noise, sc.sampling_time, sc.plant.tolerance,
                          tmp_path)
@@ -525,3 +527,68 @@ def test_plant_signals_of_an_fmi3_array_element_name_the_array_and_index(tmp_pat
     for key, var in (("u", "u"), ("y", "y")):
         assert sig[key]["fmu_variable"] == f"{var}[1]" and sig[key]["fmu_array"] == var in names
         assert sig[key]["fmu_index"] == 1 and "whole array" in sig[key]["array_note"]
+
+
+def test_an_undeclared_unit_of_a_scaled_signal_is_said_to_be_unknown(tmp_path):
+    """A scenario that maps the FMU's variables by a scale or an offset and declares no unit:
+    the user unit cannot be known (K - 273.15 is degC, but a scale says nothing of a name), so
+    controllers.json, controller.json and the exported sources say so, name the key to set and
+    how y and u relate to the FMU's variables, instead of an empty unit alone (a probe's find:
+    only scale and offset then said what the controller's numbers were)."""
+    from pyid.export import _units_note
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "vendor_reactor.yaml").read_text())
+    d["plant"]["fmu"] = str((ROOT / "scenarios" / d["plant"]["fmu"]).resolve())
+    for k in ("input", "output"):
+        d["plant"][k].pop("unit")
+    p = tmp_path / "vendor.yaml"
+    p.write_text(yaml.safe_dump(d))
+    sc = load_scenario(p)
+    note = _units_note(sc)["units_note"]
+    assert note.startswith("y: unit unknown (the scenario sets no plant.output.unit); y = (FMU variable 'TR'")
+    assert "- offset -273.15) / scale 1" in note
+    assert "u: unit unknown (the scenario sets no plant.input.unit); u = (FMU variable 'Fc_set'" in note
+    assert "/ scale 0.06" in note
+    d["plant"]["output"]["unit"] = "K"          # one declared: the note is the other's alone
+    p.write_text(yaml.safe_dump(d))
+    note = _units_note(load_scenario(p))["units_note"]
+    assert note.startswith("u: ") and "y:" not in note
+    d["plant"]["input"]["unit"] = "cm3/s"
+    p.write_text(yaml.safe_dump(d))
+    assert _units_note(load_scenario(p)) == {}
+
+
+def test_the_units_note_reaches_controller_json_and_the_sources(tmp_path):
+    """controllers.json's units_note (an unknown unit) is carried into the exported
+    controller.json and the provenance of Controller.mo and the controller FMUs' C source."""
+    from pyid.design import lq_design
+    from pyid.export import RECORD, RECORD_FORMAT, _controller_dict, export
+    a, b = [1.0, 0.05], [0.0, 0.002]
+    ctrl = lq_design(a, b, 1.0, 1e3, -0.03)
+    note = "y: unit unknown (the scenario sets no plant.output.unit); y = (FMU variable 'T' - offset 5) / scale 2"
+    rec = {"format": RECORD_FORMAT, "scenario": {"name": "synthetic", "description": "", "file": None,
+                                                  "sha256": None},
+           "plant": {"fmu": None, "fmu_sha256": None, "input": "q", "output": "T"},
+           "units": {"y": "", "u": "kW"}, "units_note": note, "Ts": 2.5, "steps": 100, "y_op": 50.0,
+           "u_op": 3.0, "range": [0.0, 10.0], "setpoint": [[0.0, 50.0], [10.0, 51.0]],
+           "step": {"r0": 0.0, "r1": 1.0, "t_step": 10.0},
+           "design": {"mu": 1.0, "phi": 1e3, "observer": -0.03, "rule": "fixed", "factor": 1.5,
+                      "max_overshoot_pct": 0.5},
+           "estimations": [{"index": 1, "controller": _controller_dict(ctrl), "design_model": {"a": a, "b": b},
+                            "model": {"a": a, "b": b}, "predicted_overshoot_pct": 0.0,
+                            "predicted_settling_s": 0.0}],
+           "versions": {}}
+    (tmp_path / RECORD).write_text(json.dumps(rec))
+    d = export(tmp_path, 1)
+    exp = json.loads((d / "controller.json").read_text())
+    assert exp["units_note"] == note and exp["units"]["y"] == "" and exp["units"]["u"] == "kW"
+    assert f"  // {note}\n" in (d / "Controller.mo").read_text()
+    import zipfile
+    for fmi in ("2", "3"):
+        with zipfile.ZipFile(d / CTRL[fmi]) as z:
+            assert f" * {note}\n" in z.read("sources/controller.c").decode()
+    del rec["units_note"]                       # an older record, or every unit known: no note
+    (tmp_path / RECORD).write_text(json.dumps(rec))
+    d = export(tmp_path, 1)
+    assert "units_note" not in json.loads((d / "controller.json").read_text())
+    assert "unit unknown" not in (d / "Controller.mo").read_text()
