@@ -218,12 +218,19 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
     obs = np.full(n, float(observer)) if np.ndim(observer) == 0 else np.asarray(observer, float)
     if obs.size != n or np.any(obs >= 0) or np.any(~np.isfinite(obs)):
         raise DesignError(f"observer needs {n} real negative roots, got {observer}")
+    rho = float(phi) / float(mu)
+    if not (np.isfinite(rho) and 1e-290 <= rho <= 1e290):
+        raise DesignError(f"weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone, and "
+                          "this ratio is beyond a double's range (1e-290 <= phi/mu <= 1e290)")
     sa = poly.mul([1.0, 0.0], a)
     try:
-        d = _lq_poles(sa, b, float(mu), float(phi))
-        m1 = poly.from_roots(obs)
-        p_tilde, q = poly.diophantine(sa, b, poly.mul(m1, d / d[0]), n, n, monic_x=True)
-    except poly.PolynomialError as exc:
+        with np.errstate(all="ignore"):      # an overflow is reported as the DesignError below
+            d = _lq_poles(sa, b, float(mu), float(phi))
+            if not np.all(np.isfinite(d)):
+                raise poly.PolynomialError(f"the spectral factor overflows (mu={mu:g}, phi={phi:g})")
+            m1 = poly.from_roots(obs)
+            p_tilde, q = poly.diophantine(sa, b, poly.mul(m1, d / d[0]), n, n, monic_x=True)
+    except (poly.PolynomialError, np.linalg.LinAlgError, ValueError) as exc:
         raise DesignError(f"LQ design failed for a={a}, b={b}: {exc}") from exc
     ctrl = Controller(p=poly.mul([1.0, 0.0], p_tilde), q=q, m1=m1, m2=d / d[0],
                       mu=float(mu), phi=float(phi), observer=tuple(obs))

@@ -258,6 +258,14 @@ def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:
             check()
         except PlantError as exc:
             raise PlantError(f"{src}: {key}: {exc}") from exc
+    if sc.nominal.polynomials is not None:      # the first design needs no simulation: made here
+        model = Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num)
+        try:
+            from .design import lq_design
+            lq_design(model.a, model.b, sc.design.mu, sc.design.phi, sc.design.observer)
+        except DesignError as exc:
+            raise ExperimentError(f"{src}: design (mu, phi, observer): the first controller cannot be "
+                                  f"designed from nominal.polynomials: {exc}") from exc
 
 
 def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:

@@ -192,6 +192,16 @@ class DesignSpec(_Strict):
     observer: Union[float, list[float]]
     redesign: RedesignSpec = Field(default_factory=RedesignSpec)
 
+    @model_validator(mode="after")
+    def _weight_ratio(self):
+        """The LQ design depends on phi/mu alone; a ratio a double cannot hold (phi: 1e300 with
+        mu: 1e-300) fails every design, found here, before a run takes its folder."""
+        rho = self.phi / self.mu
+        if not (math.isfinite(rho) and 1e-290 <= rho <= 1e290):
+            raise ValueError(f"phi/mu = {self.phi:g}/{self.mu:g} is beyond the range of a double's "
+                             "ratio (the design needs 1e-290 <= phi/mu <= 1e290; it depends on the ratio alone)")
+        return self
+
 
 class IdentificationSpec(_Strict):
     iterations: int = Field(10, ge=1, le=1000)

@@ -1,4 +1,6 @@
 """LQ design: Bezout identity, factors, and agreement with python-control's lqr."""
+import re
+
 import control
 import numpy as np
 import pytest
@@ -103,3 +105,20 @@ def test_lq_poles_a_million_times_slower_than_the_plant_are_not_taken_for_imagin
     C = lq_design(np.poly([-1.0, -1e-7]), [2e-7], mu=1e-3, phi=1e8, observer=-1.0)
     slow = np.roots(C.m2)[np.abs(np.roots(C.m2)) < 1e-3]
     assert slow.size == 2 and np.all(slow.real < -0.5 * np.abs(slow))     # damping about 0.7
+
+
+@pytest.mark.filterwarnings("error")
+def test_weights_whose_ratio_no_double_holds_are_a_design_error_without_warnings():
+    """phi: 1e300 with mu: 1e-300 overflowed inside numpy's roots: a LinAlgError (not a
+    DesignError) and RuntimeWarnings on stderr. The design depends on phi/mu alone: equal
+    extreme weights design as (1, 1), a ratio beyond a double's range is named."""
+    a, b = [1.0, 0.01], [0.002]
+    ref = lq_design(a, b, 1.0, 1.0, -0.03)
+    for w in (1e-300, 1e300):
+        c = lq_design(a, b, w, w, -0.03)
+        assert np.allclose(c.q, ref.q, rtol=1e-12) and np.allclose(c.p, ref.p, rtol=1e-12)
+    for mu, phi in ((1e-300, 1e300), (1e300, 1e-300), (1e-150, 1e150)):
+        with pytest.raises(DesignError, match=re.escape(f"weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone")):
+            lq_design(a, b, mu, phi, -0.03)
+    with pytest.raises(DesignError, match="LQ design failed for"):     # representable, but
+        lq_design(a, b, 1e-100, 1e100, -0.03)                           # b b~ is lost in rounding

@@ -339,10 +339,18 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
     for bad, says in (({"plant__start_values": {"kk": 1.0}}, "plant.start_values: .*'kk' not found"),
                       ({"nominal__linearise__start_values": {"k": [1.0, 2.0]}},
                        "nominal.linearise.start_values: .*'k' has 2 values"),
-                      ({"design__observer": 0.5}, "design.observer: the observer factor m1 needs 1 negative")):
-        sc = yaml.safe_load(doc(output__dir=str(d), **bad))
+                      ({"design__observer": 0.5}, "design.observer: the observer factor m1 needs 1 negative"),
+                      # a weight ratio beyond a double's, and weights no design of the given
+                      # nominal model can meet: found before the first design, not at it
+                      ({"design__phi": 1e300, "design__mu": 1e-300}, "key 'design': phi/mu = 1e\\+300/1e-300 is beyond"),
+                      ({"design__phi": 1e100, "design__mu": 1e-100, "polynomials": True},
+                       "design \\(mu, phi, observer\\): the first controller cannot be designed from "
+                       "nominal.polynomials: LQ design failed")):
+        sc = yaml.safe_load(doc(output__dir=str(d), **{k: v for k, v in bad.items() if k != "polynomials"}))
         if "nominal__linearise__start_values" in bad:
             sc["nominal"] = {"linearise": {"start_values": bad["nominal__linearise__start_values"]}}
+        if "polynomials" in bad:
+            sc["nominal"] = {"polynomials": {"num": [-0.0066], "den": [1.0, 0.0033]}}
         out = cli("run", scenario_file(tmp_path, yaml.safe_dump(sc)), "--quiet")
         assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
         assert re.search(says, out.stderr), out.stderr
