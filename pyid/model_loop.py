@@ -115,30 +115,35 @@ def simulate_loop(a, b, ctrl: DiscreteController, r, Ts: float, noise=None) -> L
     schur = scipy.linalg.schur(A, output="real")     # one Schur form for every stretch
     y, u = np.empty(N), np.empty(N)
     k, x0, window = 0, None, N
-    while k < N:
-        stop = min(N, k + window)
-        X = simulate_states(A, B, v[k:stop], x0, schur)
-        y_lin, u_lin = X[:, :n_p] @ C, X[:, n_p:] @ Cc
-        bad = np.flatnonzero((u_lin > ctrl.u_max) | (u_lin < ctrl.u_min))
-        end = stop if not bad.size else k + int(bad[0])
-        y[k:end], u[k:end] = y_lin[:end - k], u_lin[:end - k]
-        if end == N:
-            break
-        if not bad.size:                 # the window ended inside the range: the next one
-            x0 = A @ X[-1] + B * v[stop - 1]
-            k, window = stop, 2 * window
-            continue
-        x = X[end - k, :n_p].copy()
-        ctrl.x = X[end - k, n_p:].tolist()
-        inside = 0
-        k = end
-        while k < N and inside < RESUME_AFTER:
-            y[k] = C @ x
-            u_k, v_k = ctrl.output()
-            u[k] = v_k
-            ctrl.advance(r[k] - (y[k] + noise[k]), v_k)
-            inside = inside + 1 if u_k == v_k else 0
-            x = Phi @ x + Gam * u[k]
-            k += 1
-        x0, window = np.concatenate([x, ctrl.x]), RESUME_WINDOW
+    # an unstable loop's linear stretch grows past the valve range and on to overflow; only the
+    # samples before its first out-of-range u are kept, so the overflow is no warning, and a NaN
+    # u (inf - inf) counts as out of range, never as inside it. A model loop that diverges even
+    # with the valve saturated ends in y = inf, its result (its loop gap is then inf)
+    with np.errstate(over="ignore", invalid="ignore"):
+        while k < N:
+            stop = min(N, k + window)
+            X = simulate_states(A, B, v[k:stop], x0, schur)
+            y_lin, u_lin = X[:, :n_p] @ C, X[:, n_p:] @ Cc
+            bad = np.flatnonzero(~((u_lin <= ctrl.u_max) & (u_lin >= ctrl.u_min)))
+            end = stop if not bad.size else k + int(bad[0])
+            y[k:end], u[k:end] = y_lin[:end - k], u_lin[:end - k]
+            if end == N:
+                break
+            if not bad.size:                 # the window ended inside the range: the next one
+                x0 = A @ X[-1] + B * v[stop - 1]
+                k, window = stop, 2 * window
+                continue
+            x = X[end - k, :n_p].copy()
+            ctrl.x = X[end - k, n_p:].tolist()
+            inside = 0
+            k = end
+            while k < N and inside < RESUME_AFTER:
+                y[k] = C @ x
+                u_k, v_k = ctrl.output()
+                u[k] = v_k
+                ctrl.advance(r[k] - (y[k] + noise[k]), v_k)
+                inside = inside + 1 if u_k == v_k else 0
+                x = Phi @ x + Gam * u[k]
+                k += 1
+            x0, window = np.concatenate([x, ctrl.x]), RESUME_WINDOW
     return LoopRecord(np.arange(N) * Ts, r, y, y + noise, u)

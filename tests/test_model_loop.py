@@ -58,3 +58,32 @@ def test_many_saturated_stretches_cost_linear_work(monkeypatch):
     y, u = stepwise(discretise(CTRL, 1.0, *limits), r, np.zeros(r.size))
     assert len(done) > 80 and sum(done) - r.size <= 2 * r.size     # 80 stretches, ~linear work
     assert np.max(np.abs(rec.u - u)) < 1e-9
+
+
+@pytest.mark.filterwarnings("error")
+def test_a_loop_the_controller_destabilises_is_the_stepwise_loop_without_warnings():
+    """A model of the wrong sign under the controller: its linear stretch grows without bound
+    (the record-long vectorised stretch overflowed and numpy's RuntimeWarnings reached the
+    user's stderr, from the comparison's loop gaps). The samples kept are those before u leaves
+    the valve range, so the loop is still the step-by-step one, with and without a valve that
+    holds it."""
+    global A, B
+    keep = A, B
+    A, B = [1, 1 / 300], [2 / 300]                # the sign flipped: a positive feedback loop
+    try:
+        r = np.where(np.arange(6000) >= 100, 3.0, 0.0)
+        rec = simulate_loop(A, B, discretise(CTRL, 1.0, -0.3, 0.3), r, 1.0)
+        y, u = stepwise(discretise(CTRL, 1.0, -0.3, 0.3), r, np.zeros(r.size))
+        assert np.all(np.isfinite(rec.y)) and np.max(np.abs(rec.y - y)) < 1e-9 * np.max(np.abs(y))
+        assert np.array_equal(rec.u, u) and set(np.round(u[200:], 12)) <= {-0.3, 0.3}
+        # no valve: the loop diverges, past a double's range within the record; it is the
+        # step-by-step loop as long as that is finite
+        r = np.where(np.arange(40000) >= 100, 3.0, 0.0)
+        with np.errstate(over="ignore", invalid="ignore"):
+            y, u = stepwise(discretise(CTRL, 1.0, -np.inf, np.inf), r, np.zeros(r.size))
+        rec = simulate_loop(A, B, discretise(CTRL, 1.0, -np.inf, np.inf), r, 1.0)
+        fin = np.isfinite(y) & (np.abs(y) < 1e100)
+        assert fin.sum() > 5000 and not np.all(np.isfinite(rec.y))
+        assert np.allclose(rec.y[fin], y[fin], rtol=1e-6, atol=1e-9)
+    finally:
+        A, B = keep
