@@ -581,14 +581,22 @@ def test_sigint_during_cosimulation(tmp_path):
 
 
 @pytest.mark.parametrize("sig,code,estimation,phase,updates", [
-    (signal.SIGTERM, 143, 2, "redesign", {"estimations": 2}),
+    # a 20000 s record: the redesign's predictions take about 0.2 s (75 ms at 1500 s, which a
+    # loaded machine's polling missed once: the signal landed in the next co-simulation)
+    (signal.SIGTERM, 143, 2, "redesign", {"estimations": 2, "horizon": 20000.0}),
     (signal.SIGINT, 130, 1, "report", {}),
 ])
 def test_signal_during_redesign_and_report(tmp_path, sig, code, estimation, phase, updates):
-    p, d, err = _stop_during(tmp_path, sig, phase, estimation=estimation, **updates)
-    assert p.returncode == code, err
     name = signal.Signals(sig).name
-    assert status(d).strip() == f"interrupted at estimation {estimation}, {phase} ({name})"
+    for attempt in range(3):        # the phase is short: a signal that lands after it, again
+        (tmp_path / str(attempt)).mkdir()
+        p, d, err = _stop_during(tmp_path / str(attempt), sig, phase, estimation=estimation, **updates)
+        assert p.returncode == code, err
+        st = status(d).strip()
+        assert re.fullmatch(f"interrupted at estimation [12], [a-z( )-]+ \\({name}\\)", st), st
+        if st == f"interrupted at estimation {estimation}, {phase} ({name})":
+            break
+    assert st == f"interrupted at estimation {estimation}, {phase} ({name})"
     s = pd.read_csv(d / "summary.csv")
     assert list(s["estimation"]) == list(range(1, len(s) + 1)) and len(s) == 1
     assert not (d / LOCK_NAME).exists() and "Traceback" not in err
