@@ -70,6 +70,8 @@ CONNECT_TIMEOUT_S = 5.0          # an unreachable scheduler is an error after th
 WORKER_WAIT_S = 60.0             # an external scheduler without workers: error after this
 SCHEDULER_TIMEOUT_S = 30.0       # a scheduler that does not answer for this long is lost
 CLEANUP_TIMEOUT_S = 10.0         # the plugin's removal at the end waits at most this
+ENV_CHECK_TIMEOUT_S = 30.0       # a worker that does not answer the environment check in this
+                                 # long is named, and the sweep does not start
 MAX_RECORD_BYTES = 8 * 2 ** 20   # compressed record of one variant (after decimation)
 PACKAGES = ("pyid", "fmpy", "numpy", "scipy", "dask", "distributed", "cloudpickle")
 
@@ -421,16 +423,56 @@ def check_environment(client, workers=None) -> list[str]:
     others = {}
     if workers is None:
         try:
-            others["scheduler " + client.scheduler.address] = client.run_on_scheduler(probe, PACKAGES)
+            others["scheduler " + client.scheduler.address] = _bounded(
+                lambda: client.run_on_scheduler(probe, PACKAGES), SCHEDULER_TIMEOUT_S,
+                "the environment check")
+        except SchedulerLost:
+            raise
         except Exception as exc:
             others["scheduler " + str(client.scheduler.address)] = exc
-    res = client.run(probe, PACKAGES, workers=workers, on_error="return")
+    try:
+        res = _bounded(lambda: client.run(probe, PACKAGES, workers=workers, on_error="return"),
+                       ENV_CHECK_TIMEOUT_S, "the environment check")
+    except SchedulerLost:
+        # one worker that does not answer (stopped, hung in a call that holds its event loop)
+        # held the whole check, and the sweep, for good: each is asked alone, and those that
+        # still do not answer are named
+        hung = _silent_workers(client, probe, workers)
+        if not hung:
+            raise
+        raise SweepError(f"sweep: {len(hung)} worker(s) did not answer the environment check within "
+                         f"{ENV_CHECK_TIMEOUT_S:g} s (stopped, hung or overloaded): "
+                         + ", ".join(hung[:5]) + (" ..." if len(hung) > 5 else "")
+                         + "; restart them or remove them from the cluster") from None
     for addr, v in sorted(res.items()):
         others[f"worker {addr}"] = v
     problems = compare_versions(mine, others)
     if problems:
         raise SweepError("sweep: environment differs from the client's: " + "; ".join(problems))
     return sorted(res)
+
+
+def _silent_workers(client, probe, workers=None) -> list[str]:
+    """The workers (of ``workers``, default all) that do not answer the probe, each asked in a
+    thread of its own, within ENV_CHECK_TIMEOUT_S together; sorted."""
+    if workers is None:
+        workers = list(_scheduler_info(client)["workers"])
+    answered: set = set()
+
+    def ask(addr):
+        try:
+            client.run(probe, PACKAGES, workers=[addr], on_error="return")
+        except Exception:           # an error is an answer: the check itself reports it
+            pass
+        answered.add(addr)
+    threads = [threading.Thread(target=ask, args=(a,), daemon=True, name="pyid-env-check")
+               for a in workers]
+    for t in threads:
+        t.start()
+    deadline = time.monotonic() + ENV_CHECK_TIMEOUT_S
+    for t in threads:
+        t.join(max(0.0, deadline - time.monotonic()))
+    return sorted(set(workers) - answered)
 
 
 # -- cluster ---------------------------------------------------------------------------------
@@ -1027,8 +1069,9 @@ def _check_late(client, new: list, checked: set) -> None:
         checked.update(new)
     except SweepError as exc:
         print(f"warning: {exc}; retiring those workers", file=sys.stderr)
-        try:
-            client.retire_workers(workers=new, close_workers=True)
+        try:                  # bounded: a hung worker may not answer its retirement either
+            _bounded(lambda: client.retire_workers(workers=new, close_workers=True),
+                     CLEANUP_TIMEOUT_S, "the retirement of workers")
         except Exception:
             pass
         checked.update(new)

@@ -376,3 +376,39 @@ def test_a_frozen_scheduler_is_lost_after_the_timeout_not_waited_for_forever(tmp
     assert "the connection to the Dask scheduler was lost" in msg and "did not answer" in msg, msg
     assert took < 90 and (out / "sweep_summary.csv").is_file()
     assert "**Interrupted** by the loss of the scheduler" in (out / "report.md").read_text()
+
+
+def test_a_stopped_worker_is_named_by_the_environment_check_not_waited_for(tmp_path, monkeypatch):
+    """A worker that does not answer (SIGSTOP here: its connections stay open) held the
+    environment check, and with it the sweep, for good. The check is bounded
+    (ENV_CHECK_TIMEOUT_S, 2 s here): one SweepError line naming that worker alone, before any
+    variant is submitted, nothing written; once it answers again the sweep runs."""
+    from pyid import sweep
+    from pyid.errors import SweepError
+    from pyid.sweep import load_sweep, run_sweep
+    monkeypatch.setattr(sweep, "ENV_CHECK_TIMEOUT_S", 2.0)
+    c = Cluster(tmp_path / "c")
+    out = tmp_path / "out"
+    sweep_path = write_sweep(tmp_path / "sweeps", "stopped2", 2, records=False)
+    try:
+        c.start_scheduler()
+        c.start_worker("w0")
+        c.start_worker("w1")
+        addr = wait_workers(c.address, ["w0", "w1"])
+        monkeypatch.setenv("PYID_DASK_SCHEDULER", c.address)
+        os.kill(c.procs["w1"].pid, signal.SIGSTOP)
+        t0 = time.monotonic()
+        with pytest.raises(SweepError) as ei:
+            run_sweep(load_sweep(sweep_path), out, progress=False)
+        took = time.monotonic() - t0
+        msg = str(ei.value)
+        assert msg == (f"sweep: 1 worker(s) did not answer the environment check within 2 s (stopped, "
+                       f"hung or overloaded): {addr['w1']}; restart them or remove them from the cluster"), msg
+        assert took < 30 and not out.exists()
+        os.kill(c.procs["w1"].pid, signal.SIGCONT)
+        table = run_sweep(load_sweep(sweep_path), out, progress=False)
+        assert list(table["status"]) == ["ok", "ok"]
+    finally:
+        if c.procs.get("w1") and c.procs["w1"].poll() is None:
+            os.kill(c.procs["w1"].pid, signal.SIGCONT)
+        c.stop()
