@@ -569,10 +569,19 @@ def _client(spec: SweepSpec, workers: int | None = None):
     address, origin = scheduler_address(spec)
     if address:
         client = _connect(address, origin)
-        try:
-            client.wait_for_workers(1, timeout=WORKER_WAIT_S)
-        except (TimeoutError, OSError) as exc:
-            client.close()
+        try:                         # bounded: a frozen scheduler would hold the wait for good
+            _bounded(lambda: client.wait_for_workers(1, timeout=WORKER_WAIT_S), WORKER_WAIT_S + 10.0,
+                     "the wait for workers")
+        except Exception as exc:
+            # a scheduler killed or frozen during the wait was reported as "no worker joined"
+            alive = not isinstance(exc, SchedulerLost) and _answers(client)
+            try:
+                _bounded(client.close, CLEANUP_TIMEOUT_S, "the client's close")
+            except Exception:
+                pass
+            if not alive:
+                raise SweepError(f"sweep: the connection to the Dask scheduler {address} (from {origin}) "
+                                 f"was lost while waiting for its first worker: {error_line(exc)}") from None
             raise SweepError(f"sweep: no worker joined the scheduler {address} within "
                              f"{WORKER_WAIT_S:g} s") from None
         return client, None
@@ -1020,6 +1029,17 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
 class SchedulerLost(Exception):
     """The client lost its scheduler during the collection (run_sweep writes what finished and
     raises SweepError, exit 2)."""
+
+
+def _answers(client, timeout: float = 5.0) -> bool:
+    """The client is connected and its scheduler answers a request within ``timeout`` s."""
+    if getattr(client, "status", "running") not in ("running", "newly-created"):
+        return False
+    try:
+        _bounded(client.scheduler_info, timeout, "a request")
+        return True
+    except Exception:
+        return False
 
 
 def _connection_lost(client, exc: BaseException) -> bool:

@@ -412,3 +412,29 @@ def test_a_stopped_worker_is_named_by_the_environment_check_not_waited_for(tmp_p
         if c.procs.get("w1") and c.procs["w1"].poll() is None:
             os.kill(c.procs["w1"].pid, signal.SIGCONT)
         c.stop()
+
+
+def test_a_scheduler_killed_while_the_sweep_waits_for_workers_is_named_as_lost(tmp_path, monkeypatch):
+    """A scheduler with no worker yet, killed while the sweep waits for its first one, was
+    reported as "no worker joined within 60 s" (after the whole wait). Now the loss is named,
+    and no folder is made."""
+    import threading
+    from pyid import sweep
+    from pyid.errors import SweepError
+    from pyid.sweep import load_sweep, run_sweep
+    monkeypatch.setattr(sweep, "WORKER_WAIT_S", 20.0)
+    c = Cluster(tmp_path / "c")
+    out = tmp_path / "out"
+    sweep_path = write_sweep(tmp_path / "sweeps", "nowork", 2, records=False)
+    try:
+        c.start_scheduler()
+        monkeypatch.setenv("PYID_DASK_SCHEDULER", c.address)
+        threading.Timer(2.0, lambda: os.kill(c.procs["scheduler"].pid, signal.SIGKILL)).start()
+        with pytest.raises(SweepError) as ei:
+            run_sweep(load_sweep(sweep_path), out, progress=False)
+    finally:
+        c.stop()
+    msg = str(ei.value)
+    assert msg.startswith(f"sweep: the connection to the Dask scheduler {c.address} (from "
+                          "PYID_DASK_SCHEDULER) was lost while waiting for its first worker: "), msg
+    assert not out.exists()
