@@ -558,10 +558,35 @@ def _connect(address: str, origin: str):
         raise SweepError(f"sweep: {where} did not answer as a Dask scheduler within "
                          f"{CONNECT_TIMEOUT_S + 5.0:g} s (is it the scheduler's port, not its dashboard's?)") from None
     except Exception as exc:
+        if _not_dask_protocol(exc):
+            # distributed read a frame length, or a message, out of another protocol's bytes
+            raise SweepError(f"sweep: the server at {address} (from {origin}) did not answer as a Dask "
+                             "scheduler: its reply is not "
+                             f"Dask's protocol ({type(exc).__name__}); is the address the "
+                             "scheduler's port (tcp://host:8786 by default)?") from None
         timed_out = isinstance(exc, TimeoutError) or "timed out" in str(exc).lower()
         raise SweepError(f"sweep: cannot reach {where}"
                          + (f" within {CONNECT_TIMEOUT_S:g} s" if timed_out else "")
                          + f": {error_line(exc)}") from None
+
+
+def _not_dask_protocol(exc: BaseException) -> bool:
+    """``exc``, raised while connecting, comes from reading bytes that are not Dask's protocol
+    (a server of another kind answered): a frame length read from them (MemoryError,
+    ValueError "maximum allowed dimension" in distributed.protocol), a message that does not
+    decode (msgpack, pickle) or is not the handshake's (an assertion in the client). Network
+    errors (refused, timed out, closed) and configuration errors (tls:// without a context)
+    are not."""
+    import traceback
+    if isinstance(exc, (OSError, TimeoutError)) or type(exc).__name__ in ("CommClosedError", "StreamClosedError"):
+        return False
+    if isinstance(exc, (MemoryError, OverflowError, AssertionError)):
+        return True
+    mod = type(exc).__module__ or ""
+    if mod.startswith(("msgpack", "pickle", "_pickle")) or type(exc).__name__ == "UnpicklingError":
+        return True
+    frames = traceback.extract_tb(exc.__traceback__)
+    return any("distributed/protocol/" in f.filename.replace(os.sep, "/") for f in frames)
 
 
 def _client(spec: SweepSpec, workers: int | None = None):

@@ -590,7 +590,7 @@ def test_a_scheduler_address_that_is_not_a_dask_scheduler_is_one_line_exit_2(tmp
                     c.close()
         threading.Thread(target=serve, daemon=True).start()
         return srv, held
-    for reply in (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 40, None):
+    for reply in (b"HTTP/1.1 400 Bad Request\r\nContent-Length: 0\r\n\r\n" * 40, b"\xff" * 6400, None):
         srv, held = server(reply)
         monkeypatch.setenv("PYID_DASK_SCHEDULER", f"tcp://127.0.0.1:{srv.getsockname()[1]}")
         t0 = time.monotonic()
@@ -599,6 +599,8 @@ def test_a_scheduler_address_that_is_not_a_dask_scheduler_is_one_line_exit_2(tmp
         assert time.monotonic() - t0 < 15 and "\n" not in str(ei.value)
         assert str(ei.value).startswith("sweep: ") and "127.0.0.1" in str(ei.value)
         assert ei.value.exit_code == 2 and not (tmp_path / "out").exists()
+        if reply is not None and reply.startswith(b"\xff"):    # named, not "MemoryError: ... EiB"
+            assert "did not answer as a Dask scheduler: its reply is not Dask's protocol" in str(ei.value)
         srv.close()
         for c in held:
             c.close()
