@@ -24,6 +24,7 @@ from operator import mul
 import numpy as np
 
 from . import lti, poly
+from .checks import sampling_period
 from .memo import remember
 from .design import Controller
 from .errors import DesignError
@@ -210,11 +211,10 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     >>> bool(abs(Cz(0.5) - ref(0.5)) < 1e-9 * abs(ref(0.5)))
     True
     """
-    for name, v in (("Ts", Ts), ("u_min", u_min), ("u_max", u_max)):
+    sampling_period(Ts, "discretise", DesignError)
+    for name, v in (("u_min", u_min), ("u_max", u_max)):
         if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
             raise DesignError(f"discretise: {name} must be a number, got {v!r}")
-    if not (np.isfinite(Ts) and Ts > 0):
-        raise DesignError(f"discretise: sampling period Ts must be positive and finite, got {Ts}")
     if not u_min < u_max:
         raise DesignError(f"discretise: need u_min < u_max, got u_min={u_min}, u_max={u_max}")
     if is_tf(ctrl):

@@ -27,6 +27,7 @@ from typing import Protocol, Sequence
 
 import numpy as np
 
+from .checks import sampling_period
 from .controller import DiscreteController, _advance_2
 from .interrupt import deferred
 from .plant import FMUPlant
@@ -123,7 +124,7 @@ class PlantBlock:
 
     def __init__(self, plant: FMUPlant, Ts: float, input_signal: str = "u",
                  output_signals: Sequence[str] = ("y",)):
-        self.plant, self.Ts = plant, Ts
+        self.plant, self.Ts = plant, sampling_period(Ts, "PlantBlock", WiringError)
         self.inputs = (input_signal,)
         self.outputs = tuple(output_signals)
         self._u = input_signal
@@ -635,8 +636,7 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     """
     if isinstance(n_steps, bool) or not isinstance(n_steps, (int, np.integer)) or n_steps < 0:
         raise WiringError(f"run: n_steps must be a whole number >= 0, got {n_steps!r}")
-    if not (isinstance(Ts, (int, float, np.integer, np.floating)) and math.isfinite(Ts) and Ts > 0):
-        raise WiringError(f"run: Ts must be a sampling period > 0 [s], got {Ts!r}")
+    sampling_period(Ts, "run", WiringError)
     _check_wiring(blocks)
     for b in blocks:        # a block made for another period: its record's t would be wrong
         bts = getattr(b, "Ts", None)

@@ -22,7 +22,9 @@ from operator import itemgetter, mul
 import numpy as np
 import scipy.linalg
 
+from .checks import sampling_period
 from .design import Controller
+from .errors import IdentificationError
 from .sampled import simulate_states
 from .yk import Model, first_iteration_filters
 
@@ -50,8 +52,9 @@ class OnlineIdentifier:
     updates = False        # update() does nothing: the master may skip it
 
     def __init__(self, Ts: float, in_loop: Controller, model: Model, block: int = BLOCK):
+        Ts = sampling_period(Ts, "OnlineIdentifier", IdentificationError)
         _, rf = first_iteration_filters(Ts, in_loop, model)
-        self.Ts = float(Ts)                  # its filters' period: run() checks it against its own
+        self.Ts = Ts                         # its filters' period: run() checks it against its own
         self.rf = rf
         self.block = max(1, int(block))
         m = rf.Wy.shape[1] - 1

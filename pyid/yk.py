@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import poly
+from .checks import sampling_period
 from .design import Controller, closed_loop_poly
 from .interop import is_tf, make_tf, tf_pair
 from .sampled import FilterBank
@@ -435,9 +436,7 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
         raise IdentificationError(f"record u, y must be 1-D of equal length >= 10, got {u.shape}, {y.shape}")
     if not (np.all(np.isfinite(u)) and np.all(np.isfinite(y))):
         raise IdentificationError("record contains NaN or inf")
-    if isinstance(Ts, bool) or not isinstance(Ts, (int, float, np.integer, np.floating)) \
-            or not (np.isfinite(Ts) and Ts > 0):
-        raise IdentificationError(f"Ts must be a sampling period > 0 [s], got {Ts!r}")
+    sampling_period(Ts, "identify", IdentificationError)
     if not isinstance(in_loop, Controller):
         raise IdentificationError(f"in_loop must be the continuous Controller of the loop (from lq_design, the "
                                   f"one discretise was given), got {type(in_loop).__name__}")

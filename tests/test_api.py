@@ -147,7 +147,7 @@ def test_discretise_accepts_a_transfer_function_with_anti_windup_roots():
         assert np.allclose(getattr(dc, f), getattr(ref, f), rtol=1e-12), f
     with pytest.raises(DesignError, match="aw_roots"):
         discretise(CTRL.to_tf(), 1.0)
-    with pytest.raises(DesignError, match="Ts must be positive"):
+    with pytest.raises(DesignError, match=r"discretise: Ts must be a sampling period > 0 \[s\], got 0.0"):
         discretise(CTRL, 0.0)
     with pytest.raises(DesignError, match="u_min < u_max"):
         discretise(CTRL, 1.0, 1.0, -1.0)
@@ -227,7 +227,7 @@ def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
     with pytest.raises(ExperimentError, match="out_dir must be a folder's path"):
         pyid.run_experiment(pyid.load_scenario(short), 5)
     C = pyid.lq_design(model0.a, model0.b, mu=1.0, phi=1e6, observer=-0.01)
-    with pytest.raises(DesignError, match="discretise: Ts must be a number, got '1'"):
+    with pytest.raises(DesignError, match=r"discretise: Ts must be a sampling period > 0 \[s\], got '1'"):
         pyid.discretise(C, Ts="1")
     with pytest.raises(PlantError, match=r"inputs must be a list .* \(did you mean \['q_CH_cmd'\]\?\)"):
         FMUPlant(fmu, "q_CH_cmd", ["T"])
@@ -261,3 +261,21 @@ def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
         for call in (p.get_outputs, lambda: p.set_inputs([1.5]), lambda: p.do_step(1.0)):
             with pytest.raises(PlantError, match="the FMU instance is closed"):
                 call()
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), True, np.bool_(True), "1", None])
+def test_every_function_that_takes_a_sampling_period_refuses_the_same_values_alike(bad):
+    """The check of Ts was written four times with four wordings, and run() took Ts=True for
+    1 s: one check now (pyid.checks.sampling_period), the same words everywhere, the function
+    named."""
+    from pyid.cosim import run
+    from pyid.errors import WiringError
+    from pyid.identifier import OnlineIdentifier
+    said = re.escape(f"Ts must be a sampling period > 0 [s], got {bad!r}")
+    u = np.zeros(50)
+    for who, err, call in (("discretise", DesignError, lambda: discretise(CTRL, bad)),
+                           ("run", WiringError, lambda: run([], 1, bad, progress=False)),
+                           ("identify", IdentificationError, lambda: identify(u, u, bad, CTRL, NOMINAL)),
+                           ("OnlineIdentifier", IdentificationError, lambda: OnlineIdentifier(bad, CTRL, NOMINAL))):
+        with pytest.raises(err, match=f"^{who}: {said}$"):
+            call()
