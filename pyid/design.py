@@ -152,6 +152,20 @@ def _lq_poles(sa: np.ndarray, b: np.ndarray, mu: float, phi: float) -> np.ndarra
     return remember(_LQ_POLES, (sa.tobytes(), b.tobytes(), mu, phi), make, 16)
 
 
+def observer_roots(observer, n: int) -> np.ndarray:
+    """The n roots of the observer polynomial m1 from ``observer`` (a scalar is used n times, a
+    list must have n): each real, finite and negative [1/s]; else DesignError. The one check of
+    lq_design and of a scenario's ``design.observer``."""
+    try:
+        obs = np.full(n, float(observer)) if np.ndim(observer) == 0 else np.asarray(observer, float)
+    except (TypeError, ValueError):
+        obs = None
+    if obs is None or obs.ndim != 1 or obs.size != n or not np.all(np.isfinite(obs)) or np.any(obs >= 0):
+        raise DesignError(f"the observer factor m1 needs {n} negative real root{'s' if n > 1 else ''} "
+                          f"[1/s] (the model is of order {n}), got {observer!r}")
+    return obs
+
+
 def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
               observer=None) -> Controller:
     """LQ design with integral action for the model b/a (docs/method.md section 5).
@@ -215,9 +229,7 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
         raise DesignError(f"model numerator b must be nonzero with deg b < deg a, got {b}")
     if not (mu > 0 and phi > 0 and np.isfinite(mu) and np.isfinite(phi)):
         raise DesignError(f"weights must be positive and finite: mu={mu}, phi={phi}")
-    obs = np.full(n, float(observer)) if np.ndim(observer) == 0 else np.asarray(observer, float)
-    if obs.size != n or np.any(obs >= 0) or np.any(~np.isfinite(obs)):
-        raise DesignError(f"observer needs {n} real negative roots, got {observer}")
+    obs = observer_roots(observer, n)
     rho = float(phi) / float(mu)
     if not (np.isfinite(rho) and 1e-290 <= rho <= 1e290):
         raise DesignError(f"weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone, and "

@@ -327,14 +327,12 @@ class Scenario(_Strict):
                 raise ValueError(f"setpoint step {j} ({st.time:g} s) is not at a sample: its time must be "
                                  f"a whole multiple of sampling_time {self.sampling_time:g} s (e.g. "
                                  f"{math.floor(k) * self.sampling_time:g} or {math.ceil(k) * self.sampling_time:g})")
-        obs = self.design.observer
         order = len(self.nominal.polynomials.den) - 1 if self.nominal.polynomials else 1   # linearise: first order
-        if any(not x < 0 for x in (obs if isinstance(obs, list) else [obs])) or \
-                (isinstance(obs, list) and len(obs) != order):
-            # found here, before a run takes its folder (the design of estimation 1 found it)
-            raise ValueError(f"design.observer: the observer factor m1 needs {order} negative real "
-                             f"root{'s' if order > 1 else ''} [1/s] (the model is of order {order}), "
-                             f"got {obs!r}")
+        from .design import DesignError, observer_roots
+        try:             # found here, before a run takes its folder (the design of estimation 1 found it)
+            observer_roots(self.design.observer, order)
+        except DesignError as exc:
+            raise ValueError(f"design.observer: {exc}") from None
         last = self.setpoint[-1].time
         if last >= self.horizon:
             raise ValueError(f"setpoint time {last:g} s is not inside the horizon {self.horizon:g} s")

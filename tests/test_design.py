@@ -122,3 +122,16 @@ def test_weights_whose_ratio_no_double_holds_are_a_design_error_without_warnings
             lq_design(a, b, mu, phi, -0.03)
     with pytest.raises(DesignError, match="LQ design failed for"):     # representable, but
         lq_design(a, b, 1e-100, 1e100, -0.03)                           # b b~ is lost in rounding
+
+
+@pytest.mark.parametrize("obs", [0.5, 0.0, [-0.01], [-0.01, 0.02], [-0.01, float("nan")], "fast", [[-0.1, -0.2]]])
+def test_an_observer_that_is_not_n_negative_roots_is_named_alike_by_lq_design_and_a_scenario(obs):
+    """One check (pyid.design.observer_roots) for lq_design and a scenario's design.observer
+    (they had a check each, with other words)."""
+    from pyid.design import observer_roots
+    said = re.escape(f"the observer factor m1 needs 2 negative real roots [1/s] (the model is of order 2), got {obs!r}")
+    with pytest.raises(DesignError, match=f"^{said}$"):
+        lq_design([1.0, 0.05, 0.0006], [0.002], 1.0, 1e3, obs)
+    with pytest.raises(DesignError, match=f"^{said}$"):
+        observer_roots(obs, 2)
+    assert observer_roots(-0.1, 2).tolist() == [-0.1, -0.1]
