@@ -73,11 +73,18 @@ def _sha_file(path) -> str | None:
 
 
 def _fmu_unit(fmu_path, name: str) -> str:
+    """The unit the FMU declares for variable ``name`` (its own, else its declared type's); for
+    an element ``x[i]`` of an FMI 3 array, the array's; "" when none."""
+    import re
     try:
         from .plant import read_fmu
         md = read_fmu(fmu_path)
     except PyidError:
         return ""
+    m = re.fullmatch(r"(.+)\[(\d+)\]", name)
+    names = {v.name for v in md.modelVariables}
+    if name not in names and m:
+        name = m.group(1)
     for v in md.modelVariables:
         if v.name == name:
             unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)

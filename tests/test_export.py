@@ -592,3 +592,35 @@ def test_the_units_note_reaches_controller_json_and_the_sources(tmp_path):
     d = export(tmp_path, 1)
     assert "units_note" not in json.loads((d / "controller.json").read_text())
     assert "unit unknown" not in (d / "Controller.mo").read_text()
+
+
+def test_the_unit_of_an_fmi3_array_element_is_the_arrays(tmp_path):
+    """An FMI 3 array y with unit V mapped as y[1] (scale 1, offset 0): its unit was looked up
+    under 'y[1]', which is no variable, so controller.json said the unit was unknown while its
+    own plant_signals said fmu_unit V (a probe's find)."""
+    import zipfile
+    from pyid.export import _signal_dict, _unit, _units_note
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "state_space.yaml").read_text())
+    src = (ROOT / "scenarios" / d["plant"]["fmu"]).resolve()
+    fmu = tmp_path / "StateSpaceUnits.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(fmu, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                text = data.decode()
+                text = text.replace('<DefaultExperiment', '<UnitDefinitions><Unit name="V"/><Unit name="A"/>'
+                                                         '</UnitDefinitions>\n  <DefaultExperiment', 1)
+                text = text.replace('<Float64 name="u" ', '<Float64 name="u" unit="A" ', 1)
+                text = text.replace('<Float64 name="y" ', '<Float64 name="y" unit="V" ', 1)
+                data = text.encode()
+            zout.writestr(item, data)
+    d["plant"]["fmu"] = str(fmu)
+    for k in ("input", "output"):
+        d["plant"][k].pop("unit", None)
+    p = tmp_path / "ss.yaml"
+    p.write_text(yaml.safe_dump(d))
+    sc = load_scenario(p)
+    assert sc.plant.output.name == "y[1]" and sc.plant.input.name == "u[1]"
+    assert (_unit(sc, sc.plant.output), _unit(sc, sc.plant.input)) == ("V", "A")
+    assert _signal_dict(sc, sc.plant.output)["fmu_unit"] == "V" and _units_note(sc) == {}
