@@ -112,7 +112,8 @@ def _units_note(sc) -> dict:
             continue
         fu = _fmu_unit(sc.fmu_path, spec.name)
         notes.append(f"{sig}: unit unknown (the scenario sets no {key}); {sig} = (FMU variable "
-                     f"'{spec.name}'{f' [{fu}]' if fu else ''} - offset {spec.offset:g}) / scale {spec.scale:g}")
+                     f"'{spec.name}'{f' [{fu}]' if fu else ''} - offset) / scale with offset "
+                     f"{float(spec.offset)!r}, scale {float(spec.scale)!r}")
     return {"units_note": "; ".join(notes)} if notes else {}
 
 

@@ -546,9 +546,13 @@ def test_an_undeclared_unit_of_a_scaled_signal_is_said_to_be_unknown(tmp_path):
     sc = load_scenario(p)
     note = _units_note(sc)["units_note"]
     assert note.startswith("y: unit unknown (the scenario sets no plant.output.unit); y = (FMU variable 'TR'")
-    assert "- offset -273.15) / scale 1" in note
+    assert "- offset) / scale with offset -273.15, scale 1.0;" in note
     assert "u: unit unknown (the scenario sets no plant.input.unit); u = (FMU variable 'Fc_set'" in note
-    assert "/ scale 0.06" in note
+    assert note.endswith("- offset) / scale with offset 0.0, scale 0.06")
+    d["plant"]["input"]["scale"] = 1 / 60                 # every digit, not 6 (:g gave 0.0166667)
+    p.write_text(yaml.safe_dump(d))
+    assert _units_note(load_scenario(p))["units_note"].endswith(f"scale {1 / 60!r}")
+    d["plant"]["input"]["scale"] = 0.06
     d["plant"]["output"]["unit"] = "K"          # one declared: the note is the other's alone
     p.write_text(yaml.safe_dump(d))
     note = _units_note(load_scenario(p))["units_note"]
