@@ -27,7 +27,7 @@ from . import lti, poly
 from .checks import sampling_period
 from .memo import remember
 from .design import Controller
-from .errors import DesignError
+from .errors import DesignError, PolynomialError
 from .interop import is_tf, make_tf, tf_pair
 
 __all__ = ["DiscreteController", "discretise", "MAX_GROWTH", "growth_per_sample"]
@@ -159,6 +159,11 @@ def _advance_2(rows, x, e, v) -> list:
 _AW: dict = {}
 
 
+#: smallest |p| Ts of a nonzero controller pole that discretise accepts: below it exp(p Ts)
+#: keeps fewer than about 7 of its 16 digits apart from 1
+MIN_POLE_TS = 1e-9
+
+
 def _aw_polynomial(lam: np.ndarray, Ts: float) -> np.ndarray:
     """A(z) with the roots exp(lam Ts); remembered for the last few (a redesign discretises one
     controller per observer root with the same LQ poles; the same array, bit for bit)."""
@@ -250,10 +255,30 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     if not finite:
         raise DesignError(f"discretise: the ZOH equivalent of q/p at Ts = {Ts:g} s is not finite: "
                           f"controller poles {np.roots(p)} are too fast for this sampling period")
-    lam = poly.roots(ctrl.m2) if aw_roots is None else np.asarray(aw_roots, complex)
+    # a period so short that exp(p Ts) rounds to 1 leaves no digits of the controller (Ts =
+    # 1e-15 s gave N(z) = 0, a controller that does nothing, without a word)
+    slow = np.abs(poles[np.abs(poles) > 0]) if np.all(np.isfinite(poles)) else np.zeros(0)
+    if (slow.size and float(np.min(slow)) * Ts < MIN_POLE_TS) or not np.any(num):
+        raise DesignError(f"discretise: Ts = {Ts:g} s is too short for the controller's poles "
+                          f"{np.roots(p)}: |p| Ts down to {float(np.min(slow)) * Ts if slow.size else 0.0:.3g} "
+                          f"(below {MIN_POLE_TS:g}), so exp(p Ts) rounds to about 1 and the ZOH "
+                          "equivalent loses its digits; sample slower")
+    if aw_roots is None:
+        lam = poly.roots(ctrl.m2)
+    else:
+        try:
+            lam = np.asarray(aw_roots, complex)
+        except (TypeError, ValueError):
+            lam = None
+        if lam is None or lam.ndim != 1 or not np.all(np.isfinite(lam)):
+            raise DesignError(f"discretise: aw_roots must be {n} finite stable continuous-time roots "
+                              f"[1/s], got {aw_roots!r}")
     if lam.size != n or np.any(lam.real >= 0):
-        raise DesignError(f"anti-windup roots {lam} must be {n} stable continuous-time roots")
-    A_z = _aw_polynomial(lam, float(Ts))
+        raise DesignError(f"discretise: anti-windup roots {lam} must be {n} stable continuous-time roots")
+    try:
+        A_z = _aw_polynomial(lam, float(Ts))
+    except PolynomialError as exc:
+        raise DesignError(f"discretise: aw_roots: {exc}") from None
     nv = A_z - den                                   # degree < n: leading coefficients cancel
     if abs(num[0]) > 1e-12 * np.max(np.abs(num)):
         raise DesignError("ZOH equivalent of q/p has a direct feed-through")

@@ -61,3 +61,29 @@ def test_a_controller_pole_growing_beyond_double_precision_per_sample_is_refused
             dc = discretise(tf, Ts, aw_roots=[-0.01, -0.02])
             assert np.all(np.isfinite(dc.Ge)) and np.max(np.abs(np.r_[dc.Phi[0], dc.Gv])) < 1e16
     assert MAX_GROWTH == 36.0 and growth_per_sample([-1.0, 2.0, 3 + 1j, 3 - 1j], 2.0) == 16.0
+
+
+def test_anti_windup_roots_and_periods_that_leave_no_controller_are_refused():
+    """A probe's finds: aw_roots with a NaN gave a controller of NaNs, a text a raw ValueError;
+    Ts = 1e-15 s gave N(z) = 0, a controller that does nothing, without a word. Each is now a
+    DesignError naming discretise; a short but sound period still discretises exactly."""
+    import re
+    import pytest
+    from pyid.errors import DesignError
+    for aw, said in (([float("nan"), -1.0], "aw_roots must be 2 finite stable"),
+                     ("x", "aw_roots must be 2 finite stable"), ([[-1.0, -2.0]], "aw_roots must be 2 finite"),
+                     ([-1.0], "anti-windup roots .* must be 2 stable"), ([-1.0, 0.5], "anti-windup roots .* must be 2 stable"),
+                     ([-1 + 1j, -2.0], "aw_roots: roots .* are not closed under conjugation")):
+        with pytest.raises(DesignError, match=f"^discretise: {said}"):
+            discretise(CTRL, 1.0, aw_roots=aw)
+    for Ts in (1e-15, 1e-12, 1e-300):
+        with pytest.raises(DesignError, match=re.escape(f"discretise: Ts = {Ts:g} s is too short for the controller's poles")):
+            discretise(CTRL, Ts)
+    Ts = 1e-4                                    # |p| Ts ~ 1e-6: still the exact ZOH equivalent
+    dc = discretise(CTRL, Ts)
+    num, den = sig.cont2discrete((CTRL.q, CTRL.p), Ts, method="zoh")[:2]
+    ref = sig.lfilter(np.ravel(num) / den[0], den / den[0], np.ones(50))
+    u = []
+    for _ in range(50):
+        u.append(dc.step(1.0, 0.0))
+    assert np.max(np.abs(np.array(u) - ref)) <= 1e-9 * np.max(np.abs(ref)) and np.any(ref != 0)
