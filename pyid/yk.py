@@ -444,10 +444,21 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
         raise IdentificationError(f"iterations must be a whole number >= 1, got {iterations!r}")
     if isinstance(max_halvings, bool) or not isinstance(max_halvings, (int, np.integer)) or max_halvings < 0:
         raise IdentificationError(f"max_halvings must be a whole number >= 0, got {max_halvings!r}")
+    # tol=True stopped after one iteration, min_excitation=nan switched the excitation guard off
+    for name, v, lo, hi in (("tol", tol, 0.0, np.inf), ("min_excitation", min_excitation, 0.0, 1.0)):
+        if isinstance(v, (bool, np.bool_)) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                or not (np.isfinite(v) and lo <= v <= hi):
+            rng = f">= {lo:g}" if hi == np.inf else f"in [{lo:g}, {hi:g}]"
+            raise IdentificationError(f"identify: {name} must be a finite number {rng}, got {v!r}")
     n_coef = poly.degree(model0.a) + poly.degree(model0.b) + 1
-    if initial_nR is not None and np.asarray(initial_nR, float).shape != (n_coef,):
-        raise IdentificationError(f"initial_nR must have deg a + deg b + 1 = {n_coef} coefficients, got "
-                                  f"shape {np.asarray(initial_nR).shape}")
+    if initial_nR is not None:
+        try:
+            nR0 = np.asarray(initial_nR, float)
+        except (TypeError, ValueError):
+            nR0 = None
+        if nR0 is None or nR0.shape != (n_coef,) or not np.all(np.isfinite(nR0)):
+            raise IdentificationError(f"identify: initial_nR must be {n_coef} finite coefficients (deg a + "
+                                      f"deg b + 1), got {initial_nR!r}")
     model = model0
     try:
         m3m4, filters = first_iteration_filters(Ts, in_loop, model0)     # (m3m4)_0 from G_N
@@ -460,7 +471,11 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
                             in_loop.observer)                                   # step 5 / step 1
         if i > 1:                               # iteration 1's filters came with (m3m4)_0
             filters = regression_filters(Ts, in_loop, model, m3m4, m1, m2)
-        target, X, exc = filters.batch(u, y)                                     # step 1
+        try:
+            target, X, exc = filters.batch(u, y)                                 # step 1
+        except (ValueError, np.linalg.LinAlgError) as err:       # Ts = 1e300: exp overflows
+            raise IdentificationError(f"identify: iteration {i}: the filters cannot be discretised at "
+                                      f"Ts = {Ts:g} s ({err}): is Ts the record's sampling period [s]?") from err
         if i == 1 and initial_nR is not None:
             if exc < min_excitation:
                 estimate_nR(target, X, min_excitation, exc)                      # raises

@@ -136,7 +136,7 @@ def test_bad_arguments_of_identify_are_one_clear_error_naming_the_argument():
              (dict(Ts=float("nan")), "Ts must be"), (dict(in_loop=None), "in_loop must be the continuous Controller"),
              (dict(in_loop=discretise(CTRL, 1.0)), "got DiscreteController"),
              (dict(iterations=-3), "iterations must be a whole number >= 1"), (dict(iterations=2.5), "iterations"),
-             (dict(initial_nR=[1.0]), "initial_nR must have deg a \\+ deg b \\+ 1 = 2 coefficients"),
+             (dict(initial_nR=[1.0]), "identify: initial_nR must be 2 finite coefficients"),
              (dict(max_halvings=-1), "max_halvings must be a whole number >= 0"),
              (dict(max_halvings=2.5), "max_halvings must be")]
     for change, msg in cases:
@@ -161,3 +161,33 @@ def test_an_improper_or_not_finite_model0_is_refused():
         identify(rec.u, rec.y, 1.0, CTRL, Model(NOMINAL.a, np.array([np.nan])), iterations=3)
     with pytest.raises(IdentificationError, match="Model.of: coefficients must be finite"):
         Model.of([1, np.nan], [1])
+
+
+def test_identify_refuses_tolerances_and_initial_estimates_that_are_not_numbers_in_range():
+    """A probe's finds: tol=True stopped after one iteration (a wrong model, silently),
+    min_excitation=nan switched the excitation guard off, a text or a NaN initial_nR or
+    Ts = 1e300 gave raw tracebacks. One line each, naming identify and the argument."""
+    import re
+    from pyid.controller import discretise
+    from pyid.design import lq_design
+    from pyid.errors import IdentificationError
+    from pyid.model_loop import simulate_loop
+    from pyid.yk import Model, identify
+    true, nominal = Model.of([1, 1 / 300], [-2 / 300]), Model.of([1, 1 / 450], [-1.2 / 450])
+    C = lq_design(nominal.a, nominal.b, mu=1.0, phi=200.0, observer=-0.01)
+    rec = simulate_loop(true.a, true.b, discretise(C, 1.0), np.where(np.arange(1500) >= 50, 1.0, 0.0), 1.0)
+    for kw, said in ((dict(tol=True), "tol must be a finite number >= 0, got True"),
+                     (dict(tol=float("nan")), "tol must be a finite number >= 0, got nan"),
+                     (dict(tol=-1e-3), "tol must be a finite number >= 0"), (dict(tol="x"), "tol must be"),
+                     (dict(min_excitation=float("nan")), "min_excitation must be a finite number in [0, 1], got nan"),
+                     (dict(min_excitation=-1), "min_excitation must be"), (dict(min_excitation=True), "min_excitation must be"),
+                     (dict(min_excitation=1.5), "min_excitation must be"),
+                     (dict(initial_nR=[np.nan, 0.0]), "initial_nR must be 2 finite coefficients"),
+                     (dict(initial_nR="ab"), "initial_nR must be 2 finite coefficients"),
+                     (dict(initial_nR=[0.0]), "initial_nR must be 2 finite coefficients")):
+        with pytest.raises(IdentificationError, match="^identify: " + re.escape(said)):
+            identify(rec.u, rec.y, 1.0, C, nominal, **kw)
+    with pytest.raises(IdentificationError, match=r"^identify: iteration 1: the filters cannot be discretised at Ts = 1e\+300 s"):
+        identify(rec.u, rec.y, 1e300, C, nominal)
+    G = identify(rec.u, rec.y, 1.0, C, nominal, tol=1e-9, min_excitation=0.0).model
+    assert abs(G.b[-1] / G.a[-1] + 2.0) < 1e-4
