@@ -156,8 +156,15 @@ def observer_roots(observer, n: int) -> np.ndarray:
     """The n roots of the observer polynomial m1 from ``observer`` (a scalar is used n times, a
     list must have n): each real, finite and negative [1/s]; else DesignError. The one check of
     lq_design and of a scenario's ``design.observer``."""
-    try:
-        obs = np.full(n, float(observer)) if np.ndim(observer) == 0 else np.asarray(observer, float)
+    def number(x):
+        return not isinstance(x, (bool, np.bool_, str, bytes)) and np.ndim(x) == 0
+    try:       # a text ('-0.003') or a boolean is no root, though float() takes them
+        if number(observer):
+            obs = np.full(n, float(observer))
+        elif all(number(x) for x in np.ravel(np.asarray(observer, dtype=object))):
+            obs = np.asarray(observer, float)
+        else:
+            obs = None
     except (TypeError, ValueError):
         obs = None
     if obs is None or obs.ndim != 1 or obs.size != n or not np.all(np.isfinite(obs)) or np.any(obs >= 0):
@@ -217,22 +224,31 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
                               "(a, b), not both")
         a, b = tf_pair(a, "lq_design model", error=DesignError)
     elif b is None:
+        if type(a).__name__ == "StateSpace":
+            raise DesignError("lq_design: the model must be a SISO TransferFunction or (a, b); for a "
+                              "control.StateSpace G pass control.ss2tf(G)")
         raise DesignError("lq_design: model numerator b is missing (or pass a TransferFunction)")
     for name, val in (("mu", mu), ("phi", phi), ("observer", observer)):
         if val is None:
             raise DesignError(f"lq_design: {name} is required")
+    for name, val in (("mu", mu), ("phi", phi)):     # mu=True designed as mu=1, mu='1' raised a TypeError
+        if isinstance(val, (bool, np.bool_)) or not isinstance(val, (int, float, np.integer, np.floating)):
+            raise DesignError(f"lq_design: {name} must be a number > 0, got {val!r}")
     a, b = poly.as_poly(a), poly.as_poly(b)
     n = poly.degree(a)
     if n < 1 or abs(a[0] - 1.0) > 1e-12:
-        raise DesignError(f"model denominator a must be monic of degree >= 1, got {a}")
+        raise DesignError(f"lq_design: model denominator a must be monic of degree >= 1, got {a}")
     if poly.degree(b) >= n or poly.degree(b) < 0:
-        raise DesignError(f"model numerator b must be nonzero with deg b < deg a, got {b}")
+        raise DesignError(f"lq_design: model numerator b must be nonzero with deg b < deg a, got {b}")
     if not (mu > 0 and phi > 0 and np.isfinite(mu) and np.isfinite(phi)):
-        raise DesignError(f"weights must be positive and finite: mu={mu}, phi={phi}")
-    obs = observer_roots(observer, n)
+        raise DesignError(f"lq_design: weights must be positive and finite: mu={mu}, phi={phi}")
+    try:
+        obs = observer_roots(observer, n)
+    except DesignError as exc:
+        raise DesignError(f"lq_design: {exc}") from None
     rho = float(phi) / float(mu)
     if not (np.isfinite(rho) and 1e-290 <= rho <= 1e290):
-        raise DesignError(f"weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone, and "
+        raise DesignError(f"lq_design: weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone, and "
                           "this ratio is beyond a double's range (1e-290 <= phi/mu <= 1e290)")
     sa = poly.mul([1.0, 0.0], a)
     try:

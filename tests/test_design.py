@@ -118,20 +118,36 @@ def test_weights_whose_ratio_no_double_holds_are_a_design_error_without_warnings
         c = lq_design(a, b, w, w, -0.03)
         assert np.allclose(c.q, ref.q, rtol=1e-12) and np.allclose(c.p, ref.p, rtol=1e-12)
     for mu, phi in ((1e-300, 1e300), (1e300, 1e-300), (1e-150, 1e150)):
-        with pytest.raises(DesignError, match=re.escape(f"weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone")):
+        with pytest.raises(DesignError, match=re.escape(f"lq_design: weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone")):
             lq_design(a, b, mu, phi, -0.03)
     with pytest.raises(DesignError, match="LQ design failed for"):     # representable, but
         lq_design(a, b, 1e-100, 1e100, -0.03)                           # b b~ is lost in rounding
 
 
-@pytest.mark.parametrize("obs", [0.5, 0.0, [-0.01], [-0.01, 0.02], [-0.01, float("nan")], "fast", [[-0.1, -0.2]]])
+@pytest.mark.parametrize("obs", [0.5, 0.0, [-0.01], [-0.01, 0.02], [-0.01, float("nan")], "fast", "-0.003", True, [-0.1, "-0.2"], [[-0.1, -0.2]]])
 def test_an_observer_that_is_not_n_negative_roots_is_named_alike_by_lq_design_and_a_scenario(obs):
     """One check (pyid.design.observer_roots) for lq_design and a scenario's design.observer
     (they had a check each, with other words)."""
     from pyid.design import observer_roots
     said = re.escape(f"the observer factor m1 needs 2 negative real roots [1/s] (the model is of order 2), got {obs!r}")
-    with pytest.raises(DesignError, match=f"^{said}$"):
+    with pytest.raises(DesignError, match=f"^lq_design: {said}$"):
         lq_design([1.0, 0.05, 0.0006], [0.002], 1.0, 1e3, obs)
     with pytest.raises(DesignError, match=f"^{said}$"):
         observer_roots(obs, 2)
     assert observer_roots(-0.1, 2).tolist() == [-0.1, -0.1]
+
+
+@pytest.mark.parametrize("bad", [True, np.bool_(True), "1", None, [1.0]])
+def test_lq_design_weights_must_be_numbers(bad):
+    """mu=True designed as mu=1 and mu='1' raised a raw TypeError (a probe's find)."""
+    for kw in (dict(mu=bad, phi=1e3), dict(mu=1.0, phi=bad)):
+        name = "mu" if kw["mu"] is bad else "phi"
+        said = f"{name} is required" if bad is None else f"{name} must be a number > 0, got {bad!r}"
+        with pytest.raises(DesignError, match="^lq_design: " + re.escape(said)):
+            lq_design([1.0, 0.01], [0.002], observer=-0.03, **kw)
+
+
+def test_a_state_space_model_is_named_as_such():
+    with pytest.raises(DesignError, match=r"^lq_design: the model must be a SISO TransferFunction or \(a, b\); "
+                                          r"for a control.StateSpace G pass control.ss2tf\(G\)"):
+        lq_design(control.ss(control.tf([0.002], [1.0, 0.01])), mu=1.0, phi=1e3, observer=-0.03)
