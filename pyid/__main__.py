@@ -49,12 +49,10 @@ def _import_command(command) -> None:
 
 
 def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
-    """run_experiment on ``out``, owned (lock) for the whole run, every stop in status.txt
-    (bad input found against the FMU first: the folder is then left as it is)."""
-    from .experiment import check_scenario
-    check_scenario(sc)
-    with ResultWriter(out, sc) as writer:
-        return run_experiment(sc, out, progress=progress, writer=writer, compare_designs=compare_designs)
+    """run_experiment on ``out``: it takes the folder (lock) once its preflight is done (bad
+    input, found against the FMU, the operating point, the nominal model and the first design,
+    leaves the folder as it is), and records every stop from there in status.txt."""
+    return run_experiment(sc, out, progress=progress, compare_designs=compare_designs)
 
 
 def _goal(sc, results) -> None:
@@ -402,6 +400,8 @@ def _main(argv=None) -> int:
     # export: its temporary folder is removed
     guard = (interrupt.handle_signals() if args.cmd in ("run", "bless", "check", "export")
              else nullcontext())
+    import warnings                   # a warning is one line, as an error: "warning: ..."
+    fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
     try:
         with guard:
             rc = args.fn(args)
@@ -417,9 +417,14 @@ def _main(argv=None) -> int:
         if args.cmd == "export":      # no run phase: the export's folder is as it was
             print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "
                   "before the export", file=sys.stderr)
+        elif exc.where.startswith("the preflight"):   # pyid.experiment.PREFLIGHT: no folder taken
+            print(f"stopped: interrupted ({exc.signame}) in the run's preflight, before it took its "
+                  "results folder; nothing was written", file=sys.stderr)
         else:
             print(f"stopped: {exc}", file=sys.stderr)
         return exc.exit_code
+    finally:
+        warnings.formatwarning = fmt
 
 
 if __name__ == "__main__":

@@ -259,7 +259,7 @@ def lq_design(a, b=None, mu: float | None = None, phi: float | None = None,
             m1 = poly.from_roots(obs)
             p_tilde, q = poly.diophantine(sa, b, poly.mul(m1, d / d[0]), n, n, monic_x=True)
     except (poly.PolynomialError, np.linalg.LinAlgError, ValueError) as exc:
-        raise DesignError(f"LQ design failed for a={a}, b={b}: {exc}") from exc
+        raise DesignError(f"lq_design: LQ design failed for a={a}, b={b}: {exc}") from exc
     ctrl = Controller(p=poly.mul([1.0, 0.0], p_tilde), q=q, m1=m1, m2=d / d[0],
                       mu=float(mu), phi=float(phi), observer=tuple(obs))
     check_factors(a, b, ctrl)

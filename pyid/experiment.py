@@ -29,13 +29,14 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import warnings
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
 
 import numpy as np
 
-from . import poly
+from . import interrupt, poly
 from .controller import discretise
 from .cosim import (ControllerBlock, NoiseBlock, PlantBlock, Record, Recorder, ReferenceBlock,
                     RunError, run)
@@ -50,7 +51,7 @@ from .operating_point import (OperatingPoint, PlantStarter, RecordStart, Setpoin
                               check_setpoints,
                               default_settle_time, find_operating_point)
 from .plant import (FMUArchive, FMUPlant, Signal, check_communication_step, check_input_range, check_mapping,
-                    check_start_values, inspect_fmu)
+                    check_start_values, declared_unit, inspect_fmu)
 from .campaign import stop_reason
 from .redesign import Outcome, choose_design, evidence_phi
 from .standard_yk import identify_standard
@@ -258,14 +259,46 @@ def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:
             check()
         except PlantError as exc:
             raise PlantError(f"{src}: {key}: {exc}") from exc
-    if sc.nominal.polynomials is not None:      # the first design needs no simulation: made here
-        model = Model.of(sc.nominal.polynomials.den, sc.nominal.polynomials.num)
-        try:
-            from .design import lq_design
-            lq_design(model.a, model.b, sc.design.mu, sc.design.phi, sc.design.observer)
-        except DesignError as exc:
-            raise ExperimentError(f"{src}: design (mu, phi, observer): the first controller cannot be "
-                                  f"designed from nominal.polynomials: {exc}") from exc
+    for key, spec in (("plant.input.unit", sc.plant.input), ("plant.output.unit", sc.plant.output)):
+        fu = declared_unit(md, spec.name)
+        if spec.unit and fu and spec.unit != fu and spec.scale == 1.0 and spec.offset == 0.0:
+            # the identity mapping says the user unit is the FMU's: one of the two is wrong
+            warnings.warn(f"{src}: {key}: '{spec.unit}', but {archive.path.name} declares '{fu}' for "
+                          f"'{spec.name}' and the mapping is the identity (scale 1, offset 0); the "
+                          f"exported controller will say '{spec.unit}'", stacklevel=2)
+
+
+#: the phase of a run before it takes its folder (an interruption there writes nothing)
+PREFLIGHT = "preflight"
+
+
+def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
+    """What a run finds before it takes its results folder: :func:`prepare` (the scenario
+    against the FMU, the operating point, the set points, the nominal model), then the first
+    controller's design from the nominal model and its discretisation. An error here is bad
+    input; it leaves the folder as it is.
+
+    Raises
+    ------
+    PlantError, OperatingPointError
+        As :func:`prepare`.
+    ExperimentError
+        No controller can be designed from the nominal model with the scenario's weights and
+        observer, or discretised at its sampling time.
+    """
+    prep = prepare(sc, archive)
+    from .design import lq_design
+    lo, hi = sc.plant.input.range
+    src = sc.source or sc.name
+    m = prep.nominal
+    try:
+        ctrl = lq_design(m.a, m.b, sc.design.mu, sc.design.phi, sc.design.observer)
+        discretise(ctrl, sc.sampling_time, lo - prep.op.u, hi - prep.op.u)
+    except DesignError as exc:
+        where = "nominal.polynomials" if sc.nominal.polynomials is not None else "the nominal linearisation"
+        raise ExperimentError(f"{src}: design (mu, phi, observer): the first controller cannot be designed "
+                              f"from the nominal model {m.b}/{m.a} ({where}): {exc}") from exc
+    return prep
 
 
 def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
@@ -529,19 +562,26 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     out_dir = Path(out_dir).expanduser() if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     archive = None                   # read once, extracted once: every FMU use of the run shares it
-    if not writer._locked:                      # own the folder before anything is written
-        archive = _archive(sc)                  # (nothing extracted yet: nothing to remove)
-        check_scenario(sc, archive)             # bad input leaves the folder as it is
-        writer.open()
-        writer._opened_by_start = True
     plant = None
     results = []
     pending = []                     # (position in results, _compare_schemes arguments)
     i, stage = 0, ""
+    prep = None
+    if not writer._locked:           # own the folder only once the run can start: bad input
+        interrupt.phase(0, PREFLIGHT)
+        archive = _archive(sc)       # (the scenario against the FMU, an operating point or a
+        try:                         # nominal model not found, weights no design meets) leaves
+            prep = preflight(sc, archive)       # an earlier run's results as they are
+        except BaseException:
+            archive.close()
+            raise
+        writer._opened_by_start = True
+        writer.open()
     try:
         archive = archive or _archive(sc)
-        writer.phase(0, "operating point")
-        prep = prepare(sc, archive)
+        if prep is None:             # the caller's writer owns the folder already
+            writer.phase(0, "operating point")
+            prep = preflight(sc, archive)
         model, u_op, steps = prep.nominal, prep.op.u, prep.steps
         lo, hi = sc.plant.input.range
         Ts, N = sc.sampling_time, sc.steps

@@ -73,23 +73,13 @@ def _sha_file(path) -> str | None:
 
 
 def _fmu_unit(fmu_path, name: str) -> str:
-    """The unit the FMU declares for variable ``name`` (its own, else its declared type's); for
-    an element ``x[i]`` of an FMI 3 array, the array's; "" when none."""
-    import re
+    """The unit the FMU declares for ``name`` (:func:`pyid.plant.declared_unit`); "" when none
+    or when the FMU cannot be read."""
     try:
-        from .plant import read_fmu
-        md = read_fmu(fmu_path)
+        from .plant import declared_unit, read_fmu
+        return declared_unit(read_fmu(fmu_path), name)
     except PyidError:
         return ""
-    m = re.fullmatch(r"(.+)\[(\d+)\]", name)
-    names = {v.name for v in md.modelVariables}
-    if name not in names and m:
-        name = m.group(1)
-    for v in md.modelVariables:
-        if v.name == name:
-            unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
-            return unit or ""
-    return ""
 
 
 def _unit(sc, spec) -> str:

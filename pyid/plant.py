@@ -208,6 +208,21 @@ def extract_fmu(path, dest=None, limits: dict | None = None) -> Path:
     return root
 
 
+def declared_unit(md, name: str) -> str:
+    """The unit the model description ``md`` declares for variable ``name`` (its own, else its
+    declared type's); for an element ``x[i]`` of an FMI 3 array, the array's; "" when none."""
+    import re
+    names = {v.name for v in md.modelVariables}
+    m = re.fullmatch(r"(.+)\[(\d+)\]", name)
+    if name not in names and m:
+        name = m.group(1)
+    for v in md.modelVariables:
+        if v.name == name:
+            unit = v.unit or (v.declaredType.unit if v.declaredType is not None else None)
+            return unit or ""
+    return ""
+
+
 def read_fmu(path) -> "fmpy.model_description.ModelDescription":
     """Read an FMU file's model description; PlantError for a missing file, not a zip, an archive
     that fails :func:`check_archive`, a broken description or an FMI version other than 2.0 and

@@ -360,6 +360,9 @@ class ResultWriter:
 
     # -- status ----------------------------------------------------------------------------------
     def _status(self, text: str) -> None:
+        # one line, as the command line's error: a message with a numpy array in it was wrapped
+        # over several lines, and a tool reading the first line got a truncated status
+        text = re.sub(r"\s*\n\s*", " ", text.strip())
         tmp = self.dir / ".status.txt.tmp"
         try:
             tmp.write_text(text + "\n")

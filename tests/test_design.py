@@ -120,7 +120,7 @@ def test_weights_whose_ratio_no_double_holds_are_a_design_error_without_warnings
     for mu, phi in ((1e-300, 1e300), (1e300, 1e-300), (1e-150, 1e150)):
         with pytest.raises(DesignError, match=re.escape(f"lq_design: weights mu={mu:g}, phi={phi:g}: the design depends on phi/mu alone")):
             lq_design(a, b, mu, phi, -0.03)
-    with pytest.raises(DesignError, match="LQ design failed for"):     # representable, but
+    with pytest.raises(DesignError, match="^lq_design: LQ design failed for"):     # representable, but
         lq_design(a, b, 1e-100, 1e100, -0.03)                           # b b~ is lost in rounding
 
 

@@ -628,3 +628,25 @@ def test_the_unit_of_an_fmi3_array_element_is_the_arrays(tmp_path):
     assert sc.plant.output.name == "y[1]" and sc.plant.input.name == "u[1]"
     assert (_unit(sc, sc.plant.output), _unit(sc, sc.plant.input)) == ("V", "A")
     assert _signal_dict(sc, sc.plant.output)["fmu_unit"] == "V" and _units_note(sc) == {}
+
+
+def test_a_declared_unit_that_contradicts_the_fmus_under_the_identity_mapping_is_warned_of(tmp_path):
+    """output: {name: TR, unit: K} on an FMU that declares TR in degC, with scale 1 and offset
+    0: the export would say K while plant_signals says degC, with nothing mapping one to the
+    other (a probe's find). The preflight warns, naming the key and both units."""
+    from pyid.experiment import check_scenario
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "vendor_reactor.yaml").read_text())
+    d["plant"]["fmu"] = str((ROOT / "scenarios" / d["plant"]["fmu"]).resolve())
+    d["plant"]["output"] = {"name": "TR", "unit": "K"}
+    p = tmp_path / "v.yaml"
+    p.write_text(yaml.safe_dump(d))
+    with pytest.warns(UserWarning, match=r"plant.output.unit: 'K', but ReactorVendor.fmu declares 'degC' for 'TR' "
+                                         r"and the mapping is the identity"):
+        check_scenario(load_scenario(p))
+    d["plant"]["output"] = {"name": "TR", "unit": "degC"}      # agreeing, or mapped: no warning
+    p.write_text(yaml.safe_dump(d))
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        check_scenario(load_scenario(p))

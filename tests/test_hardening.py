@@ -345,7 +345,15 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
                       ({"design__phi": 1e300, "design__mu": 1e-300}, "key 'design': phi/mu = 1e\\+300/1e-300 is beyond"),
                       ({"design__phi": 1e100, "design__mu": 1e-100, "polynomials": True},
                        "design \\(mu, phi, observer\\): the first controller cannot be designed from "
-                       "nominal.polynomials: LQ design failed")):
+                       "the nominal model .* \\(nominal.polynomials\\): lq_design: LQ design failed"),
+                      # the same with the nominal model of the linearisation (found after the
+                      # operating point and the linearisation, still before the folder is taken)
+                      ({"design__phi": 1e100, "design__mu": 1e-100},
+                       "design \\(mu, phi, observer\\): the first controller cannot be designed from "
+                       "the nominal model .* \\(the nominal linearisation\\): lq_design: LQ design failed"),
+                      # and a set point no input can hold (found by the operating-point search)
+                      ({"setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 400.0}]},
+                       "set point 400 cannot be held in steady state")):
         sc = yaml.safe_load(doc(output__dir=str(d), **{k: v for k, v in bad.items() if k != "polynomials"}))
         if "nominal__linearise__start_values" in bad:
             sc["nominal"] = {"linearise": {"start_values": bad["nominal__linearise__start_values"]}}
@@ -1124,3 +1132,42 @@ def test_a_run_refused_just_after_the_holder_took_the_lock_still_names_its_pid(t
     finally:
         later.join()
         os.close(fd)
+
+
+def test_a_status_is_one_line_whatever_the_message(tmp_path):
+    """A failure whose message held a numpy array was written over three lines of status.txt
+    (numpy wraps long arrays), while stderr had one: a tool reading the first line got a
+    truncated status (a probe's find)."""
+    import numpy as np
+    from pyid.results import ResultWriter
+    sc = load_scenario(ROOT / "scenarios" / "short.yaml")
+    w = ResultWriter(tmp_path / "res", sc)
+    w.open()
+    w.failed(f"estimation 1: filter denominator {np.linspace(1.0, 2.0, 40)} is not Hurwitz\n")
+    w.close()
+    text = (tmp_path / "res" / "status.txt").read_text()
+    assert text.count("\n") == 1 and text.startswith("failed: estimation 1: filter denominator [1. ")
+    assert text.endswith(" 2.        ] is not Hurwitz\n") and "  " not in text.split("[")[0]
+
+
+def test_a_stop_in_the_preflight_writes_nothing_and_says_so(tmp_path, short_run, monkeypatch, capsys):
+    """A signal while the run checks its scenario, finds the operating point and the nominal
+    model and designs its first controller (its preflight), before it takes its folder: the
+    earlier run's results stay as they were, and the command line says nothing was written
+    instead of naming a status it did not write."""
+    import signal as _signal
+    from pyid import __main__ as cli_main
+    from pyid import experiment, interrupt
+    from pyid.errors import Interrupted
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    before = {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+
+    def stopped(sc, archive):
+        raise Interrupted(_signal.SIGINT, interrupt.where())
+    monkeypatch.setattr(experiment, "prepare", stopped)
+    rc = cli_main.main(["run", str(ROOT / "scenarios" / "short.yaml"), "--out", str(d), "--quiet"])
+    err = capsys.readouterr().err
+    assert rc == 130 and err == ("stopped: interrupted (SIGINT) in the run's preflight, before it took its "
+                                 "results folder; nothing was written\n"), err
+    assert {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()} == before
