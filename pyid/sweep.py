@@ -1182,7 +1182,6 @@ def bench_speedup(variants: int = 20, blocks: int = 5) -> dict:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot  # noqa: F401  (the sweep report's, imported by the first sweep)
-    import scipy.stats  # noqa: F401
     spec = bench_spec(variants)
 
     def timed(n: int) -> float:

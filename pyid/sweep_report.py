@@ -28,9 +28,13 @@ def stabilised_fraction(k: int, n: int, confidence: float = 0.95) -> tuple[float
     """(k/n, low, high): the fraction and its exact (Clopper-Pearson) confidence interval."""
     if n <= 0:
         return float("nan"), 0.0, 1.0
-    from scipy.stats import binomtest
-    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="exact")
-    return k / n, float(ci.low), float(ci.high)
+    # the beta quantiles of scipy.stats.binomtest(k, n).proportion_ci(method="exact"), from
+    # scipy.special: importing scipy.stats took 0.4-1.4 s at the end of every sweep
+    from scipy.special import betaincinv
+    k, n, tail = int(k), int(n), (1.0 - confidence) / 2.0
+    low = 0.0 if k == 0 else float(betaincinv(k, n - k + 1, tail))
+    high = 1.0 if k == n else float(betaincinv(k + 1, n - k, 1.0 - tail))
+    return k / n, low, high
 
 
 def _records(out: Path, names) -> dict:

@@ -278,6 +278,15 @@ def test_stabilised_fraction_clopper_pearson():
     assert f == 0.0 and lo == 0.0 and hi == pytest.approx(1 - 0.025 ** 0.1, rel=1e-9)
     f, lo, hi = stabilised_fraction(16, 32)
     assert lo < 0.5 < hi and hi - lo == pytest.approx(2 * (0.5 - lo))
+    # the same interval as scipy.stats' exact binomial test (computed from scipy.special, whose
+    # import is a tenth of scipy.stats')
+    from scipy.stats import binomtest
+    for k, n in ((0, 1), (1, 1), (3, 7), (19, 20), (0, 200), (137, 200), (200, 200)):
+        for conf in (0.9, 0.95, 0.99):
+            ci = binomtest(k, n).proportion_ci(confidence_level=conf, method="exact")
+            f, lo, hi = stabilised_fraction(k, n, conf)
+            assert f == k / n and lo == pytest.approx(ci.low, rel=1e-12, abs=1e-15) \
+                and hi == pytest.approx(ci.high, rel=1e-12, abs=1e-15), (k, n, conf)
 
 
 def test_report_states_interval_and_marks_failed(tmp_path, client):
