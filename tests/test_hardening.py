@@ -386,15 +386,28 @@ def test_a_users_entry_named_like_pyids_own_is_the_users(tmp_path, short_run, mi
     assert (d / mine).read_text() == "the user's\n"
 
 
-def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run):
+def test_failed_rerun_leaves_no_stale_file(tmp_path, short_run, monkeypatch, capsys):
     d = tmp_path / "res"
     shutil.copytree(short_run, d)
-    # a failure of the run (the FMU's exp() overflows), not of the scenario file (which is
-    # refused before the folder is taken, see the test below)
+    before = {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+    # the FMU's exp() overflows at the operating point: found in the preflight, before the
+    # folder is taken, so the earlier results stay as they were
     bad = scenario_file(tmp_path, doc(output__dir=str(d), plant__start_values={"E": 5.0e6}))
     out = cli("run", bad, "--quiet")
-    assert out.returncode == 2, out.stderr
-    assert status(d).startswith("failed:")
+    assert out.returncode == 2 and "operating point" in out.stderr, out.stderr
+    assert {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()} == before
+    # a failure after the folder is taken (the design of estimation 1, made again in the
+    # loop): the earlier run's files are gone, and no half-made one of this run stays
+    from pyid import __main__ as cli_main
+    from pyid import experiment
+    from pyid.errors import DesignError
+
+    def fails(*a, **k):
+        raise DesignError("made to fail by the test")
+    monkeypatch.setattr(experiment, "choose_design", fails)
+    rc = cli_main.main(["run", str(ROOT / "scenarios" / "short.yaml"), "--out", str(d), "--quiet"])
+    assert rc == 2 and "made to fail by the test" in capsys.readouterr().err
+    assert status(d).startswith("failed: estimation 1")
     assert not (d / "summary.csv").exists() or len(pd.read_csv(d / "summary.csv")) == 0
     assert not (d / "estimation_1" / "model_loop.csv").exists()
 

@@ -310,9 +310,14 @@ def test_designs_whose_discretisation_overflows_are_skipped_on_both_paths(rule, 
     _same(want, got)
 
 
-def test_a_discretisation_that_overflows_is_a_design_error():
+def test_a_discretisation_that_overflows_is_a_design_error(monkeypatch):
     """A design with a controller pole at +1090 1/s, at Ts = 5.6 s: exp(6000) would overflow;
-    discretise refuses it by its growth per sample, before the exponential."""
+    discretise refuses it by its growth per sample, before the exponential. (This extreme
+    design is at the edge of lq_design's own check of its roots, 1e-3 relative: 0.0015 off on
+    an AMD EPYC, inside on an Intel Xeon; the check is set aside here, the test is
+    discretise's.)"""
+    from pyid import design
+    monkeypatch.setattr(design, "check_factors", lambda *a, **k: None)
     C = lq_design(np.array(_FOURTH["a"]), np.array(_FOURTH["b"]), 1.0, 2.7131373166858364e-06,
                   -6.989612463117728)
     with pytest.raises(DesignError, match=r"controller poles with positive real part 1090\S*, 0.117\S* at "
