@@ -291,14 +291,35 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
     lo, hi = sc.plant.input.range
     src = sc.source or sc.name
     m = prep.nominal
+    where = "nominal.polynomials" if sc.nominal.polynomials is not None else "the nominal linearisation"
     try:
         ctrl = lq_design(m.a, m.b, sc.design.mu, sc.design.phi, sc.design.observer)
-        discretise(ctrl, sc.sampling_time, lo - prep.op.u, hi - prep.op.u)
+        dc = discretise(ctrl, sc.sampling_time, lo - prep.op.u, hi - prep.op.u)
     except DesignError as exc:
-        where = "nominal.polynomials" if sc.nominal.polynomials is not None else "the nominal linearisation"
         raise ExperimentError(f"{src}: design (mu, phi, observer): the first controller cannot be designed "
                               f"from the nominal model {m.b}/{m.a} ({where}): {exc}") from exc
+    # a controller so slow that the record would hardly move (phi: 1e20) gave no error until
+    # the identification's filters failed, opaquely, after the folder was taken
+    ref = ReferenceBlock(sc.setpoint_profile(), sc.operating_point.y)
+    r = np.array([ref.value(k * sc.sampling_time) for k in range(sc.steps)])
+    step = float(np.max(np.abs(r))) if r.size else 0.0
+    if step > 0:
+        with np.errstate(all="ignore"):
+            y = simulate_loop(m.a, m.b, dc, r, sc.sampling_time).y
+        moved = float(np.max(np.abs(y))) if np.all(np.isfinite(y)) else np.inf
+        if moved < MIN_RESPONSE * step:
+            raise ExperimentError(
+                f"{src}: design (mu, phi): the first controller hardly moves the output: on the nominal "
+                f"model ({where}) the loop's output moves by at most {moved:.3g} within the horizon, "
+                f"{100 * moved / step:.2g} % of the set-point change {step:.4g} (at least "
+                f"{100 * MIN_RESPONSE:g} % is needed for a record that excites the plant); lower phi/mu "
+                f"(now {sc.design.phi / sc.design.mu:.3g}) or lengthen the horizon")
     return prep
+
+
+#: the least peak output of the first controller's loop on the nominal model, as a fraction of
+#: the largest set-point change, that :func:`preflight` accepts
+MIN_RESPONSE = 0.01
 
 
 def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:

@@ -351,6 +351,11 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
                       ({"design__phi": 1e100, "design__mu": 1e-100},
                        "design \\(mu, phi, observer\\): the first controller cannot be designed from "
                        "the nominal model .* \\(the nominal linearisation\\): lq_design: LQ design failed"),
+                      # a controller so slow that the record would not move (the identification
+                      # failed on it, opaquely, after the folder was taken)
+                      ({"design__phi": 1e20}, "design \\(mu, phi\\): the first controller hardly moves the "
+                       "output: on the nominal model \\(the nominal linearisation\\) the loop's output moves "
+                       "by at most .* % of the set-point change 3 \\(at least 1 % is needed"),
                       # and a set point no input can hold (found by the operating-point search)
                       ({"setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 400.0}]},
                        "set point 400 cannot be held in steady state")):
