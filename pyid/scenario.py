@@ -448,9 +448,13 @@ def _format_errors(file: str, exc: ValidationError, model_cls=None) -> str:
             lines.append(f"{file}: {msg[len('Value error, '):] if msg.startswith('Value error, ') else msg}")
         else:
             got = err.get("input")
-            got_s = repr(got) if not isinstance(got, (dict, list)) else type(got).__name__
             msg = err["msg"]
             msg = msg[len("Value error, "):] if msg.startswith("Value error, ") else msg
+            if isinstance(got, dict) and err["type"] == "value_error":
+                # a check across the keys of a mapping: its message names them ("(got dict)" said nothing)
+                lines.append(f"{file}: key '{key}': {msg}")
+                continue
+            got_s = repr(got) if not isinstance(got, (dict, list)) else type(got).__name__
             lines.append(f"{file}: key '{key}': {msg} (got {got_s})")
     return "\n".join(lines)
 

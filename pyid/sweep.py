@@ -108,7 +108,7 @@ class SweepSpec(_Strict):
     perturb: dict[str, Annotated[float, Field(ge=0, lt=1)]] = Field(default_factory=dict)
     overrides: dict[int, dict[str, float]] = Field(default_factory=dict)   # variant -> start values
     workers: int = Field(2, ge=1, le=256)
-    scheduler: Optional[str] = None
+    scheduler: Optional[str] = Field(None, min_length=1)   # "" was the local cluster, silently
     output_dir: Optional[str] = None
     records: bool = True                  # ship the last plant-loop record (envelope figure)
     record_points: int = Field(4000, ge=10, le=200000)   # at most this many samples per signal

@@ -263,7 +263,8 @@ def test_careless_arguments_of_the_api_are_one_error_naming_them(tmp_path):
                 call()
 
 
-@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), True, np.bool_(True), "1", None])
+@pytest.mark.parametrize("bad", [0.0, -1.0, float("nan"), float("inf"), True, np.bool_(True), "1", None,
+                                 np.array([1.0]), np.array(True)])
 def test_every_function_that_takes_a_sampling_period_refuses_the_same_values_alike(bad):
     """The check of Ts was written four times with four wordings, and run() took Ts=True for
     1 s: one check now (pyid.checks.sampling_period), the same words everywhere, the function
@@ -279,3 +280,11 @@ def test_every_function_that_takes_a_sampling_period_refuses_the_same_values_ali
                            ("OnlineIdentifier", IdentificationError, lambda: OnlineIdentifier(bad, CTRL, NOMINAL))):
         with pytest.raises(err, match=f"^{who}: {said}$"):
             call()
+
+
+def test_a_sampling_period_as_a_0d_array_is_a_number_and_a_huge_int_is_refused():
+    from pyid.checks import sampling_period
+    assert sampling_period(np.array(2.5), "f", ValueError) == 2.5 and sampling_period(np.int64(3), "f", ValueError) == 3.0
+    with pytest.raises(ValueError, match=r"^f: Ts must be a sampling period > 0 \[s\], got 1" + "0" * 19 + r"\.\.\. \(401 characters\)$"):
+        sampling_period(10 ** 400, "f", ValueError)        # an OverflowError before
+    assert discretise(CTRL, np.array(1.0)).Ts == 1.0

@@ -745,3 +745,25 @@ def test_perturbing_the_loops_input_is_bad_input(tmp_path):
     from pyid.sweep import variant_jobs        # the sweep's first step, before any cluster
     with pytest.raises(ScenarioError, match=r"'q_CH_cmd' is a signal the scenario maps of CSTR\.fmu"):
         variant_jobs(load_sweep(p))
+
+
+def test_an_empty_scheduler_address_is_refused_not_taken_for_the_local_cluster(tmp_path):
+    """scheduler: "" ran the sweep on a local cluster, silently (a probe's find)."""
+    from pyid.errors import ScenarioError
+    with pytest.raises(ScenarioError, match=r"sweep.yaml: key 'scheduler': String should have at least 1 character"):
+        sweep_file(tmp_path, scheduler="")
+
+
+def test_a_check_across_the_keys_of_a_mapping_says_no_got_dict(tmp_path):
+    """The weight-ratio check ended in "(got dict)" (a probe's find): a check across the keys of
+    a mapping names them itself."""
+    from pyid.errors import ScenarioError
+    d = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    d["design"].update(mu=1e-300, phi=1e300)
+    p = tmp_path / "w.yaml"
+    p.write_text(yaml.safe_dump(d))
+    from pyid.scenario import load_scenario
+    with pytest.raises(ScenarioError) as ei:
+        load_scenario(p)
+    assert str(ei.value).endswith("the design needs 1e-290 <= phi/mu <= 1e290; it depends on the ratio alone)")
