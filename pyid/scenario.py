@@ -420,7 +420,10 @@ def _union_errors(errors: list) -> list:
     merged: dict = {}
     for err in errors:
         loc = tuple(err["loc"])
-        cut = next((i for i, p in enumerate(loc) if isinstance(p, str) and _UNION_BRANCH.match(p)), None)
+        # an unknown key is the last entry, whatever its name (a top-level key 'none' was taken
+        # for the None branch of a Union and cut away, found by tests/test_scenario_fuzz.py)
+        tags = loc[:-1] if err["type"] == "extra_forbidden" else loc
+        cut = next((i for i, p in enumerate(tags) if isinstance(p, str) and _UNION_BRANCH.match(p)), None)
         loc = loc if cut is None else loc[:cut]
         if loc in merged and merged[loc]["type"] not in ("extra_forbidden", "missing") and loc:
             first = merged[loc]

@@ -199,3 +199,17 @@ def test_a_nominal_model_that_is_not_strictly_proper_is_refused_at_load(tmp_path
     d["nominal"] = {"polynomials": {"num": num, "den": den}}
     with pytest.raises(ScenarioError, match=r"key 'nominal\.polynomials': (num/den must be strictly proper|den: the first)"):
         load_scenario(write(tmp_path, d))
+
+
+@pytest.mark.parametrize("key", ["none", "float", "int", "str"])
+def test_an_unknown_key_named_like_a_union_branch_is_named(tmp_path, key):
+    """A top-level key 'none' (the name pydantic gives the None branch of an Optional) was cut
+    from the error's location: an IndexError instead of the one-line error (found by the fuzz
+    test)."""
+    d = yaml.safe_load((ROOT / "scenarios" / "short.yaml").read_text())
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    d[key] = None
+    p = tmp_path / "u.yaml"
+    p.write_text(yaml.safe_dump(d))
+    with pytest.raises(ScenarioError, match=f"u.yaml: unknown key '{key}'; "):
+        load_scenario(p)
