@@ -502,4 +502,17 @@ def identify(u, y, Ts: float, in_loop: Controller, model0: Model, iterations: in
         if it.n_R_rel < tol:
             converged = True
             break
+    # a model whose poles no sample of the record resolves is no result: u and y swapped gave
+    # tau = 4e-29 s at Ts = 1 s, returned as if identified (a probe's find)
+    with np.errstate(all="ignore"):
+        fast = float(np.max(np.abs(np.roots(model.a)))) * Ts if poly.degree(model.a) >= 1 else 0.0
+    if not fast <= MAX_POLE_TS:
+        raise IdentificationError(
+            f"identify: the identified model {model.b}/{model.a} has a pole with |p| Ts = {fast:.3g}, "
+            f"beyond what a record sampled at Ts = {Ts:g} s resolves (at most {MAX_POLE_TS:g}): are u "
+            "and y swapped, or is Ts not the record's sampling period?")
     return Identification(in_loop, model0, hist, converged)
+
+
+#: the largest |pole| * Ts of an identified model that :func:`identify` returns
+MAX_POLE_TS = 1e3

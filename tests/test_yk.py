@@ -191,3 +191,18 @@ def test_identify_refuses_tolerances_and_initial_estimates_that_are_not_numbers_
         identify(rec.u, rec.y, 1e300, C, nominal)
     G = identify(rec.u, rec.y, 1.0, C, nominal, tol=1e-9, min_excitation=0.0).model
     assert abs(G.b[-1] / G.a[-1] + 2.0) < 1e-4
+
+
+def test_a_model_no_sample_resolves_is_refused_not_returned():
+    """u and y swapped (identify(y, u, ...)) returned tau = 4e-29 s at Ts = 1 s as if it had
+    been identified (a probe's find): a pole beyond |p| Ts = 1e3 is refused, naming the likely
+    causes."""
+    from pyid.errors import IdentificationError
+    true, nominal = Model.of([1, 1 / 300], [-2 / 300]), Model.of([1, 1 / 450], [-1.2 / 450])
+    C = lq_design(nominal.a, nominal.b, mu=1.0, phi=200.0, observer=-0.01)
+    rec = simulate_loop(true.a, true.b, discretise(C, 1.0), np.where(np.arange(1500) >= 50, 1.0, 0.0), 1.0)
+    with pytest.raises(IdentificationError, match=r"^identify: the identified model .* has a pole with \|p\| Ts = "
+                                                  r".*: are u and y swapped, or is Ts not the record's sampling period\?$"):
+        identify(rec.y, rec.u, 1.0, C, nominal)
+    G = identify(rec.u, rec.y, 1.0, C, nominal).model
+    assert abs(G.a[-1] - 1 / 300) < 1e-6 and abs(G.b[-1] + 2 / 300) < 1e-6
