@@ -395,6 +395,21 @@ def _goal_text(key, value):
     return f"{op} {goal} ({'met' if met else 'not met'})"
 
 
+def reference_ms() -> float:
+    """A fixed CPU-bound workload (10^6 additions in a Python loop), best of 3 [ms]: the
+    machine's speed at that moment. Taken at several points of a bench run; a VM whose speed
+    changes under it (seen here: this workload from 150 to 300 ms within an hour on one 2-core
+    VM) shows it as a spread, which every figure timed at different moments carries."""
+    best = float("inf")
+    for _ in range(3):
+        t0 = time.perf_counter()
+        s = 0
+        for i in range(1_000_000):
+            s += i
+        best = min(best, time.perf_counter() - t0)
+    return best * 1e3
+
+
 def _machine() -> dict:
     model = ""
     try:
@@ -453,6 +468,7 @@ def main(out_dir: Path | None = None) -> dict:
         / "results" / "bench"
     out_dir.mkdir(parents=True, exist_ok=True)
     res = {"machine": _machine()}
+    ref = {"start": reference_ms()}
 
     def step(name, fn):
         print(f"bench: {name} ...", file=sys.stderr, flush=True)
@@ -472,6 +488,7 @@ def main(out_dir: Path | None = None) -> dict:
     res["variant_cost_doubling_ratio"] = scaling["doubling"]
     res["variant_scaling"] = scaling
     res["scenario_process_s"] = step("scenario_process_s", scenario_process_s)
+    ref["before_sweeps"] = reference_ms()
     try:
         from .sweep import bench_speedup
         speed = step("sweep_speedup_2_workers", bench_speedup)
@@ -490,6 +507,8 @@ def main(out_dir: Path | None = None) -> dict:
             "2": speed["variants"] / statistics.median(speed["t_2_workers_s"])}
     res["figures"] = [step("scaling figure", lambda: scaling_figure(out_dir, speed, scaling))]
     res["machine"]["load_average_end"] = list(os.getloadavg()) if hasattr(os, "getloadavg") else None
+    ref["end"] = reference_ms()
+    res["machine"]["reference_ms"] = ref
     (out_dir / "bench.json").write_text(json_text(res, indent=2) + "\n")
     m = res["machine"]
     la = m.get("load_average_start") or []
@@ -499,6 +518,12 @@ def main(out_dir: Path | None = None) -> dict:
              f"{', '.join(f'{x:.2f}' for x in la)}, at the end "
              f"{', '.join(f'{x:.2f}' for x in m.get('load_average_end') or [])}: other processes "
              "on the machine make every figure slower, the ratios less so.", "",
+             f"Machine speed during the run: a fixed workload (pyid.bench.reference_ms, 10^6 additions in a "
+             f"Python loop) took {ref['start']:.0f} ms at the start, {ref.get('before_sweeps', float('nan')):.0f} ms "
+             f"before the sweeps and {ref['end']:.0f} ms at the end (spread "
+             f"{100 * (max(ref.values()) / min(ref.values()) - 1):.0f} %); a VM whose speed changes during the "
+             "run puts that change into every figure timed at different moments, the sweep's blocks among "
+             "them.", "",
              "Median of the repeats, with min and max; every ratio is taken within this run "
              "(closed-loop ratios within each repeat). Goals of issue 16.", "",
              "| figure | median | min | max | goal | what |", "|---|---|---|---|---|---|"]
