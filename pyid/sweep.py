@@ -244,12 +244,19 @@ class LocalWorkerPlugin(_WorkerPlugin):
     idempotent = True
 
     def setup(self, worker=None):
+        import logging
         import signal
         try:
             for sig in (signal.SIGINT, signal.SIGTERM):
                 signal.signal(sig, signal.SIG_IGN)
         except ValueError:                    # not the worker process's main thread: leave it
             pass
+        # and its Dask logs only from CRITICAL up (its stderr is the terminal's): a worker whose
+        # last heartbeat met a scheduler closed by the Ctrl-C printed a 28-line ERROR traceback
+        # after the sweep's one line; the sweep reports what happened itself
+        for name in [n for n in logging.root.manager.loggerDict if n.startswith("distributed")]:
+            logging.getLogger(name).setLevel(logging.CRITICAL)
+        logging.getLogger("distributed").setLevel(logging.CRITICAL)
 
 
 def _cached_path(sha: str, name: str) -> Path:
@@ -528,9 +535,13 @@ def local_cluster(n_workers: int):
     n_workers = check_workers(n_workers, warn=False)
     with dask.config.set(LOCAL_SCHEDULER_CONFIG):
         # this configuration given to each nanny too: a worker the cluster starts later (a
-        # nanny made again after one died) gets the same, whatever this process's is by then
+        # nanny made again after one died) gets the same, whatever this process's is by then.
+        # Dask's own logs below CRITICAL stay out of the terminal: the sweep reports what
+        # happened itself (a worker that died, a variant that failed), and a worker whose last
+        # heartbeat met a scheduler already closed by a Ctrl-C printed a 28-line ERROR
+        # traceback after the sweep's one line
         return LocalCluster(n_workers=n_workers, threads_per_worker=1, processes=True,
-                            host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=40,
+                            host="127.0.0.1", dashboard_address="127.0.0.1:0", silence_logs=50,
                             env=WORKER_ENV, config=copy.deepcopy(dask.config.config))
 
 

@@ -767,3 +767,24 @@ def test_a_check_across_the_keys_of_a_mapping_says_no_got_dict(tmp_path):
     with pytest.raises(ScenarioError) as ei:
         load_scenario(p)
     assert str(ei.value).endswith("the design needs 1e-290 <= phi/mu <= 1e290; it depends on the ratio alone)")
+
+
+def test_the_local_clusters_workers_log_only_critical_errors(tmp_path):
+    """A Ctrl-C to the process group: a worker whose last heartbeat met the scheduler the client
+    had already closed printed a 28-line ERROR traceback after the sweep's one line (seen once
+    in CI). The local cluster's workers (whose stderr is the terminal's) log only CRITICAL; the
+    sweep says what happened itself."""
+    from pyid.sweep import _client
+
+    def levels():
+        import logging
+        return sorted({logging.getLogger(n).getEffectiveLevel() for n in
+                       ("distributed", "distributed.worker", "distributed.comm", "distributed.core",
+                        "distributed.utils_comm", "distributed.nanny")})
+    spec = sweep_file(tmp_path, variants=1, workers=1, records=False)
+    client, cluster = _client(spec, 1)
+    try:
+        assert list(client.run(levels).values()) == [[50]]
+    finally:
+        client.close()
+        cluster.close()
