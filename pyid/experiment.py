@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import dataclasses
 import os
+import sys
 import warnings
 from dataclasses import dataclass
 from functools import cached_property
@@ -596,9 +597,25 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         except BaseException:
             archive.close()
             raise
+        # from here the folder is taken (locked, then cleaned): no longer the preflight, and a
+        # signal during the taking is held and raised inside the try below, which records it
+        # (it landed between the cleaning and the try once: the earlier results were gone
+        # while stderr said nothing was written; a probe's find)
+        interrupt.phase(0, "setup")
         writer._opened_by_start = True
-        writer.open()
+        hold = interrupt.deferred()
+        hold.__enter__()
+        try:
+            writer.open()
+        except BaseException:
+            hold.__exit__(*sys.exc_info())
+            raise
+    else:
+        hold = None
     try:
+        if hold is not None:
+            hold, h = None, hold
+            h.__exit__(None, None, None)         # a signal held while the folder was taken
         archive = archive or _archive(sc)
         if prep is None:             # the caller's writer owns the folder already
             writer.phase(0, "operating point")
@@ -757,12 +774,18 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         _stopped(writer, exc)
         raise
     finally:
-        if plant is not None:
-            plant.close()
-        if archive is not None:
-            archive.close()
+        # a signal during the closing is held (it escaped every handler here: status.txt stayed
+        # "running" and the lock stayed; a probe's find) and raised in the try below, which
+        # records it
+        with interrupt.deferred(raise_after=False):
+            if plant is not None:
+                plant.close()
+            if archive is not None:
+                archive.close()
     from .export import after_run
     try:
+        with interrupt.deferred():            # raises a signal held by the closing above
+            pass
         after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
         writer.finish(results)
     except Exception as exc:

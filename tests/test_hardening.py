@@ -1189,3 +1189,39 @@ def test_a_stop_in_the_preflight_writes_nothing_and_says_so(tmp_path, short_run,
     assert rc == 130 and err == ("stopped: interrupted (SIGINT) in the run's preflight, before it took its "
                                  "results folder; nothing was written\n"), err
     assert {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()} == before
+
+
+@pytest.mark.parametrize("where", ["clean", "close"])
+def test_a_signal_while_the_folder_is_taken_or_the_plant_closed_is_recorded(tmp_path, short_run, monkeypatch,
+                                                                           capsys, where):
+    """A probe's races: a SIGINT right after the folder was cleaned (the phase still the
+    preflight's) said "nothing was written" while the earlier results were gone; one while the
+    plant was closed after the last record left status.txt "running" and the lock. Both are
+    recorded now, and stderr agrees with status.txt."""
+    import os
+    import signal as _signal
+    from pyid import __main__ as cli_main
+    from pyid.plant import FMUPlant
+    from pyid.results import ResultWriter
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    cls, name = (ResultWriter, "_clean") if where == "clean" else (FMUPlant, "close")
+    real = getattr(cls, name)
+    fired = []
+
+    def then_signal(self, *a, **k):
+        out = real(self, *a, **k)
+        if not fired:
+            fired.append(1)
+            os.kill(os.getpid(), _signal.SIGINT)
+        return out
+    monkeypatch.setattr(cls, name, then_signal)
+    sc = scenario_file(tmp_path, doc(output__figures=False))
+    rc = cli_main.main(["run", str(sc), "--out", str(d), "--quiet"])
+    err = capsys.readouterr().err
+    st = status(d).strip()
+    assert rc == 130 and fired, err
+    assert st.startswith("interrupted at ") and st.endswith("(SIGINT)"), st
+    assert err.strip() == f"stopped: {st}" and not (d / LOCK_NAME).exists()
+    if where == "clean":
+        assert st == "interrupted at the setup, before the first record (SIGINT)"
