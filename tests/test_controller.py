@@ -87,3 +87,15 @@ def test_anti_windup_roots_and_periods_that_leave_no_controller_are_refused():
     for _ in range(50):
         u.append(dc.step(1.0, 0.0))
     assert np.max(np.abs(np.array(u) - ref)) <= 1e-9 * np.max(np.abs(ref)) and np.any(ref != 0)
+
+
+def test_a_controller_whose_zoh_equivalent_rounds_to_zero_is_named_for_its_gain():
+    """phi/mu = 1e36: the ZOH equivalent rounded to zero and the message blamed the period
+    ('Ts = 1 s is too short ... |p| Ts down to 0.003 (below 1e-09)'), a contradiction (a probe's
+    find). It names the gain now."""
+    import pytest
+    from pyid.errors import DesignError
+    C = lq_design([1, 1 / 300], [-2 / 300], 1e-30, 1e6, -0.003)
+    with pytest.raises(DesignError, match=r"^discretise: the ZOH equivalent of q/p at Ts = 1 s is zero .*: the "
+                                          r"controller does nothing; its gain is below a double's resolution"):
+        discretise(C, 1.0)
