@@ -258,17 +258,17 @@ def discretise(ctrl: Controller, Ts: float, u_min: float = -np.inf, u_max: float
     # a period so short that exp(p Ts) rounds to 1 leaves no digits of the controller (Ts =
     # 1e-15 s gave N(z) = 0, a controller that does nothing, without a word)
     slow = np.abs(poles[np.abs(poles) > 0]) if np.all(np.isfinite(poles)) else np.zeros(0)
+    if slow.size and float(np.min(slow)) * Ts < MIN_POLE_TS:
+        raise DesignError(f"discretise: Ts = {Ts:g} s is too short for the controller's poles "
+                          f"{np.roots(p)}: |p| Ts down to {float(np.min(slow)) * Ts if slow.size else 0.0:.3g} "
+                          f"(below {MIN_POLE_TS:g}), so exp(p Ts) rounds to about 1 and the ZOH "
+                          "equivalent loses its digits; sample slower")
     if not np.any(num):
         # q so small against p that its ZOH equivalent rounds to zero (phi/mu = 1e36): a
         # controller that does nothing; not a matter of the period (a probe's find)
         raise DesignError(f"discretise: the ZOH equivalent of q/p at Ts = {Ts:g} s is zero (q = {q}, "
                           f"p = {p}): the controller does nothing; its gain is below a double's "
                           "resolution, e.g. from a weight ratio phi/mu far too large")
-    if slow.size and float(np.min(slow)) * Ts < MIN_POLE_TS:
-        raise DesignError(f"discretise: Ts = {Ts:g} s is too short for the controller's poles "
-                          f"{np.roots(p)}: |p| Ts down to {float(np.min(slow)) * Ts if slow.size else 0.0:.3g} "
-                          f"(below {MIN_POLE_TS:g}), so exp(p Ts) rounds to about 1 and the ZOH "
-                          "equivalent loses its digits; sample slower")
     if aw_roots is None:
         lam = poly.roots(ctrl.m2)
     else:
