@@ -72,14 +72,22 @@ def _sha_file(path) -> str | None:
         return None
 
 
+_MODEL_DESCRIPTIONS: dict = {}     # the FMU's model description per (path, mtime, size)
+
+
 def _fmu_unit(fmu_path, name: str) -> str:
     """The unit the FMU declares for ``name`` (:func:`pyid.plant.declared_unit`); "" when none
-    or when the FMU cannot be read."""
+    or when the FMU cannot be read. The record asks for up to six units of one FMU: its model
+    description is read once per version of the file."""
+    from .memo import remember
+    from .plant import declared_unit, read_fmu
     try:
-        from .plant import declared_unit, read_fmu
-        return declared_unit(read_fmu(fmu_path), name)
-    except PyidError:
+        st = os.stat(fmu_path)
+        md = remember(_MODEL_DESCRIPTIONS, (str(fmu_path), st.st_mtime_ns, st.st_size),
+                      lambda: read_fmu(fmu_path), 4)
+    except (PyidError, OSError):
         return ""
+    return declared_unit(md, name)
 
 
 def _unit(sc, spec) -> str:
