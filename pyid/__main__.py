@@ -55,6 +55,11 @@ def _run(sc, out: Path, progress, compare_designs: bool = False) -> list:
     return run_experiment(sc, out, progress=progress, compare_designs=compare_designs)
 
 
+def _preflight_phase() -> str:
+    from .experiment import PREFLIGHT
+    return PREFLIGHT
+
+
 def _goal(sc, results) -> None:
     missed = [e for e in results if not e.converged]
     if missed:
@@ -417,7 +422,7 @@ def _main(argv=None) -> int:
         if args.cmd == "export":      # no run phase: the export's folder is as it was
             print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "
                   "before the export", file=sys.stderr)
-        elif exc.where.startswith("the preflight"):   # pyid.experiment.PREFLIGHT: no folder taken
+        elif exc.where.startswith(f"the {_preflight_phase()}"):   # no folder taken
             print(f"stopped: interrupted ({exc.signame}) in the run's preflight, before it took its "
                   "results folder; nothing was written", file=sys.stderr)
         else:

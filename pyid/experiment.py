@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import sys
 import warnings
 from dataclasses import dataclass
 from functools import cached_property
@@ -41,7 +40,7 @@ from . import interrupt, poly
 from .controller import discretise
 from .cosim import (ControllerBlock, NoiseBlock, PlantBlock, Record, Recorder, ReferenceBlock,
                     RunError, run)
-from .design import Controller, DesignError
+from .design import Controller, DesignError, lq_design
 from .identifier import OnlineIdentifier
 from .errors import OperatingPointError, PlantError
 from .linearize import first_order, linearise
@@ -288,7 +287,6 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
         observer, or discretised at its sampling time.
     """
     prep = prepare(sc, archive)
-    from .design import lq_design
     lo, hi = sc.plant.input.range
     src = sc.source or sc.name
     m = prep.nominal
@@ -301,8 +299,7 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
                               f"from the nominal model {m.b}/{m.a} ({where}): {exc}") from exc
     # a controller so slow that the record would hardly move (phi: 1e20) gave no error until
     # the identification's filters failed, opaquely, after the folder was taken
-    ref = ReferenceBlock(sc.setpoint_profile(), sc.operating_point.y)
-    r = np.array([ref.value(k * sc.sampling_time) for k in range(sc.steps)])
+    _, r = design_reference(sc)
     step = float(np.max(np.abs(r))) if r.size else 0.0
     if step > 0:
         with np.errstate(all="ignore"):
@@ -316,6 +313,13 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
                 f"{100 * MIN_RESPONSE:g} % is needed for a record that excites the plant); lower phi/mu "
                 f"(now {sc.design.phi / sc.design.mu:.3g}) or lengthen the horizon")
     return prep
+
+
+def design_reference(sc: Scenario) -> tuple[ReferenceBlock, np.ndarray]:
+    """The set-point block of a record and its samples over the record (deviations from y_op),
+    the reference the designs' model loops are simulated with."""
+    ref = ReferenceBlock(sc.setpoint_profile(), sc.operating_point.y)
+    return ref, np.array([ref.value(k * sc.sampling_time) for k in range(sc.steps)])
 
 
 #: the least peak output of the first controller's loop on the nominal model, as a fraction of
@@ -603,19 +607,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         # while stderr said nothing was written; a probe's find)
         interrupt.phase(0, "setup")
         writer._opened_by_start = True
-        hold = interrupt.deferred()
-        hold.__enter__()
-        try:
+        with interrupt.deferred(raise_after=False):
             writer.open()
-        except BaseException:
-            hold.__exit__(*sys.exc_info())
-            raise
-    else:
-        hold = None
     try:
-        if hold is not None:
-            hold, h = None, hold
-            h.__exit__(None, None, None)         # a signal held while the folder was taken
+        interrupt.raise_pending()                # a signal held while the folder was taken
         archive = archive or _archive(sc)
         if prep is None:             # the caller's writer owns the folder already
             writer.phase(0, "operating point")
@@ -634,8 +629,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         writer.start(model, u_op, prep)
         r0, r1, t_step, profile = design_steps(steps)
         rd = sc.design.redesign
-        ref = ReferenceBlock(sc.setpoint_profile(), sc.operating_point.y)
-        r_design = np.array([ref.value(k * Ts) for k in range(N)])
+        ref, r_design = design_reference(sc)
         limits = (lo - u_op, hi - u_op)
         cols = ["r", "y", "y_dev", "y_meas", "u", "u_dev", *monitors]
         phi_failed = 0.0                              # rule evidence: largest phi that failed
@@ -784,8 +778,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                 archive.close()
     from .export import after_run
     try:
-        with interrupt.deferred():            # raises a signal held by the closing above
-            pass
+        interrupt.raise_pending()               # a signal held by the closing above
         after_run(writer.dir, sc, results, u_op, writer)   # controllers.json; output.export: the next controller
         writer.finish(results)
     except Exception as exc:

@@ -23,7 +23,7 @@ import threading
 
 from .errors import Interrupted
 
-__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "ignore", "ignore_on_exit",
+__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "raise_pending", "ignore", "ignore_on_exit",
            "settle", "in_import", "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
@@ -160,6 +160,13 @@ def ignore_on_exit() -> None:
 def pending() -> str | None:
     """The name of a signal held back by :func:`deferred` and not raised (None: none)."""
     return None if _sig["pending"] is None else signal.Signals(_sig["pending"]).name
+
+
+def raise_pending() -> None:
+    """Raise now a signal that a :func:`deferred` block with ``raise_after=False`` held (none:
+    nothing happens): where the caller can record it, after what had to be finished."""
+    with deferred():
+        pass
 
 
 @contextlib.contextmanager
