@@ -369,25 +369,32 @@ def test_controller_mo_flattens_with_rumoca(runs):
     assert controller_step_problems(runs["exports"]["run2_est1"] / "Controller.mo", bad)
 
 
+def _synthetic_record(a, b, observer, **extra) -> dict:
+    """A controllers.json written by hand, as run_experiment would (Ts = 2.5 s, one
+    estimation designed from b/a with mu 1, phi 1e3); ``extra`` replaces or adds keys."""
+    from pyid.design import lq_design
+    from pyid.export import RECORD_FORMAT, _controller_dict
+    ctrl = lq_design(a, b, 1.0, 1e3, observer)
+    return {"format": RECORD_FORMAT, "scenario": {"name": "synthetic", "description": "", "file": None,
+                                                   "sha256": None},
+            "plant": {"fmu": None, "fmu_sha256": None, "input": "q", "output": "T"},
+            "units": {"y": "degC", "u": "kW"}, "Ts": 2.5, "steps": 100, "y_op": 50.0, "u_op": 3.0,
+            "range": [0.0, 10.0], "setpoint": [[0.0, 50.0], [10.0, 51.0]],
+            "step": {"r0": 0.0, "r1": 1.0, "t_step": 10.0},
+            "design": {"mu": 1.0, "phi": 1e3, "observer": observer, "rule": "fixed", "factor": 1.5,
+                       "max_overshoot_pct": 0.5},
+            "estimations": [{"index": 1, "controller": _controller_dict(ctrl), "design_model": {"a": a, "b": b},
+                             "model": {"a": a, "b": b}, "predicted_overshoot_pct": 0.0,
+                             "predicted_settling_s": 0.0}],
+            "versions": {}, **extra}
+
+
 def test_third_order_controller_at_another_sample_period(tmp_path):
     """A second-order model gives a third-order controller; Ts = 2.5 s. No plant run needed:
     the record is written by hand, as run_experiment would."""
-    from pyid.design import lq_design
-    from pyid.export import RECORD, RECORD_FORMAT, _controller_dict, export
+    from pyid.export import RECORD, export
     a, b = [1.0, 0.05, 0.0006], [0.0, 0.002]
-    ctrl = lq_design(a, b, 1.0, 1e3, [-0.02, -0.03])
-    rec = {"format": RECORD_FORMAT, "scenario": {"name": "synthetic", "description": "", "file": None,
-                                                  "sha256": None},
-           "plant": {"fmu": None, "fmu_sha256": None, "input": "q", "output": "T"},
-           "units": {"y": "degC", "u": "kW"}, "Ts": 2.5, "steps": 100, "y_op": 50.0, "u_op": 3.0,
-           "range": [0.0, 10.0], "setpoint": [[0.0, 50.0], [10.0, 51.0]],
-           "step": {"r0": 0.0, "r1": 1.0, "t_step": 10.0},
-           "design": {"mu": 1.0, "phi": 1e3, "observer": [-0.02, -0.03], "rule": "fixed", "factor": 1.5,
-                      "max_overshoot_pct": 0.5},
-           "estimations": [{"index": 1, "controller": _controller_dict(ctrl), "design_model": {"a": a, "b": b},
-                            "model": {"a": a, "b": b}, "predicted_overshoot_pct": 0.0,
-                            "predicted_settling_s": 0.0}],
-           "versions": {}}
+    rec = _synthetic_record(a, b, [-0.02, -0.03])
     (tmp_path / RECORD).write_text(json.dumps(rec))
     d = export(tmp_path, 1)
     exp = json.loads((d / "controller.json").read_text())
@@ -565,23 +572,9 @@ def test_an_undeclared_unit_of_a_scaled_signal_is_said_to_be_unknown(tmp_path):
 def test_the_units_note_reaches_controller_json_and_the_sources(tmp_path):
     """controllers.json's units_note (an unknown unit) is carried into the exported
     controller.json and the provenance of Controller.mo and the controller FMUs' C source."""
-    from pyid.design import lq_design
-    from pyid.export import RECORD, RECORD_FORMAT, _controller_dict, export
-    a, b = [1.0, 0.05], [0.0, 0.002]
-    ctrl = lq_design(a, b, 1.0, 1e3, -0.03)
+    from pyid.export import RECORD, export
     note = "y: unit unknown (the scenario sets no plant.output.unit); y = (FMU variable 'T' - offset 5) / scale 2"
-    rec = {"format": RECORD_FORMAT, "scenario": {"name": "synthetic", "description": "", "file": None,
-                                                  "sha256": None},
-           "plant": {"fmu": None, "fmu_sha256": None, "input": "q", "output": "T"},
-           "units": {"y": "", "u": "kW"}, "units_note": note, "Ts": 2.5, "steps": 100, "y_op": 50.0,
-           "u_op": 3.0, "range": [0.0, 10.0], "setpoint": [[0.0, 50.0], [10.0, 51.0]],
-           "step": {"r0": 0.0, "r1": 1.0, "t_step": 10.0},
-           "design": {"mu": 1.0, "phi": 1e3, "observer": -0.03, "rule": "fixed", "factor": 1.5,
-                      "max_overshoot_pct": 0.5},
-           "estimations": [{"index": 1, "controller": _controller_dict(ctrl), "design_model": {"a": a, "b": b},
-                            "model": {"a": a, "b": b}, "predicted_overshoot_pct": 0.0,
-                            "predicted_settling_s": 0.0}],
-           "versions": {}}
+    rec = _synthetic_record([1.0, 0.05], [0.0, 0.002], -0.03, units={"y": "", "u": "kW"}, units_note=note)
     (tmp_path / RECORD).write_text(json.dumps(rec))
     d = export(tmp_path, 1)
     exp = json.loads((d / "controller.json").read_text())
