@@ -315,6 +315,28 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
     return prep
 
 
+def _check_writer(writer, sc: Scenario, out_dir) -> None:
+    """A caller's writer must be made for this run: for its folder and its scenario (one for
+    another folder or scenario wrote this run's records into that folder, mixed with the other
+    scenario's status and tables)."""
+    if not isinstance(writer, ResultWriter):
+        raise ExperimentError(f"run_experiment: writer must be a pyid.results.ResultWriter, got "
+                              f"{type(writer).__name__}")
+    if out_dir is not None:
+        mine, its = Path(out_dir).expanduser().resolve(), writer.requested.resolve()
+        if mine != its:
+            raise ExperimentError(f"run_experiment: writer writes into {writer.requested}, not into "
+                                  f"out_dir {out_dir}; give the same folder to both, or omit one")
+    theirs = writer.scenario
+    same = theirs is sc or (isinstance(theirs, Scenario) and
+                            theirs.model_dump(warnings=False) == sc.model_dump(warnings=False))
+    if not same:
+        name = getattr(theirs, "name", type(theirs).__name__)
+        raise ExperimentError(f"run_experiment: writer was made for scenario {name!r}, not for this "
+                              f"run's scenario {sc.name!r} ({sc.source or 'not from a file'}); make it "
+                              "with ResultWriter(out_dir, sc)")
+
+
 def design_reference(sc: Scenario) -> tuple[ReferenceBlock, np.ndarray]:
     """The set-point block of a record and its samples over the record (deviations from y_op),
     the reference the designs' model loops are simulated with."""
@@ -390,9 +412,35 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
         except PlantError as exc:
             raise PlantError(f"{src}: nominal.linearise (no nominal.polynomials given): {exc}; give "
                              "nominal.polynomials") from exc
+    _check_gain_sign(sc, model, op, checks)
     steps = setpoint_steps(sc.setpoint_profile(), y_op, sc.horizon)
     settle = sc.operating_point.settle_time or default_settle_time(model.a)
     return Preparation(model, op, checks, steps, settle)
+
+
+def _check_gain_sign(sc, model, op, checks) -> None:
+    """The nominal model's steady-state gain must have the plant's sign, which the set-point
+    checks measured on the FMU (each set point's input against u_op). A model of the wrong sign
+    designs a controller that drives the plant away from the set point: the run failed late and
+    opaquely ("Sylvester matrix is singular", a filter "not Hurwitz") after taking the folder."""
+    a, b = np.asarray(model.a, float), np.asarray(model.b, float)
+    if a[-1] == 0 or b[-1] == 0:
+        return                       # an integrating model, or one without a steady-state gain
+    gain = float(b[-1] / a[-1])
+    for c in checks:
+        du, dy = c.u_needed - op.u, c.value - op.y
+        if not (np.isfinite(du) and np.isfinite(gain)) or du == 0 or dy == 0:
+            continue
+        if (dy / du > 0) == (gain > 0):
+            return
+        where = "nominal.polynomials" if sc.nominal.polynomials is not None else \
+            "the nominal linearisation (nominal.linearise.start_values)"
+        raise OperatingPointError(
+            f"{sc.source or sc.name}: the nominal model ({where}) has steady-state gain {gain:.4g}, "
+            f"but the plant's is {'positive' if dy / du > 0 else 'negative'}: set point {c.value:g} "
+            f"needs {sc.plant.input.name} = {c.u_needed:.4g} against u_op = {op.u:.4g} (user units); "
+            "a controller designed from it would drive the output away from the set point; check the "
+            "sign of the model's numerator")
 
 
 def _check_given_input(sc, search, op) -> None:
@@ -585,6 +633,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
     if out_dir is not None and not isinstance(out_dir, (str, os.PathLike)):
         raise ExperimentError(f"run_experiment: out_dir must be a folder's path (str or Path), got "
                               f"{type(out_dir).__name__}")
+    if writer is not None:
+        _check_writer(writer, sc, out_dir)
     out_dir = Path(out_dir).expanduser() if out_dir else sc.output_dir
     writer = writer or ResultWriter(out_dir, sc)
     archive = None                   # read once, extracted once: every FMU use of the run shares it

@@ -288,3 +288,27 @@ def test_a_sampling_period_as_a_0d_array_is_a_number_and_a_huge_int_is_refused()
     with pytest.raises(ValueError, match=r"^f: Ts must be a sampling period > 0 \[s\], got 1" + "0" * 19 + r"\.\.\. \(401 characters\)$"):
         sampling_period(10 ** 400, "f", ValueError)        # an OverflowError before
     assert discretise(CTRL, np.array(1.0)).Ts == 1.0
+
+
+def test_a_writer_for_another_folder_or_scenario_is_refused(tmp_path):
+    """run_experiment(sc_a, out_b, writer=ResultWriter(out_a, sc_b)) wrote sc_a's records into
+    out_a, under sc_b's name and status (a probe's find); now refused before anything is
+    written. A writer made for this run's folder and scenario (as the sweep makes it) runs."""
+    import pyid
+    from pyid.errors import ExperimentError
+    from pyid.results import ResultWriter
+    short = Path(__file__).resolve().parents[1] / "scenarios" / "short.yaml"
+    sc = pyid.load_scenario(short)
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False})})
+    other = sc.model_copy(update={"name": "other"})
+    a, b = tmp_path / "a", tmp_path / "b"
+    with pytest.raises(ExperimentError, match=rf"writer writes into {a}, not into out_dir {b}; "):
+        pyid.run_experiment(sc, b, progress=False, writer=ResultWriter(a, sc))
+    with pytest.raises(ExperimentError, match="writer was made for scenario 'other', not for this run's "
+                                              "scenario 'short'"):
+        pyid.run_experiment(sc, a, progress=False, writer=ResultWriter(a, other))
+    with pytest.raises(ExperimentError, match="writer must be a pyid.results.ResultWriter, got str"):
+        pyid.run_experiment(sc, a, progress=False, writer=str(a))
+    assert not a.exists() and not b.exists()
+    res = pyid.run_experiment(sc, a, progress=False, writer=ResultWriter(a, sc))
+    assert len(res) == sc.estimations and (a / "status.txt").read_text().startswith("finished")

@@ -356,6 +356,10 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
                       ({"design__phi": 1e20}, "design \\(mu, phi\\): the first controller hardly moves the "
                        "output: on the nominal model \\(the nominal linearisation\\) the loop's output moves "
                        "by at most .* % of the set-point change 3 \\(at least 1 % is needed"),
+                      # a nominal model of the wrong sign (its controller drove the plant away, and
+                      # the run failed opaquely after the folder was taken)
+                      ({"polynomials": [0.0066]}, "the nominal model \\(nominal.polynomials\\) has "
+                       "steady-state gain 2, but the plant's is negative: set point 306.15 needs q_CH_cmd = 0.6729 against u_op = 1.503"),
                       # and a set point no input can hold (found by the operating-point search)
                       ({"setpoint": [{"time": 0.0, "value": 303.15}, {"time": 50.0, "value": 400.0}]},
                        "set point 400 cannot be held in steady state")):
@@ -363,7 +367,8 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
         if "nominal__linearise__start_values" in bad:
             sc["nominal"] = {"linearise": {"start_values": bad["nominal__linearise__start_values"]}}
         if "polynomials" in bad:
-            sc["nominal"] = {"polynomials": {"num": [-0.0066], "den": [1.0, 0.0033]}}
+            num = [-0.0066] if bad["polynomials"] is True else bad["polynomials"]
+            sc["nominal"] = {"polynomials": {"num": num, "den": [1.0, 0.0033]}}
         out = cli("run", scenario_file(tmp_path, yaml.safe_dump(sc)), "--quiet")
         assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
         assert re.search(says, out.stderr), out.stderr
