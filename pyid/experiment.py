@@ -106,9 +106,13 @@ class Estimation:
         loop gap and (with ``compare_designs``) design.
     tail_error : float
         max |y - r| over the last fifth of the record [K].
+    record_tail_error : float
+        The same on the noisy record's plant output y (not its measurement), the loop as it
+        ran; ``tail_error`` when sigma = 0.
     converged : bool
-        ``tail_error`` < 20 % of the set-point step: the run's goal check (a record that misses
-        it ends the run with exit code 3, "set point never reached").
+        ``tail_error`` and ``record_tail_error`` < 20 % of the set-point step: the run's goal
+        check (a record that misses it ends the run with exit code 3, "set point never
+        reached").
     predicted_overshoot_pct, predicted_settling_s : float
         The redesign rule's prediction on the model loop [%, s].
     settling_time_5pct_s : float
@@ -117,8 +121,8 @@ class Estimation:
         J^Delta with the weights of the campaign's first design (mu, phi of C_1) for every
         estimation: one yardstick for the whole campaign (docs/method.md section 9).
     plant_loop_converged : bool
-        ``tail_error`` < :data:`pyid.metrics.PLANT_LOOP_TOL` (5 %) of the set-point step; what a
-        sweep counts as "stabilised".
+        ``tail_error`` and ``record_tail_error`` < :data:`pyid.metrics.PLANT_LOOP_TOL` (5 %) of
+        the set-point step; what a sweep counts as "stabilised".
     design : DesignChoice
         The redesign rule's choice of C_i with its predictions and reason (rule ``model_aware``:
         also on the validation model of the record before).
@@ -158,17 +162,18 @@ class Estimation:
     y_loop_gap: float                   # rms(y_plant - y_model_loop), K
     comparison: list                    # [pyid.comparison.ComparisonRow]: schemes, baselines
     tail_error: float                   # max |y - r| over the last fifth of the record
-    converged: bool                     # plant-loop check: tail_error < 20 % of the step
+    converged: bool                     # plant-loop check: both tail errors < 20 % of the step
     predicted_overshoot_pct: float      # model loop of the design (redesign rule's prediction)
     predicted_settling_s: float
     start: RecordStart = None           # how the record's first sample came about
     steps: tuple = ()                   # StepMetrics of every set-point step (noise-free output)
     settling_time_5pct_s: float = float("nan")
     J_common: PerformanceError = None   # J^Delta with the first design's weights
-    plant_loop_converged: bool = False  # tail_error < PLANT_LOOP_TOL of the step
+    plant_loop_converged: bool = False  # both tail errors < PLANT_LOOP_TOL of the step
     design: "object" = None             # DesignChoice of C_i
     validation: ValidationModel = None  # rule model_aware: V of this record
     reference_record: Record = None     # the noise-free twin (None: sigma = 0), the metrics' record
+    record_tail_error: float = float("nan")  # tail_error of the noisy record's plant output
 
     @cached_property
     def plant(self):
@@ -751,6 +756,11 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                              min_excitation=sc.identification.min_excitation,
                              initial_nR=online.n_R)
             tail = tail_error(y_dev, r)
+            # the noisy record's own plant output (not its measurement): the loop as it ran.
+            # Its noise-driven input can hold the valve on a limit while the noise-free twin
+            # converges (phi 1e-10: 52 % short against 12 %); the checks take the worse one
+            rec_tail = tail if ref_df is df else tail_error(df["y_dev"], r)
+            worst = max(tail, rec_tail)
             sm = tuple(step_metrics(t, y_dev, steps))
             ov = max((m.overshoot_pct for m in sm), default=float("nan"))
             st = max((m.settling_time_s for m in sm), default=float("nan"))
@@ -759,10 +769,10 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             step_size = abs(r1 - r0) or 1.0
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))), [],
-                             tail, tail < Estimation.CONVERGED_SHARE * step_size,
+                             tail, worst < Estimation.CONVERGED_SHARE * step_size,
                              choice.predicted_overshoot_pct, choice.predicted_settling_s, start, sm,
-                             st5, J_common, tail < PLANT_LOOP_TOL * step_size, choice, None,
-                             None if ref_df is df else ref_df)
+                             st5, J_common, worst < PLANT_LOOP_TOL * step_size, choice, None,
+                             None if ref_df is df else ref_df, rec_tail)
             # the figures read nothing of the validation model and the comparison: they are
             # drawn while those are computed (after the last record, the summary figures too)
             last = i == sc.max_records or (sc.estimations == "auto" and stop_reason(results + [est]))

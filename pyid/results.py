@@ -57,7 +57,7 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "settling_t
                    "design_model_den", "controller_num", "controller_den", "m1", "m2",
                    "y_loop_gap_rms", "nR_rel_first", "nR_rel_last", "iterations", "stopped_early",
                    "identification_converged",
-                   "plant_loop_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
+                   "plant_loop_tail_error", "record_tail_error", "plant_loop_converged", "predicted_overshoot_pct",
                    "predicted_settling_time_s", "y0", "start_settled_s", "start_method",
                    "steps_settled", "validated_overshoot_pct", "validated_settling_time_s",
                    "predicted_J_delta_common", "robustness", "kept_from", "redesign_reason",
@@ -485,7 +485,7 @@ class ResultWriter:
                fmt_float(est.y_loop_gap), fmt_float(it[0].n_R_rel), fmt_float(it[-1].n_R_rel),
                len(it), est.identification.stopped_early,
                est.identification.identification_converged, fmt_float(est.tail_error),
-               est.plant_loop_converged,
+               fmt_float(est.record_tail_error), est.plant_loop_converged,
                fmt_float(est.predicted_overshoot_pct), fmt_float(est.predicted_settling_s),
                fmt_float(est.start.y0) if est.start else "", fmt_float(est.start.settled_s) if est.start else "",
                est.start.how if est.start else "", est.steps_settled]
@@ -599,7 +599,9 @@ def results_error(exc: OSError, folder: Path) -> ResultsError | OSError:
 def goal_problem(missed, scenario) -> str:
     """One line saying which estimations did not reach their set point and by how much."""
     sp = scenario.setpoint[-1].value
-    parts = [f"{e.index} (tail error {e.tail_error:.3g})" for e in missed]
+    parts = [f"{e.index} (tail error {e.tail_error:.3g})" if not e.record_tail_error > e.tail_error else
+             f"{e.index} (tail error {e.tail_error:.3g} noise-free, {e.record_tail_error:.3g} in the noisy "
+             f"record)" for e in missed]
     return (f"set point {sp:g} not reached in estimation {', '.join(parts)}: the plant loop's "
             f"error over the last fifth of the record stays above "
             f"{int(100 * missed[0].CONVERGED_SHARE)} % of the step")

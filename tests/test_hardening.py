@@ -1230,3 +1230,32 @@ def test_a_signal_while_the_folder_is_taken_or_the_plant_closed_is_recorded(tmp_
     assert err.strip() == f"stopped: {st}" and not (d / LOCK_NAME).exists()
     if where == "clean":
         assert st == "interrupted at the setup, before the first record (SIGINT)"
+
+
+def test_a_noisy_loop_that_misses_its_set_point_fails_the_goal_check(tmp_path):
+    """phi/mu = 1e-10: the measurement noise, amplified, holds the valve on a limit, and the
+    noisy record ends about half the step short of its set point, while its noise-free twin
+    comes within 12 %. The goal check read only the twin and the run finished with exit 0 (a
+    probe's find). record_tail_error is measured here again from plant_loop.csv."""
+    d = tmp_path / "res"
+    out = cli("run", scenario_file(tmp_path, doc(output__dir=str(d), design__phi=1e-10)), "--quiet")
+    assert out.returncode == 3, out.stderr
+    assert re.search(r"not reached in estimation 1 \(tail error 0\.\d+ noise-free, 1\.\d+ in the noisy "
+                     r"record\)", out.stderr), out.stderr
+    s = pd.read_csv(d / "summary.csv").iloc[0]
+    rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
+    twin = pd.read_csv(d / "estimation_1" / "reference_response.csv")
+    n = len(rec) // 5
+    mine = (rec["y_dev"] - rec["r"]).abs().iloc[-n:].max()
+    assert s["record_tail_error"] == pytest.approx(mine, rel=1e-8)
+    assert s["plant_loop_tail_error"] == pytest.approx((twin["y_dev"] - twin["r"]).abs().iloc[-n:].max(), rel=1e-8)
+    assert s["plant_loop_tail_error"] < 0.2 * 3.0 < s["record_tail_error"]
+    assert not s["plant_loop_converged"]
+
+
+def test_without_noise_the_record_is_its_own_reference_for_the_tail_error(tmp_path):
+    from pyid.experiment import run_experiment
+    sc = load_scenario(ROOT / "scenarios" / "state_space.yaml")
+    sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False}), "estimations": 1})
+    (e,) = run_experiment(sc, tmp_path / "o", progress=False)
+    assert e.record_tail_error == e.tail_error and e.plant_loop_converged and e.converged
