@@ -26,7 +26,7 @@ noise seed, then runs the whole iterative identification and design of the base 
 
 Exit codes of ``pyid sweep``: 0 every variant ran (status ok), 1 at least one variant (or the
 nominal run) failed, 2 bad input or environment (sweep file, scenario, FMU, workers, scheduler,
-versions), 130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM (what finished is written, and
+versions; also every variant failed before its first record, in the run's preflight), 130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM (what finished is written, and
 report.md says it was interrupted and by which signal).
 """
 from __future__ import annotations
@@ -303,6 +303,8 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
     t0 = time.perf_counter()
     row = {"variant": i, **{f"param_{k}": v for k, v in start_values.items()}, "noise_seed": noise_seed}
     record = None
+    path = None
+    interrupt.phase(0, "variant's setup")       # where() of an error before run_experiment's own
     try:
         from .experiment import run_experiment
         path = _cached_path(fmu_sha256, fmu_name)
@@ -339,9 +341,14 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         if records:
             record = _pack_record(last.record, record_points)
     except Exception as exc:           # reported per variant; the sweep goes on
+        # the error names the user's FMU, not this worker's cached copy of it
+        mine = str(scenario.get("plant", {}).get("fmu", fmu_name))
+        tb = traceback.format_exc()
+        line = error_line(exc)
+        if path is not None:
+            line, tb = line.replace(str(path), mine), tb.replace(str(path), mine)
         row.update({"status": "failed", "stable": False, "settled": False, "paper_shape": False,
-                    "error": error_line(exc),
-                    "traceback": traceback.format_exc()})
+                    "error": line, "failed_in": interrupt.where(), "traceback": tb})
     row["wall_s"] = time.perf_counter() - t0
     row["worker"] = _worker_address()
     return {"row": row, "record": record}
@@ -363,7 +370,7 @@ COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "oversh
                  "J_delta_first", "paper_shape", "estimations", "overshoot_first",
                  "overshoot_later_max", "settling_time_first", "J_common_first", "J_common_last",
                  "model_num", "model_den", "controller_num", "controller_den",
-                 "noise_seed", "error"]
+                 "noise_seed", "error", "failed_in"]
 # in the JSON, not compared between runs: where and how long, and how many attempts
 VOLATILE = ("wall_s", "worker", "attempts")
 
@@ -1013,6 +1020,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                     sv, seed = jobs[name]
                     row = {"variant": name, "status": "failed", "stable": False, "settled": False,
                            "noise_seed": seed, "error": error_line(exc),
+                           "failed_in": "the cluster (its worker died or its task was lost, twice)",
                            "traceback": "".join(traceback.format_exception(type(exc), exc, exc.__traceback__)),
                            **{f"param_{k}": v for k, v in sv.items()}}
                 row["attempts"] = attempts[name]
@@ -1150,12 +1158,27 @@ def _columns(row: dict, names=()) -> list:
 
 
 def exit_code(table: pd.DataFrame, nominal: Optional[dict] = None) -> int:
-    """0 when every variant (and the nominal run) has status ok, else 1 (see module docstring)."""
+    """0 when every variant (and the nominal run) has status ok; 2 when every variant failed
+    before its first record (:func:`all_failed_before_records`: the sweep's input is bad, not its
+    variants); else 1 (see module docstring)."""
+    if all_failed_before_records(table):
+        return EXIT_INPUT
     if not len(table) or (table["status"] != "ok").any():
         return EXIT_FAILED
     if nominal is not None and nominal.get("status") != "ok":
         return EXIT_FAILED
     return EXIT_OK
+
+
+def all_failed_before_records(table: pd.DataFrame) -> bool:
+    """Every variant failed before its first record: in the run's preflight (the scenario
+    against the FMU, the operating point, the nominal model, the first design) or in setting the
+    variant up. Then no variant ran and the cause is the sweep's own input (a design no variant
+    meets, a set point out of reach), which is exit code 2, not a sweep of failed variants."""
+    if not len(table) or "failed_in" not in table:
+        return False
+    where = table["failed_in"].fillna("").astype(str)
+    return bool(((table["status"] != "ok") & where.str.endswith(", before the first record")).all())
 
 
 def bench_spec(variants: int = 20) -> SweepSpec:
@@ -1209,7 +1232,8 @@ def main(argv=None) -> int:
     import argparse
     ap = argparse.ArgumentParser(prog="pyid sweep",
                                  epilog="exit codes: 0 all variants ok, 1 variants failed, "
-                                        "2 bad input or environment, 130 / 143 interrupted by SIGINT / SIGTERM")
+                                        "2 bad input or environment (or every variant failed its preflight), "
+                                        "130 / 143 interrupted by SIGINT / SIGTERM")
     ap.add_argument("sweep")
     ap.add_argument("--workers", type=int, help=f"local worker processes (1..{max_local_workers()})")
     ap.add_argument("--out")
@@ -1259,7 +1283,11 @@ def _main(args) -> int:
     print(f"sweep {spec.name}: {int(st.sum())}/{len(table)} stabilised, {n_failed} failed; "
           f"results in {out}/")
     code = exit_code(table, nominal if spec.records else None)
-    if code:
+    if code == EXIT_INPUT:
+        first = table.sort_values("variant", key=lambda c: c.astype(str)).iloc[0]
+        print(f"error: every variant failed before its first record (first: variant {first['variant']}, "
+              f"{first['failed_in']}: {first['error']}) (see {out}/report.md)", file=sys.stderr)
+    elif code:
         what = f"{n_failed} of {len(table)} variants failed" if n_failed else "the nominal run failed"
         print(f"error: {what} (see {out}/report.md)", file=sys.stderr)
     return code

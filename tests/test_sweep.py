@@ -158,16 +158,53 @@ def test_unreachable_scheduler_is_one_line_error_within_10_s(tmp_path, monkeypat
         "within 5 s"), err
 
 
-def test_every_variant_failing_exits_1(tmp_path, client, monkeypatch, capsys):
-    from pyid.sweep import main
+def test_every_variant_failing_before_its_first_record_exits_2(tmp_path, client, monkeypatch, capsys):
+    """No variant ran a record: the sweep's input is bad (here the FMU overflows at the
+    operating point of every variant), which is exit code 2 with the first variant's error, not
+    1 as for a sweep of variants that failed. The error names the scenario's FMU, not the
+    worker's cached copy of it."""
+    from pyid.sweep import fmu_cache_dir, main
     monkeypatch.setenv("PYID_DASK_SCHEDULER", client.scheduler.address)
     spec = sweep_file(tmp_path, variants=2, overrides={0: {"E": 5.0e6}, 1: {"E": 5.0e6}}, records=False)
     code = main([spec.source, "--out", str(tmp_path / "o"), "--no-progress"])
     cap = capsys.readouterr()
-    assert code == 1, cap
+    assert code == 2, cap
     assert "0/2 stabilised, 2 failed" in cap.out
-    assert cap.err.strip().endswith(f"error: 2 of 2 variants failed (see {tmp_path / 'o'}/report.md)")
+    err = cap.err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith(
+        "error: every variant failed before its first record (first: variant 0, the preflight, "
+        "before the first record: OperatingPointError: "), err
+    assert err.endswith(f"(see {tmp_path / 'o'}/report.md)")
+    assert str(ROOT / "fmus" / "CSTR.fmu") in err and str(fmu_cache_dir()) not in err
     assert "- failed: 2" in (tmp_path / "o" / "report.md").read_text()
+    t = pd.read_csv(tmp_path / "o" / "sweep.csv")
+    assert list(t["failed_in"]) == ["the preflight, before the first record"] * 2
+    import json
+    row = json.loads((tmp_path / "o" / "variants" / "0.json").read_text())
+    assert row["traceback"].startswith("Traceback") and str(fmu_cache_dir()) not in row["traceback"]
+
+
+def test_every_variant_failing_in_its_record_exits_1(tmp_path, client, monkeypatch, capsys):
+    """Every variant ran its record, and its FMU failed in it (doStep returns Error at 200 s):
+    variants that failed, exit code 1."""
+    from pyid.sweep import main
+    monkeypatch.setenv("PYID_DASK_SCHEDULER", client.scheduler.address)
+    d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
+    d.update({"name": "fails", "horizon": 1000.0, "estimations": 1,
+              "operating_point": {"y": 313.15, "u": 0.836, "allow_unreachable_setpoint": True,
+                                  "tolerance": 0.5}})
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "FaultyTank.fmu")
+    (tmp_path / "fails.yaml").write_text(yaml.safe_dump(d))
+    p = tmp_path / "sweep.yaml"
+    fail = {"fail_time": 200.0, "fail_mode": 1.0}
+    p.write_text(yaml.safe_dump({"name": "fails", "scenario": "fails.yaml", "variants": 2, "seed": 1,
+                                 "perturb": {"F": 0.05}, "records": False, "overrides": {0: fail, 1: fail}}))
+    code = main([str(p), "--out", str(tmp_path / "o"), "--no-progress"])
+    cap = capsys.readouterr()
+    assert code == 1, cap
+    assert cap.err.strip().endswith(f"error: 2 of 2 variants failed (see {tmp_path / 'o'}/report.md)")
+    t = pd.read_csv(tmp_path / "o" / "sweep.csv")
+    assert list(t["failed_in"]) == ["estimation 1, co-simulation"] * 2, list(t["error"])
 
 
 def test_error_line_keeps_the_whole_first_paragraph():
