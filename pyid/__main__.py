@@ -30,6 +30,11 @@ from .errors import GoalNotReachedError, Interrupted, PyidError
 run_experiment = ResultWriter = goal_problem = load_scenario = None
 
 
+#: the phase of a command before its run names its own (reading the scenario, checking the
+#: arguments): a signal there stops it with "nothing was written"
+STARTING = "command's start"
+
+
 def _import_toolchain() -> None:
     global run_experiment, ResultWriter, goal_problem, load_scenario
     from .experiment import run_experiment
@@ -409,6 +414,7 @@ def _main(argv=None) -> int:
     fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
     try:
         with guard:
+            interrupt.phase(0, STARTING)  # until a run names its own phases (the preflight first)
             rc = args.fn(args)
             if argv is None:              # the process's own command line: it ends right after,
                 interrupt.ignore_on_exit()    # and a signal from here on changes nothing
@@ -422,6 +428,9 @@ def _main(argv=None) -> int:
         if args.cmd == "export":      # no run phase: the export's folder is as it was
             print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "
                   "before the export", file=sys.stderr)
+        elif exc.where.startswith(f"the {STARTING},"):    # reading the scenario: nothing begun
+            print(f"stopped: interrupted ({exc.signame}) before the run started; nothing was written",
+                  file=sys.stderr)
         elif exc.where.startswith(f"the {_preflight_phase()}"):   # no folder taken
             print(f"stopped: interrupted ({exc.signame}) in the run's preflight, before it took its "
                   "results folder; nothing was written", file=sys.stderr)

@@ -1196,6 +1196,31 @@ def test_a_stop_in_the_preflight_writes_nothing_and_says_so(tmp_path, short_run,
     assert {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()} == before
 
 
+def test_a_stop_while_the_scenario_is_read_writes_nothing_and_says_so(tmp_path, short_run, monkeypatch,
+                                                                    capsys):
+    """A signal before the run has named a phase of its own (reading the scenario file): the
+    command says the run had not started and that nothing was written, and the earlier
+    results stay as they were."""
+    import signal as _signal
+    from pyid import __main__ as cli_main
+    from pyid import interrupt, scenario
+    from pyid.errors import Interrupted
+    d = tmp_path / "res"
+    shutil.copytree(short_run, d)
+    before = {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()}
+    seen = []
+
+    def stopped(path, *a, **k):
+        seen.append(interrupt.where())
+        raise Interrupted(_signal.SIGTERM, interrupt.where())
+    monkeypatch.setattr(scenario, "load_scenario", stopped)
+    rc = cli_main.main(["run", str(ROOT / "scenarios" / "short.yaml"), "--out", str(d), "--quiet"])
+    err = capsys.readouterr().err
+    assert seen and seen[0].startswith(f"the {cli_main.STARTING},"), seen
+    assert rc == 143 and err == "stopped: interrupted (SIGTERM) before the run started; nothing was written\n", err
+    assert {str(p.relative_to(d)): p.read_bytes() for p in d.rglob("*") if p.is_file()} == before
+
+
 @pytest.mark.parametrize("where", ["clean", "close"])
 def test_a_signal_while_the_folder_is_taken_or_the_plant_closed_is_recorded(tmp_path, short_run, monkeypatch,
                                                                            capsys, where):
