@@ -569,6 +569,7 @@ def _connect(address: str, origin: str):
     server that accepts but never answers Dask's handshake held distributed without a limit."""
     from dask.distributed import Client
     where = f"the Dask scheduler {address} (from {origin})"
+    _check_reachable(address, where)
     try:
         return _bounded(lambda: Client(address, timeout=CONNECT_TIMEOUT_S), CONNECT_TIMEOUT_S + 5.0,
                         "the connection")
@@ -586,6 +587,36 @@ def _connect(address: str, origin: str):
         raise SweepError(f"sweep: cannot reach {where}"
                          + (f" within {CONNECT_TIMEOUT_S:g} s" if timed_out else "")
                          + f": {error_line(exc)}") from None
+
+
+def _check_reachable(address: str, where: str) -> None:
+    """SweepError (exit 2) naming the cause when a tcp:// or tls:// scheduler address cannot be
+    reached at the socket level: nothing listens on the port (refused: at once, where Dask
+    retried until its timeout and then said only "Timed out"), the host name is not known, or
+    nothing answers within CONNECT_TIMEOUT_S (a host that is down, a firewall that drops the
+    connection). Other schemes, and an address Dask's own parser refuses, go to Dask as they are."""
+    import socket
+    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        scheme, loc = parse_address(address)
+        host, port = parse_host_port(loc, 8786) if scheme in ("tcp", "tls") else (None, None)
+    except (ValueError, TypeError):
+        return
+    if host is None:
+        return
+    try:
+        socket.create_connection((host, port), timeout=CONNECT_TIMEOUT_S).close()
+    except ConnectionRefusedError:
+        raise SweepError(f"sweep: cannot reach {where}: nothing listens on {host} port {port} (connection "
+                         "refused); is the scheduler running, and is this its port (8786 by default)?") from None
+    except socket.gaierror as exc:
+        raise SweepError(f"sweep: cannot reach {where}: the host name {host!r} is not known "
+                         f"({exc.strerror or exc})") from None
+    except (socket.timeout, TimeoutError):
+        raise SweepError(f"sweep: cannot reach {where}: no answer from {host} port {port} within "
+                         f"{CONNECT_TIMEOUT_S:g} s (is the host up? a firewall may drop the connection)") from None
+    except OSError as exc:
+        raise SweepError(f"sweep: cannot reach {where}: {exc.strerror or error_line(exc)}") from None
 
 
 def _not_dask_protocol(exc: BaseException) -> bool:

@@ -152,10 +152,39 @@ def test_unreachable_scheduler_is_one_line_error_within_10_s(tmp_path, monkeypat
     code = main([spec.source, "--out", str(tmp_path / "o"), "--no-progress"])
     dt = time.monotonic() - t0
     err = capsys.readouterr().err.strip()
-    assert code == 2 and dt < 10, (code, dt)
-    assert len(err.splitlines()) == 1 and err.startswith(
-        f"error: sweep: cannot reach the Dask scheduler tcp://127.0.0.1:{port} (from PYID_DASK_SCHEDULER) "
-        "within 5 s"), err
+    assert code == 2 and dt < 5, (code, dt)       # refused at once: not Dask's 5 s of retries
+    assert err == (f"error: sweep: cannot reach the Dask scheduler tcp://127.0.0.1:{port} (from "
+                   f"PYID_DASK_SCHEDULER): nothing listens on 127.0.0.1 port {port} (connection refused); "
+                   "is the scheduler running, and is this its port (8786 by default)?"), err
+    assert not (tmp_path / "o").exists()
+
+
+@pytest.mark.parametrize("fault,says", [
+    ("gaierror", "the host name 'sched.example' is not known (Name or service not known)"),
+    ("timeout", "no answer from sched.example port 8786 within 5 s (is the host up? a firewall may drop "
+                "the connection)"),
+    ("unreachable", "Network is unreachable")])
+def test_a_scheduler_that_cannot_be_reached_is_named_with_its_cause(tmp_path, monkeypatch, fault, says):
+    """Below Dask: the host name unknown, no answer at all (a host that is down, a firewall),
+    no route; the address without a port is Dask's default port 8786."""
+    import errno
+    import socket
+    from pyid.errors import SweepError
+    from pyid.sweep import run_sweep
+    seen = []
+
+    def connect(addr, timeout=None):
+        seen.append((addr, timeout))
+        raise {"gaierror": socket.gaierror(socket.EAI_NONAME, "Name or service not known"),
+               "timeout": socket.timeout("timed out"),
+               "unreachable": OSError(errno.ENETUNREACH, "Network is unreachable")}[fault]
+    monkeypatch.setattr(socket, "create_connection", connect)
+    monkeypatch.setenv("PYID_DASK_SCHEDULER", "tcp://sched.example")
+    with pytest.raises(SweepError) as ei:
+        run_sweep(sweep_file(tmp_path), tmp_path / "o")
+    assert str(ei.value) == ("sweep: cannot reach the Dask scheduler tcp://sched.example (from "
+                             f"PYID_DASK_SCHEDULER): {says}")
+    assert seen == [(("sched.example", 8786), 5.0)] and ei.value.exit_code == 2
 
 
 def test_every_variant_failing_before_its_first_record_exits_2(tmp_path, client, monkeypatch, capsys):
