@@ -218,9 +218,11 @@ def main(argv=None) -> int:
         _import_command(args[:1])
         if early.get("held"):                  # came during an import: stop now
             raise KeyboardInterrupt
-        _restore_signals(old_handlers)         # the commands install their own handling
-        early["phase"] = "command"
-        rc = _main(argv)
+        # the early handler stays until the command installs its own: in between (the
+        # arguments parsed), a SIGTERM ended the process silently under Python's default (a
+        # probe's find); a command without its own handling gets the defaults back there
+        early.update(phase="command", old=old_handlers)
+        rc = _main(argv, early)
         if argv is None:         # the command is complete, its status written: nothing to stop
             interrupt.ignore()   # (only the process's own command line: a caller of
             _end_now(rc)         # main([...]) keeps its handlers, and its interpreter)
@@ -241,6 +243,10 @@ def main(argv=None) -> int:
                 return cause.exit_code
             if rc is not None:           # after the command had ended: its outcome stands
                 return rc
+            if early["phase"] == "command":      # its arguments read, nothing begun
+                print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was "
+                      "written", file=sys.stderr)
+                return 143 if early["sig"] == "SIGTERM" else 130
             print("stopped: interrupted (SIGINT)", file=sys.stderr)
             return 130
         print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
@@ -254,8 +260,8 @@ def main(argv=None) -> int:
         _end_figure_child()
         os._exit(code)
     finally:
-        if early["phase"] == "imports":        # stopped before the command: a caller of
-            _restore_signals(old_handlers)     # main([...]) gets its handlers back
+        if early["phase"] != "own":            # the early handler still in place: a caller
+            _restore_signals(old_handlers)     # of main([...]) gets its handlers back
         if prestarted:
             _end_figure_child()
 
@@ -329,6 +335,8 @@ def _early_signals(early: dict):
     base = interrupt.import_depth(sys._getframe(1))     # main() itself may run in an import
 
     def handler(signum, frame):
+        if early["phase"] == "done":          # the command's outcome is recorded
+            return
         early["sig"] = signal.Signals(signum).name
         if interrupt.in_import(frame, base):
             early["held"] = True
@@ -351,7 +359,12 @@ def _end_figure_child() -> None:
         figures.end_prestarted()
 
 
-def _main(argv=None) -> int:
+def _main(argv=None, early=None) -> int:
+    """The command of ``argv``. ``early``: main()'s state of its early signal handler, which is
+    in place until the command installs its own handling (``phase`` "command"); then "done"
+    once the command has ended (a signal changes nothing), or "own" for a command without any
+    handling of its own (study, bench: Python's defaults)."""
+    early = early if early is not None else {"phase": "own"}
     ap = argparse.ArgumentParser(prog="pyid", description="closed-loop YK identification on FMUs")
     sub = ap.add_subparsers(dest="cmd", required=True)
     p = sub.add_parser("run", help="run a scenario end to end")
@@ -412,13 +425,22 @@ def _main(argv=None) -> int:
              else nullcontext())
     import warnings                   # a warning is one line, as an error: "warning: ..."
     fmt, warnings.formatwarning = warnings.formatwarning, lambda msg, *a, **k: f"warning: {msg}\n"
+    if early.get("held"):             # came inside an import of the arguments' reading
+        raise KeyboardInterrupt
+    if args.cmd in ("study", "bench") and early["phase"] == "command":   # no handling of their
+        _restore_signals(early.get("old"))     # own: Python's defaults (a sweep installs its own)
+        early["phase"] = "own"
     try:
-        with guard:
-            interrupt.phase(0, STARTING)  # until a run names its own phases (the preflight first)
-            rc = args.fn(args)
-            if argv is None:              # the process's own command line: it ends right after,
-                interrupt.ignore_on_exit()    # and a signal from here on changes nothing
-            return rc
+        try:
+            with guard:
+                interrupt.phase(0, STARTING)  # until a run names its own phases (the preflight first)
+                rc = args.fn(args)
+                if argv is None:              # the process's own command line: it ends right after,
+                    interrupt.ignore_on_exit()    # and a signal from here on changes nothing
+                return rc
+        finally:
+            if early["phase"] == "command":   # the guard gave the early handler back: the
+                early["phase"] = "done"       # outcome is what the command says
     except PyidError as exc:
         text = getattr(exc, "where", None) or str(exc)     # a run's failure: with its estimation
         for line in problem_lines(text) or [type(exc).__name__]:   # several problems: one line each

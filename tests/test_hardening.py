@@ -861,6 +861,31 @@ def _finishes_despite_a_late_signal(tmp_path, patch: str) -> None:
     assert (tmp_path / "run" / "status.txt").read_text().startswith("finished")
 
 
+@pytest.mark.parametrize("signame,code", [("SIGINT", 130), ("SIGTERM", 143)])
+@pytest.mark.parametrize("command", ["run", "sweep"])
+def test_a_signal_while_the_arguments_are_read_stops_with_one_line(tmp_path, signame, code, command):
+    """Between the command line's imports and the command's own signal handling (its arguments
+    parsed) Python's defaults were back: a SIGTERM there ended the process silently with -15
+    (a probe's find, 2-7 ms wide). The early handler stays until the command installs its own:
+    one line, 130 / 143, and an earlier run's folder as it was."""
+    d = tmp_path / "res"
+    d.mkdir()
+    (d / "keep.txt").write_text("x")
+    args = (["run", "scenarios/short.yaml", "--out", str(d), "--quiet"] if command == "run"
+            else ["sweep", "scenarios/paper_seeds.yaml", "--out", str(d), "--no-progress"])
+    code_py = ("import argparse, os, signal, sys, time\nimport pyid.__main__ as m\n"
+               "real = argparse.ArgumentParser.parse_args\n"
+               "def parse(self, *a, **k):\n"
+               f"    os.kill(os.getpid(), signal.{signame}); time.sleep(0.2)\n"
+               "    return real(self, *a, **k)\n"
+               "argparse.ArgumentParser.parse_args = parse\n"
+               f"sys.argv = ['pyid', *{args!r}]\nsys.exit(m.main())\n")
+    p = subprocess.run([sys.executable, "-c", code_py], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert p.returncode == code and p.stderr == (f"stopped: interrupted ({signame}) before the run started; "
+                                                 "nothing was written\n"), (p.returncode, p.stderr)
+    assert sorted(x.name for x in d.iterdir()) == ["keep.txt"]
+
+
 def test_main_called_as_a_function_keeps_the_callers_signal_handlers(tmp_path):
     """pyid.__main__.main([...]) from a program (a test runner, a notebook) leaves SIGINT and
     SIGTERM as they were: only the command line's own process ignores late signals."""
