@@ -44,7 +44,7 @@ from .design import Controller, DesignError, lq_design
 from .identifier import OnlineIdentifier
 from .errors import OperatingPointError, PlantError
 from .linearize import first_order, linearise
-from .metrics import (PLANT_LOOP_TOL, PerformanceError, noise_free_input, performance_error,
+from .metrics import (PLANT_LOOP_TOL, PerformanceError, noise_free_input, performance_error, tail_step,
                       setpoint_steps, step_metrics, tail_error)
 from .model_loop import LoopRecord, simulate_loop
 from .operating_point import (OperatingPoint, PlantStarter, RecordStart, SetpointCheck, _Search,
@@ -110,8 +110,8 @@ class Estimation:
         The same on the noisy record's plant output y (not its measurement), the loop as it
         ran; ``tail_error`` when sigma = 0.
     converged : bool
-        ``tail_error`` and ``record_tail_error`` < 20 % of the set-point step: the run's goal
-        check (a record that misses it ends the run with exit code 3, "set point never
+        ``tail_error`` and ``record_tail_error`` < 20 % of the last set-point step
+        (:func:`pyid.metrics.tail_step`): the run's goal check (a record that misses it ends the run with exit code 3, "set point never
         reached").
     predicted_overshoot_pct, predicted_settling_s : float
         The redesign rule's prediction on the model loop [%, s].
@@ -122,7 +122,7 @@ class Estimation:
         estimation: one yardstick for the whole campaign (docs/method.md section 9).
     plant_loop_converged : bool
         ``tail_error`` and ``record_tail_error`` < :data:`pyid.metrics.PLANT_LOOP_TOL` (5 %) of
-        the set-point step; what a sweep counts as "stabilised".
+        the last set-point step; what a sweep counts as "stabilised".
     design : DesignChoice
         The redesign rule's choice of C_i with its predictions and reason (rule ``model_aware``:
         also on the validation model of the record before).
@@ -766,7 +766,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             st = max((m.settling_time_s for m in sm), default=float("nan"))
             st5 = max((m.settling_time_s for m in step_metrics(t, y_dev, steps, band=0.05)),
                       default=float("nan"))
-            step_size = abs(r1 - r0) or 1.0
+            step_size = tail_step(steps) or 1.0       # the step the tail is judged against
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))), [],
                              tail, worst < Estimation.CONVERGED_SHARE * step_size,
@@ -812,9 +812,9 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         rec_path = writer.plant_loop_path(i, make=False)
         where = (f"; the record up to there is in {rec_path}"
                  if isinstance(exc, RunError) and rec_path else "")
-        def message(e):
-            return f"estimation {i}{stage}: {_without(str(e), f'estimation {i}: ')}{where}" if i \
-                else f"before the first record: {e}"
+        def message(e):               # the record's own label ("<name> estimation i: ") once
+            text = _without(_without(str(e), f"{sc.name} estimation {i}: "), f"estimation {i}: ")
+            return f"estimation {i}{stage}: {text}{where}" if i else f"before the first record: {e}"
         err = _failed(writer, exc, message)
         if i:
             try:

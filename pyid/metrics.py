@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 
 __all__ = ["overshoot_pct", "settling_time", "tail_error", "PerformanceError", "performance_error",
-           "noise_free_input", "PLANT_LOOP_TOL",
+           "noise_free_input", "PLANT_LOOP_TOL", "tail_step",
            "SetpointStep", "setpoint_steps", "StepMetrics", "step_metrics"]
 
 
@@ -55,8 +55,17 @@ def tail_error(y, r, fraction: float = 0.2) -> float:
 
 
 # plant_loop_converged: the tail error (max |y - r| over the last fifth of the record, noise-free
-# output) is below this share of the set-point step (docs/method.md section 9)
+# output) is below this share of the last set-point step (docs/method.md section 9)
 PLANT_LOOP_TOL = 0.05
+
+
+def tail_step(steps) -> float:
+    """|r_to - r_from| of the last set-point step of ``steps`` (:func:`setpoint_steps`): the
+    scale of the plant-loop check, whose tail (the last fifth of the record) is judged against
+    the set point that step leads to; 1.0 without a step. With several steps the first one's
+    size made a 0.1 K first step and a 2.9 K last one fail a loop 2 % off its set point, and a
+    3 K first step pass a last step missed by 99 % (a probe's finds)."""
+    return abs(steps[-1].r_to - steps[-1].r_from) if steps else 1.0
 
 
 def noise_free_input(ctrl, r, y) -> np.ndarray:

@@ -597,14 +597,19 @@ def results_error(exc: OSError, folder: Path) -> ResultsError | OSError:
 
 
 def goal_problem(missed, scenario) -> str:
-    """One line saying which estimations did not reach their set point and by how much."""
+    """One line saying which estimations did not reach their set point and by how much: with
+    measurement noise, the tail error of the noise-free reference and of the noisy record of
+    each; the share of the last set-point step that the check allows, and that step."""
+    from .metrics import tail_step
     sp = scenario.setpoint[-1].value
-    parts = [f"{e.index} (tail error {e.tail_error:.3g})" if not e.record_tail_error > e.tail_error else
-             f"{e.index} (tail error {e.tail_error:.3g} noise-free, {e.record_tail_error:.3g} in the noisy "
-             f"record)" for e in missed]
+    steps = [m.step for m in missed[0].steps]
+    noisy = any(e.reference_record is not None for e in missed)
+    parts = [f"{e.index} (tail error {e.tail_error:.3g} noise-free, {e.record_tail_error:.3g} in the noisy record)"
+             if noisy else f"{e.index} (tail error {e.tail_error:.3g})" for e in missed]
+    which = "the last set-point step" if len(steps) > 1 else "the set-point step"
     return (f"set point {sp:g} not reached in estimation {', '.join(parts)}: the plant loop's "
             f"error over the last fifth of the record stays above "
-            f"{int(100 * missed[0].CONVERGED_SHARE)} % of the step")
+            f"{int(100 * missed[0].CONVERGED_SHARE)} % of {which} ({tail_step(steps):g})")
 
 
 def claim(fd: int) -> None:

@@ -49,6 +49,8 @@ def test_failure_mid_run_keeps_partial_record(tmp_path, monkeypatch):
     assert len(rec) == 701 and rec["t"].iloc[-1] == 700.0     # rows up to the failing step
     status = (tmp_path / "status.txt").read_text()
     assert status.startswith("failed: estimation 1") and "plant_loop.csv" in status
+    # the estimation named once, not "estimation 1: short estimation 1: stopped ..."
+    assert status.startswith("failed: estimation 1: stopped at step 700 (t = 700 s): "), status
 
 
 def test_interrupt_keeps_partial_record(tmp_path, monkeypatch):

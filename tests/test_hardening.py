@@ -1309,3 +1309,31 @@ def test_without_noise_the_record_is_its_own_reference_for_the_tail_error(tmp_pa
     sc = sc.model_copy(update={"output": sc.output.model_copy(update={"figures": False}), "estimations": 1})
     (e,) = run_experiment(sc, tmp_path / "o", progress=False)
     assert e.record_tail_error == e.tail_error and e.plant_loop_converged and e.converged
+
+
+@pytest.mark.parametrize("profile,rc", [
+    ([303.15, 303.25, 306.15], 0),      # 0.1 K, then 2.9 K: the last step settles
+    ([303.15, 306.15, 306.55], 3)])     # 3 K, then 0.4 K at the end: the last step is missed
+def test_the_goal_check_is_scaled_by_the_last_set_point_step(tmp_path, profile, rc):
+    """Several set-point steps: the tail (the last fifth of the record) is judged against the
+    last step's set point, so its size is the scale of the check. Scaled by the first step,
+    a 0.1 K first step failed a loop 2 % off its 2.9 K last step (exit 3), and a 3 K first step
+    passed a last step of 0.4 K missed by 99 % (exit 0; probe's finds). The figures are checked
+    against the record itself."""
+    d = tmp_path / "res"
+    t2 = 300.0 if rc == 0 else 2900.0
+    sp = [{"time": 0.0, "value": profile[0]}, {"time": 50.0, "value": profile[1]},
+          {"time": t2, "value": profile[2]}]
+    out = cli("run", scenario_file(tmp_path, doc(output__dir=str(d), setpoint=sp, horizon=3000.0,
+                                                 noise__sigma=0.0)), "--quiet")
+    assert out.returncode == rc, out.stderr
+    rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
+    tail = (rec["y_dev"] - rec["r"]).abs().iloc[-len(rec) // 5:].max()
+    last = abs(profile[2] - profile[1])
+    s = pd.read_csv(d / "summary.csv").iloc[0]
+    assert s["plant_loop_tail_error"] == pytest.approx(tail, rel=1e-8)
+    assert (tail < 0.2 * last) == (rc == 0) and bool(s["plant_loop_converged"]) == (tail < 0.05 * last)
+    if rc:
+        assert out.stderr == (f"error: {d.parent / 's.yaml'}: set point 306.55 not reached in estimation 1 "
+                              f"(tail error {tail:.3g}): the plant loop's error over the last fifth of the "
+                              "record stays above 20 % of the last set-point step (0.4)\n"), out.stderr
