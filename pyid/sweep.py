@@ -321,11 +321,13 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
             res = run_experiment(sc, Path(tmp), progress=False,
                                  writer=ResultWriter(Path(tmp), sc, series=False), comparison=False)
         last = res[-1]
-        # stable: the plant loop converged to the set point, tail error below 5 % of the step
-        # (Estimation.plant_loop_converged, metrics.PLANT_LOOP_TOL);
+        # stable: the plant loop converged to the set point, both tail errors (noise-free and
+        # of the noisy record) below 5 % of the last step (Estimation.plant_loop_converged,
+        # metrics.PLANT_LOOP_TOL);
         # settled: inside the 2 % band before the record ends
         row.update({"status": "ok", "error": "", "stable": bool(last.plant_loop_converged),
                     "settled": bool(np.isfinite(last.settling_time_s)), "tail_error": last.tail_error,
+                    "record_tail_error": last.record_tail_error,
                     "overshoot_pct": last.overshoot_pct, "settling_time_s": last.settling_time_s,
                     "J_delta": last.J.J, "J_delta_first": res[0].J.J,
                     "estimations": len(res),
@@ -366,7 +368,7 @@ def paper_shape(res) -> bool:
                 and last.J_common.J < first.J_common.J)
 
 
-COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "overshoot_pct", "settling_time_s", "J_delta",
+COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "record_tail_error", "overshoot_pct", "settling_time_s", "J_delta",
                  "J_delta_first", "paper_shape", "estimations", "overshoot_first",
                  "overshoot_later_max", "settling_time_first", "J_common_first", "J_common_last",
                  "model_num", "model_den", "controller_num", "controller_den",

@@ -219,7 +219,8 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
                                           or "none"), "",
               f"- stabilised: **{k_stable} of {n}** ({100 * frac:.1f} %, 95 % interval "
               f"{100 * lo:.1f}–{100 * hi:.1f} %, Clopper–Pearson; failed variants count as not "
-              "stabilised): error in the last fifth of the record below 5 % of the step "
+              "stabilised): error in the last fifth of the record below 5 % of the last set-point step, "
+              "both noise-free (`tail_error`) and in the noisy record (`record_tail_error`) "
               "(`plant_loop_converged`)",
               f"- settled in the 2 % band within the record: "
               f"{int(table['settled'].astype(bool).sum()) if n else 0} of {n}",

@@ -854,3 +854,25 @@ def test_the_local_clusters_workers_log_only_critical_errors(tmp_path):
     finally:
         client.close()
         cluster.close()
+
+
+def test_a_variant_whose_noisy_record_misses_its_set_point_shows_why_it_is_not_stable(tmp_path, client):
+    """stable reads both tail errors (the noise-free reference's and the noisy record's), but
+    sweep.csv showed only the noise-free one: stable=False next to a tail error of 0.2 % of
+    the step, and nothing said why (a probe's find). With phi/mu = 1e-2 and sigma = 0.1 K the
+    amplified noise holds the valve on a limit while the noise-free reference converges;
+    sweep.csv carries record_tail_error, and stable follows both."""
+    import numpy as np
+    sc = yaml.safe_load((ROOT / "scenarios" / "paper.yaml").read_text())
+    sc["plant"]["fmu"] = str(ROOT / "fmus" / "CSTR.fmu")
+    sc.update(estimations=1, noise={"sigma": 0.1, "seed": 3})
+    sc["design"]["phi"] = 1e-2 * sc["design"]["mu"]
+    (tmp_path / "fast.yaml").write_text(yaml.safe_dump(sc))
+    spec = sweep_file(tmp_path, variants=2, records=False, scenario=str(tmp_path / "fast.yaml"))
+    run_sweep(spec, tmp_path / "o", progress=False, client=client)
+    t = pd.read_csv(tmp_path / "o" / "sweep.csv")
+    assert list(t.columns[t.columns.get_loc("tail_error"):][:2]) == ["tail_error", "record_tail_error"]
+    assert (t["tail_error"] < 0.05 * 3.0).all() and (t["record_tail_error"] > 0.05 * 3.0).all()
+    assert not t["stable"].any()
+    assert list(t["stable"]) == list(np.maximum(t["tail_error"], t["record_tail_error"]) < 0.05 * 3.0)
+    assert "`record_tail_error`" in (tmp_path / "o" / "report.md").read_text()
