@@ -443,6 +443,8 @@ def _main(argv=None, early=None) -> int:
                 early["phase"] = "done"       # outcome is what the command says
     except PyidError as exc:
         text = getattr(exc, "where", None) or str(exc)     # a run's failure: with its estimation
+        if getattr(exc, "where", None) and getattr(args, "scenario", None):   # and its scenario,
+            text = f"{args.scenario}: {text}"              # as the input errors name their file
         for line in problem_lines(text) or [type(exc).__name__]:   # several problems: one line each
             print(f"error: {line}", file=sys.stderr)
         return exc.exit_code

@@ -129,7 +129,7 @@ def test_a_run_that_fails_in_an_estimation_says_which_on_the_command_line(tmp_pa
     rc = main(["run", str(short), "--out", str(tmp_path / "o"), "--quiet"])
     err = [line for line in capsys.readouterr().err.splitlines() if line.strip()]
     assert rc == 2 and len(err) == 1, err
-    assert err[0].startswith("error: estimation 2") and "is not Hurwitz" in err[0], err
+    assert err[0].startswith(f"error: {short}: estimation 2") and "is not Hurwitz" in err[0], err
 
 
 def test_out_with_a_tilde_is_the_home_folder_and_check_without_a_run_folder_is_exit_2(tmp_path, monkeypatch):
