@@ -88,7 +88,7 @@ class Block(Protocol):
     def update(self, k: int, t: float, s: dict) -> None: ...
 
 
-from .errors import RunError, WiringError  # noqa: E402  (re-exported)
+from .errors import Interrupted, RunError, WiringError  # noqa: E402  (the last two re-exported)
 
 
 class PlantBlock:
@@ -667,6 +667,10 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
                 bar.update(100)
     except KeyboardInterrupt as exc:
         raise RunError(f"{label}: interrupted at step {k} (t = {t:g} s)", k, t) from exc
+    except Interrupted as exc:       # a signal (the CLI's handler): status.txt says the step too
+        exc.where = f"{exc.where}, step {k} (t = {t:g} s)"
+        exc.args = (f"interrupted at {exc.where} ({exc.signame})",)
+        raise
     except Exception as exc:
         raise RunError(f"{label}: stopped at step {k} (t = {t:g} s): {exc}", k, t) from exc
     finally:

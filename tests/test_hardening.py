@@ -606,9 +606,13 @@ def test_sigint_during_cosimulation(tmp_path):
     p, d, err = _stop_during(tmp_path, signal.SIGINT, "co-simulation", delay=0.5,
                              horizon=400000.0)
     assert p.returncode == 130, err
-    assert status(d).strip() == "interrupted at estimation 1, co-simulation (SIGINT)"
+    st = status(d).strip()
+    m = re.fullmatch(r"interrupted at estimation 1, co-simulation, step (\d+) \(t = (\d+) s\) \(SIGINT\)", st)
+    assert m and m[1] == m[2], st                # the step it stopped at (Ts = 1 s)
     rec = pd.read_csv(d / "estimation_1" / "plant_loop.csv")
     assert 0 < len(rec) < 400000 and (rec["k"].to_numpy() == range(len(rec))).all()
+    assert len(rec) in (int(m[1]), int(m[1]) + 1)   # the record goes up to that step
+    assert err.strip() == f"stopped: {st}", err
 
 
 @pytest.mark.parametrize("sig,code,estimation,phase,updates", [
