@@ -40,10 +40,14 @@ def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
     import time
     # the interpreter's own start-up (before pyid's first line) cannot be covered: measure it on
     # this machine, under its current load, and signal after it
-    t0 = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import importlib.util; importlib.util.find_spec('pyid')"],
-                   check=True)
-    startup = time.perf_counter() - t0
+    # (the slowest of three, with a margin: under load one start-up took longer than the one
+    # measured, and the signal landed in the interpreter's site imports)
+    def start_up():
+        t0 = time.perf_counter()
+        subprocess.run([sys.executable, "-c", "import importlib.util; importlib.util.find_spec('pyid')"],
+                       check=True)
+        return time.perf_counter() - t0
+    startup = 1.3 * max(start_up() for _ in range(3))
     for delay in (0.05, 0.12, 0.2, 0.4):     # CPython once turned some of these into exit -2
         delay += startup
         p = subprocess.Popen([sys.executable, "-m", "pyid", "run", str(ROOT / "scenarios" / "short.yaml"),
