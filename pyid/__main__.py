@@ -235,7 +235,8 @@ def main(argv=None) -> int:
         cause = exc if isinstance(exc, KeyboardInterrupt) else _interruption(exc)
         if cause is None:
             raise
-        if early["phase"] != "imports" or isinstance(cause, Interrupted):
+        # before the command began (its imports, or its arguments read): nothing was written
+        if early["phase"] not in ("imports", "command") or isinstance(cause, Interrupted):
             if argv is None:
                 interrupt.ignore()
             if isinstance(cause, Interrupted):   # the command's own stop, inside an import
@@ -243,14 +244,9 @@ def main(argv=None) -> int:
                 return cause.exit_code
             if rc is not None:           # after the command had ended: its outcome stands
                 return rc
-            if early["phase"] == "command":      # its arguments read, nothing begun
-                print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was "
-                      "written", file=sys.stderr)
-                return 143 if early["sig"] == "SIGTERM" else 130
             print("stopped: interrupted (SIGINT)", file=sys.stderr)
             return 130
-        print(f"stopped: interrupted ({early['sig']}) before the run started; nothing was written",
-              file=sys.stderr)
+        print(_not_started(early["sig"]), file=sys.stderr)
         code = 143 if early["sig"] == "SIGTERM" else 130
         if argv is not None:     # a program's call (a notebook): its process goes on
             return code
@@ -264,6 +260,11 @@ def main(argv=None) -> int:
             _restore_signals(old_handlers)     # of main([...]) gets its handlers back
         if prestarted:
             _end_figure_child()
+
+
+def _not_started(signame: str) -> str:
+    """stderr's line for a signal that stopped the command before its run began."""
+    return f"stopped: interrupted ({signame}) before the run started; nothing was written"
 
 
 def _end_now(rc: int) -> None:
@@ -453,8 +454,7 @@ def _main(argv=None, early=None) -> int:
             print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "
                   "before the export", file=sys.stderr)
         elif exc.where.startswith(f"the {STARTING},"):    # reading the scenario: nothing begun
-            print(f"stopped: interrupted ({exc.signame}) before the run started; nothing was written",
-                  file=sys.stderr)
+            print(_not_started(exc.signame), file=sys.stderr)
         elif exc.where.startswith(f"the {_preflight_phase()}"):   # no folder taken
             print(f"stopped: interrupted ({exc.signame}) in the run's preflight, before it took its "
                   "results folder; nothing was written", file=sys.stderr)

@@ -668,9 +668,7 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     except KeyboardInterrupt as exc:
         raise RunError(f"{label}: interrupted at step {k} (t = {t:g} s)", k, t) from exc
     except Interrupted as exc:       # a signal (the CLI's handler): status.txt says the step too
-        exc.where = f"{exc.where}, step {k} (t = {t:g} s)"
-        exc.args = (f"interrupted at {exc.where} ({exc.signame})",)
-        raise
+        raise Interrupted(exc.signum, f"{exc.where}, step {k} (t = {t:g} s)") from None
     except Exception as exc:
         raise RunError(f"{label}: stopped at step {k} (t = {t:g} s): {exc}", k, t) from exc
     finally:

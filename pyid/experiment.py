@@ -111,8 +111,8 @@ class Estimation:
         ran; ``tail_error`` when sigma = 0.
     converged : bool
         ``tail_error`` and ``record_tail_error`` < 20 % of the last set-point step
-        (:func:`pyid.metrics.tail_step`): the run's goal check (a record that misses it ends the run with exit code 3, "set point never
-        reached").
+        (:func:`pyid.metrics.tail_step`): the run's goal check (a record that misses it ends
+        the run with exit code 3, "set point never reached").
     predicted_overshoot_pct, predicted_settling_s : float
         The redesign rule's prediction on the model loop [%, s].
     settling_time_5pct_s : float
@@ -766,7 +766,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
             st = max((m.settling_time_s for m in sm), default=float("nan"))
             st5 = max((m.settling_time_s for m in step_metrics(t, y_dev, steps, band=0.05)),
                       default=float("nan"))
-            step_size = tail_step(steps) or 1.0       # the step the tail is judged against
+            step_size = tail_step(steps)              # the step the tail is judged against
             est = Estimation(i, model, ctrl, df, ml, ov, st, J, ident,
                              float(np.sqrt(np.mean((y_dev - ml.y) ** 2))), [],
                              tail, worst < Estimation.CONVERGED_SHARE * step_size,

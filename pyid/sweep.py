@@ -26,8 +26,9 @@ noise seed, then runs the whole iterative identification and design of the base 
 
 Exit codes of ``pyid sweep``: 0 every variant ran (status ok), 1 at least one variant (or the
 nominal run) failed, 2 bad input or environment (sweep file, scenario, FMU, workers, scheduler,
-versions; also every variant failed before its first record, in the run's preflight), 130 / 143 interrupted by SIGINT (Ctrl-C) / SIGTERM (what finished is written, and
-report.md says it was interrupted and by which signal).
+versions; also every variant failed before its first record, in the run's preflight), 130 / 143
+interrupted by SIGINT (Ctrl-C) / SIGTERM (what finished is written, and report.md says it was
+interrupted and by which signal).
 """
 from __future__ import annotations
 
@@ -368,8 +369,8 @@ def paper_shape(res) -> bool:
                 and last.J_common.J < first.J_common.J)
 
 
-COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "record_tail_error", "overshoot_pct", "settling_time_s", "J_delta",
-                 "J_delta_first", "paper_shape", "estimations", "overshoot_first",
+COLUMNS_FIRST = ["variant", "status", "stable", "settled", "tail_error", "record_tail_error",
+                 "overshoot_pct", "settling_time_s", "J_delta", "J_delta_first", "paper_shape", "estimations", "overshoot_first",
                  "overshoot_later_max", "settling_time_first", "J_common_first", "J_common_last",
                  "model_num", "model_den", "controller_num", "controller_den",
                  "noise_seed", "error", "failed_in"]
