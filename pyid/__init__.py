@@ -23,7 +23,7 @@ from .errors import PyidError  # noqa: E402
 _API = {"load_scenario": "scenario", "Scenario": "scenario", "identify": "yk", "Model": "yk",
         "Identification": "yk", "lq_design": "design", "Controller": "design",
         "discretise": "controller", "DiscreteController": "controller", "FMUPlant": "plant",
-        "Signal": "plant", "PlantStarter": "operating_point", "Block": "cosim", "ControllerBlock": "cosim", "NoiseBlock": "cosim",
+        "Signal": "plant", "FmuWarning": "fmu_log", "PlantStarter": "operating_point", "Block": "cosim", "ControllerBlock": "cosim", "NoiseBlock": "cosim",
         "PlantBlock": "cosim", "Recorder": "cosim", "ReferenceBlock": "cosim", "run": "cosim",
         "Estimation": "experiment", "run_experiment": "experiment", "nominal_model": "experiment"}
 
@@ -50,6 +50,6 @@ __all__ = [
     "identify", "Model", "Identification", "lq_design", "Controller", "discretise",
     "DiscreteController",
     # the plant and the loop: put your own Block in it
-    "FMUPlant", "Signal", "PlantStarter", "Block", "run", "PlantBlock", "ReferenceBlock", "NoiseBlock",
+    "FMUPlant", "Signal", "FmuWarning", "PlantStarter", "Block", "run", "PlantBlock", "ReferenceBlock", "NoiseBlock",
     "ControllerBlock", "Recorder",
 ]

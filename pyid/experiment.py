@@ -408,10 +408,11 @@ def prepare(sc: Scenario, archive: FMUArchive) -> Preparation:
         try:
             lin = linearise(archive, inp, out, y_op, nsv, sc.nominal.linearise.relative_step, u_range=rng)
         except OperatingPointError as exc:
-            if "did not converge" not in str(exc):
-                raise
-            _nominal_limit(sc, archive, inp, out, nsv, exc)
-            raise
+            if "did not converge" in str(exc):
+                _nominal_limit(sc, archive, inp, out, nsv, exc)
+            raise type(exc)(f"{src}: nominal.linearise: {exc}") from exc
+        except PlantError as exc:              # the FMU, or a model it cannot linearise
+            raise PlantError(f"{src}: nominal.linearise: {exc}") from exc
         try:
             model = Model.of(*first_order(lin))
         except PlantError as exc:

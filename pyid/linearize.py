@@ -93,7 +93,8 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
                                                   full_output=True, xtol=1e-13)
         res = np.max(np.abs(residual(z)))
     except FMICallException as exc:
-        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}") from exc
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}"
+                         f"{me.log.quote()}") from exc
     if ier != 1 and not res <= 1e-10 or not res <= 1e-8:
         return None
     return z[:-1] * xs, float(z[-1] * us)
@@ -112,7 +113,8 @@ def me_steady_output(me: ModelExchange, u_fmu: float):
         z, info, ier, msg = scipy.optimize.fsolve(residual, np.ones(me.nx), full_output=True, xtol=1e-13)
         res = np.max(np.abs(residual(z))) if me.nx else 0.0
     except FMICallException as exc:
-        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}") from exc
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}"
+                         f"{me.log.quote()}") from exc
     if not res <= 1e-8:
         return None
     return float(me.eval(z * xs, u_fmu)[1])
@@ -149,6 +151,11 @@ def linearise(fmu, inp, out, y_op: float, start_values: dict | None = None,
     try:
         me = ModelExchange(archive, inp, out, dict(start_values or {}))
         path = archive.path
+        if me.nx == 0:      # e.g. a feedthrough y = D u: the checks below would call it a limit
+            raise PlantError(f"{path}: the FMU's Model Exchange interface has no continuous states, so "
+                             "its linearisation has no dynamics (no time constant) for the first-order "
+                             "nominal model K/(tau s + 1); give nominal.polynomials if the plant has "
+                             "dynamics this interface does not show")
         rng_fmu = None if u_range is None else [u_range[0] * inp.scale + inp.offset,
                                                 u_range[1] * inp.scale + inp.offset]
         sol = me_steady_state(me, y_op, rng_fmu)

@@ -49,6 +49,7 @@ def _label(status: int) -> str:
 
 
 from .errors import PlantError, StepError  # noqa: E402  (re-exported)
+from .fmu_log import FmuLog  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -282,6 +283,21 @@ def _close_matches(md, name: str) -> str:
     return f"; close matches: {', '.join(close)}" if close else ""
 
 
+def _candidates(md, role: str) -> str:
+    """'; the FMU's Real inputs: a, b' for a mapped signal's role ("input", "output", or
+    "monitor"/"linearisation output": outputs): what the scenario can map instead."""
+    want = ("input",) if role.endswith("input") else ("output",) if role.endswith("output") else None
+    if want is None:
+        return ""
+    names = [v.name for v in md.modelVariables if v.causality in want and v.type in _REAL
+             and v.variability in ("continuous", "discrete")]
+    kind = "inputs" if want == ("input",) else "outputs"
+    if not names:
+        return f"; the FMU has no Real {kind[:-1]} (causality '{want[0]}')"
+    more = f" and {len(names) - 8} more" if len(names) > 8 else ""
+    return f"; the FMU's Real {kind}: {', '.join(names[:8])}{more}"
+
+
 def _variable(md, path, name: str, role: str):
     """The model variable called ``name`` (an array variable for ``x[2]``); PlantError with close
     matches when there is none."""
@@ -291,7 +307,9 @@ def _variable(md, path, name: str, role: str):
     m = _ELEMENT.match(name)
     if m and m.group(1) in vars_ and vars_[m.group(1)].dimensions:
         return vars_[m.group(1)]
-    raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU{_close_matches(md, name)}")
+    close = _close_matches(md, name)
+    raise PlantError(f"{path}: {role} variable '{name}' not found in the FMU"
+                     f"{close or _candidates(md, role)}")
 
 
 _ELEMENT = re.compile(r"^(.+)\[\s*(\d+(?:\s*,\s*\d+)*)\s*\]$")
@@ -385,7 +403,7 @@ def _mapped(md, path, sig, role: str, start_values: dict):
     if v.causality not in causalities or v.type not in _REAL:
         raise PlantError(f"{path}: {role} '{sig.name}' has causality '{v.causality}' and "
                          f"type {v.type}; a plant {role} must be a Real with causality "
-                         f"{' or '.join(repr(c) for c in causalities)}")
+                         f"{' or '.join(repr(c) for c in causalities)}{_candidates(md, role)}")
     if v.variability not in ("continuous", "discrete"):
         raise PlantError(f"{path}: {role} '{sig.name}' has variability '{v.variability}'; "
                          "a mapped signal must be continuous or discrete")
@@ -582,6 +600,7 @@ class FMUPlant:
         self._fixed_h = None
         self.fmu = None
         self.reinstantiated = 0
+        self.log = FmuLog(self.path, instance_name)    # what the FMU says; quoted in the errors
         self._instantiate()
         self.initialise(inputs=initial_inputs)
 
@@ -610,12 +629,13 @@ class FMUPlant:
                            unzipDirectory=self.archive.unzip_dir,
                            modelIdentifier=md.coSimulation.modelIdentifier,
                            instanceName=self.instance_name)
-            self.fmu.instantiate()
+            _instantiate_logged(self.fmu, self.fmi3, self.log)
         except PlantError:
             raise
         except Exception as exc:
             self.fmu = None
-            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}") from exc
+            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}"
+                             f"{self.log.quote()}") from exc
         self._bind()
 
     def _bind(self) -> None:
@@ -712,8 +732,9 @@ class FMUPlant:
                 self._set_inputs_checked()
             step = "exitInitializationMode"
             self.fmu.exitInitializationMode()
-        except (FMICallException, AttributeError) as exc:
-            raise PlantError(f"{self.path}: initialisation failed ({step}): {exc}") from exc
+        except (FMICallException, AttributeError, ValueRefused) as exc:
+            raise PlantError(f"{self.path}: initialisation failed ({step}): {exc}"
+                             f"{self.log.quote()}") from exc
         self.time = 0.0
         self.step_index = 0
         self._initialised = True
@@ -736,6 +757,7 @@ class FMUPlant:
             self.fmu.reset()
         except FMICallException:
             how = "re-instantiated"
+            self.log.forget()              # handled: its complaint belongs to no later error
             self._free()
             self._instantiate()
             self.reinstantiated += 1
@@ -750,7 +772,7 @@ class FMUPlant:
         try:
             return (self.fmu.getFMUState(), self.time)
         except FMICallException as exc:
-            raise PlantError(f"{self.path}: fmiGetFMUstate failed: {exc}") from exc
+            raise PlantError(f"{self.path}: fmiGetFMUstate failed: {exc}{self.log.quote()}") from exc
 
     def restore_state(self, saved) -> None:
         """Restore a state from :meth:`save_state`; the step counter starts again at 0."""
@@ -758,12 +780,14 @@ class FMUPlant:
         try:
             self.fmu.setFMUState(state)
         except FMICallException as exc:
-            raise PlantError(f"{self.path}: fmiSetFMUstate failed: {exc}") from exc
+            raise PlantError(f"{self.path}: fmiSetFMUstate failed: {exc}{self.log.quote()}") from exc
         self.time = time
         self.step_index = 0
 
     def _free(self) -> None:
         self.fmu = _free_instance(getattr(self, "fmu", None))
+        if getattr(self, "log", None) is not None:
+            self.log.forget()              # what terminate and free said belongs to no error
         self._raw = None                   # hot paths check it: no call into a freed instance
 
         def closed(*_):                    # set_inputs, get_outputs, do_step after close: the
@@ -951,7 +975,7 @@ class FMUPlant:
 
     def _fail(self, what: str, where: bool = True) -> None:
         loc = f" at t = {self.time:g} s (step {self.step_index})" if where else ""
-        raise StepError(f"{self.path}: {what}{loc}", self.time, self.step_index)
+        raise StepError(f"{self.path}: {what}{loc}{self.log.quote()}", self.time, self.step_index)
 
 
 #: the methods :meth:`FMUPlant.hot_path` writes out; replaced ones (a subclass, a patch) turn it off
@@ -1001,13 +1025,14 @@ class ModelExchange:
         token = md.instantiationToken if self.fmi3 else md.guid
         self.fmu = cls(guid=token, unzipDirectory=archive.unzip_dir,
                        modelIdentifier=md.modelExchange.modelIdentifier, instanceName="model_exchange")
+        self.log = FmuLog(path, "model_exchange")     # what the FMU says; quoted in the errors
         self._get = self.fmu.getFloat64 if self.fmi3 else (lambda vr, n: self.fmu.getReal(vr))
         self._setr = self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal
         self.vr_u, self.vr_y = [vin.valueReference], [vout.valueReference]
         self._nu, self._ny = nin, nout
         self._ubuf = _input_buffer(vin, nin, sv)
         try:
-            self.fmu.instantiate()
+            _instantiate_logged(self.fmu, self.fmi3, self.log)
             structural = [(n, x) for n, x in sv.items() if vars_[n].causality == "structuralParameter"]
             if structural:
                 self.fmu.enterConfigurationMode()
@@ -1040,9 +1065,16 @@ class ModelExchange:
             self.fmu.getContinuousStates(self._x, self.nx)
             self.x0 = np.array(self._x[:self.nx])
             self.u0 = self._get(self.vr_u, self._nu)[self._iu]
-        except FMICallException as exc:
+        except (FMICallException, ValueRefused) as exc:
+            quote = self.log.quote()
             self.close()
-            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}") from exc
+            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}{quote}") from exc
+        except Exception as exc:       # fmpy's "Failed to instantiate FMU"
+            quote = self.log.quote()
+            self.close()
+            if not quote:
+                raise
+            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}{quote}") from exc
         except BaseException:
             self.close()
             raise
@@ -1072,6 +1104,14 @@ def _unchecked(fn):
     return ctypes.CFUNCTYPE(ctypes.c_int)(ctypes.cast(fn, ctypes.c_void_p).value)
 
 
+def _instantiate_logged(fmu, fmi3: bool, log: FmuLog) -> None:
+    """fmpy's instantiate with the instance's messages going to ``log``."""
+    if fmi3:
+        fmu.instantiate(logMessage=log.fmi3_callback())
+    else:
+        fmu.instantiate(callbacks=log.fmi2_callbacks())
+
+
 def _free_instance(fmu) -> None:
     """Terminate and free an fmpy instance, ignoring the FMU's complaints; returns None."""
     if fmu is not None:
@@ -1093,12 +1133,28 @@ def _input_buffer(v, size, start_values) -> list:
     return [float(v.start) if v.start is not None else 0.0]
 
 
+class ValueRefused(Exception):
+    """The FMU refused a start value (its set call failed); the message names it."""
+
+
+def _shown(value, limit: int = 60) -> str:
+    text = " ".join(str(value).split())
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 def _set_named(fmu, fmi3: bool, vars_: dict, items) -> None:
+    """Set start values one variable at a time; ValueRefused names the one the FMU refused."""
     for name, value in items:
         v = vars_[name]
         vals = _flat(value)
-        if v.type in _REAL:
-            (fmu.setFloat64 if fmi3 else fmu.setReal)([v.valueReference], vals)
-        else:
-            getattr(fmu, f"set{v.type}" if fmi3 else "setInteger")([v.valueReference],
-                                                                   [int(round(x)) for x in vals])
+        try:
+            if v.type in _REAL:
+                (fmu.setFloat64 if fmi3 else fmu.setReal)([v.valueReference], vals)
+            else:
+                getattr(fmu, f"set{v.type}" if fmi3 else "setInteger")([v.valueReference],
+                                                                       [int(round(x)) for x in vals])
+        except FMICallException as exc:
+            shown = _shown(value if v.type in _REAL else [int(round(x)) for x in vals]
+                           if v.dimensions else int(round(vals[0])))
+            raise ValueRefused(f"the FMU refused the start value {name} = {shown}: "
+                               f"{str(exc).rstrip('.')}") from exc

@@ -3,6 +3,7 @@ import re
 import zipfile
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from pyid.plant import FMUPlant, PlantError, StepError
@@ -187,3 +188,45 @@ def test_a_start_value_on_a_calculated_output_is_refused():
             check_start_values(a.md, a.path, {"T_s": 300.0})
     with FMUArchive(ROOT / "fmus" / "vendor" / "StateSpace.fmu") as a:
         check_start_values(a.md, a.path, {"x0": [0.5, 0.0, 0.0]})
+
+
+def test_a_wrong_or_unknown_signal_lists_what_the_fmu_offers(tmp_path):
+    with pytest.raises(PlantError, match=r"input 'T' has causality 'output'.*; the FMU's Real inputs: q_CH_cmd$"):
+        FMUPlant(FMU2, ["T"], ["T_CH"])
+    # no close match: the inputs and outputs of the FMU instead
+    with pytest.raises(PlantError, match=r"input variable 'zzz' not found in the FMU; the FMU's Real inputs: q_CH_cmd$"):
+        FMUPlant(FMU2, ["zzz"], ["T"])
+    with pytest.raises(PlantError, match=r"output variable 'zzz' not found in the FMU; the FMU's Real outputs: "
+                                         r"T, T_CH, c_A, q_CH$"):
+        FMUPlant(FMU2, ["q_CH_cmd"], ["zzz"])
+    # an FMU without any input (a Van der Pol oscillator, a bouncing ball) says so
+    closed = rewrite(tmp_path, "no_input.fmu", lambda md: md.replace(
+        'name="q_CH_cmd" valueReference="34" causality="input" variability="continuous"',
+        'name="q_CH_cmd" valueReference="34" causality="parameter" variability="tunable"'))
+    with pytest.raises(PlantError, match=r"input 'q_CH_cmd' has causality 'parameter'.*; the FMU has no Real "
+                                         r"input \(causality 'input'\)$"):
+        FMUPlant(closed, ["q_CH_cmd"], ["T"])
+
+
+def test_a_model_without_states_is_not_called_a_limit(monkeypatch):
+    """A feedthrough y = D u (the Reference FMUs' Feedthrough) has no continuous states: its
+    linearisation was reported as "an operating point on a limit of the input's range"."""
+    import pyid.linearize as lin
+
+    class NoStates:
+        nx, u0 = 0, 0.0
+        x0 = np.zeros(0)
+
+        def __init__(self, archive, inp, out, sv):
+            self.inp, self.out, self.path = inp, out, archive.path
+
+        def eval(self, x, u):
+            return np.zeros(0), u           # y = u
+
+        def close(self):
+            pass
+    monkeypatch.setattr(lin, "ModelExchange", NoStates)
+    with pytest.raises(PlantError, match=r"CSTR.fmu: the FMU's Model Exchange interface has no continuous "
+                                         r"states.*give nominal.polynomials") as ei:
+        lin.linearise(FMU2, "q_CH_cmd", "T", 0.5, u_range=(-2.0, 2.0))
+    assert "limit" not in str(ei.value)
