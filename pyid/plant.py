@@ -384,6 +384,12 @@ def check_start_values(md, path, start_values: dict) -> None:
                              f"for an array), got {value!r}") from None
         if not np.all(np.isfinite(vals)):
             raise PlantError(f"{path}: start value '{name}' is not finite: {value}")
+        lo, hi = declared_limits(v)        # FMI: a value outside them is an error; many FMUs
+        out = vals[(vals < lo) | (vals > hi)]   # do not check and compute with it anyway
+        if out.size:
+            where = f" (element {int(np.flatnonzero((vals < lo) | (vals > hi))[0]) + 1})" if vals.size > 1 else ""
+            raise PlantError(f"{path}: start value '{name}'{where} = {out[0]:g} is outside "
+                             f"[{lo:g}, {hi:g}], the range the FMU declares for it (its min/max)")
         if v.type in _INTEGER and np.any(vals != np.round(vals)):
             raise PlantError(f"{path}: start value '{name}' must be a whole number "
                              f"(type {v.type}), got {value}")
@@ -426,6 +432,8 @@ def declared_limits(v) -> tuple[float, float]:
         x = getattr(v, attr, None)
         if x is None and dt is not None:
             x = getattr(dt, attr, None)
+        if x is None and attr == "min" and str(getattr(v, "type", "")).startswith("UInt"):
+            x = 0           # fmpy reads no min/max of FMI 3 UInt types; their own bound is 0
         try:
             return float(x) if x is not None else default
         except (TypeError, ValueError):

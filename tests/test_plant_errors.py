@@ -230,3 +230,20 @@ def test_a_model_without_states_is_not_called_a_limit(monkeypatch):
                                          r"states.*give nominal.polynomials") as ei:
         lin.linearise(FMU2, "q_CH_cmd", "T", 0.5, u_range=(-2.0, 2.0))
     assert "limit" not in str(ei.value)
+
+
+def test_a_start_value_outside_the_fmus_declared_min_max_is_refused(tmp_path):
+    """FMI: a value outside a variable's min/max is an error, which many FMUs do not check (they
+    compute with it). Checked before the FMU is loaded, element by element for an array, with
+    the unsigned integers' own bound 0 (fmpy reads no min/max of FMI 3 UInt types)."""
+    fmu = rewrite(tmp_path, "emin.fmu", lambda md: md.replace('<Real start="40000.0"/>',
+                                                              '<Real start="40000.0" min="1000" max="1e6"/>', 1))
+    for bad in (-5.0, 0.0, 2e6):
+        with pytest.raises(PlantError, match=rf"emin.fmu: start value 'E' = {re.escape(f'{bad:g}')} is outside \[1000, 1e\+06\], "
+                                             r"the range the FMU declares for it \(its min/max\)$"):
+            FMUPlant(fmu, ["q_CH_cmd"], ["T"], start_values={"E": bad})
+    for ok in (1000.0, 55000.0, 1e6):
+        FMUPlant(fmu, ["q_CH_cmd"], ["T"], start_values={"E": ok}).close()
+    space = ROOT / "fmus" / "vendor" / "StateSpace.fmu"
+    with pytest.raises(PlantError, match=r"start value 'n' = -1 is outside \[0, inf\]"):
+        FMUPlant(space, ["u[1]"], ["y[1]"], start_values={"n": -1})
