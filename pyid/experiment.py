@@ -295,7 +295,7 @@ def preflight(sc: Scenario, archive: FMUArchive) -> Preparation:
     lo, hi = sc.plant.input.range
     src = sc.source or sc.name
     m = prep.nominal
-    where = "nominal.polynomials" if sc.nominal.polynomials is not None else "the nominal linearisation"
+    where = _nominal_source(sc)
     try:
         ctrl = lq_design(m.a, m.b, sc.design.mu, sc.design.phi, sc.design.observer)
         dc = discretise(ctrl, sc.sampling_time, lo - prep.op.u, hi - prep.op.u)
@@ -439,8 +439,7 @@ def _check_gain_sign(sc, model, op, checks) -> None:
             continue
         if (dy / du > 0) == (gain > 0):
             return
-        where = "nominal.polynomials" if sc.nominal.polynomials is not None else \
-            "the nominal linearisation (nominal.linearise.start_values)"
+        where = _nominal_source(sc)
         raise OperatingPointError(
             f"{sc.source or sc.name}: the nominal model ({where}) has steady-state gain {gain:.4g}, "
             f"but the plant's is {'positive' if dy / du > 0 else 'negative'}: set point {c.value:g} "
@@ -466,6 +465,12 @@ def _check_given_input(sc, search, op) -> None:
             f"steady-state output is {y_ss:.6g} (operating_point.tolerance "
             f"{sc.operating_point.tolerance:g}); omit operating_point.u to let the steady-state "
             "search find it")
+
+
+def _nominal_source(sc) -> str:
+    """Where the nominal model comes from, as the errors name it."""
+    return ("nominal.polynomials" if sc.nominal.polynomials is not None
+            else "the nominal linearisation (nominal.linearise)")
 
 
 def _nominal_limit(sc, archive, inp, out, nsv, exc) -> None:

@@ -23,10 +23,13 @@ import threading
 
 from .errors import Interrupted
 
-__all__ = ["phase", "where", "handle_signals", "deferred", "pending", "raise_pending", "ignore", "ignore_on_exit",
-           "settle", "in_import", "Interrupted"]
+__all__ = ["phase", "where", "BEFORE_RECORDS", "handle_signals", "deferred", "pending",
+           "raise_pending", "ignore", "ignore_on_exit", "settle", "in_import", "Interrupted"]
 
 _state = {"estimation": 1, "phase": "setup"}
+
+#: how :func:`where` ends before the first record (a sweep tells such failures by it)
+BEFORE_RECORDS = ", before the first record"
 
 
 def phase(estimation: int, name: str) -> None:
@@ -41,7 +44,7 @@ def where() -> str:
     """'estimation i, <phase>' of the last :func:`phase` call ('the <phase>, before the first
     record' before it)."""
     if _state["estimation"] == 0:
-        return f"the {_state['phase']}, before the first record"
+        return f"the {_state['phase']}{BEFORE_RECORDS}"
     return f"estimation {_state['estimation']}, {_state['phase']}"
 
 

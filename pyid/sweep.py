@@ -1212,7 +1212,7 @@ def all_failed_before_records(table: pd.DataFrame) -> bool:
     if not len(table) or "failed_in" not in table:
         return False
     where = table["failed_in"].fillna("").astype(str)
-    return bool(((table["status"] != "ok") & where.str.endswith(", before the first record")).all())
+    return bool(((table["status"] != "ok") & where.str.endswith(interrupt.BEFORE_RECORDS)).all())
 
 
 def bench_spec(variants: int = 20) -> SweepSpec:

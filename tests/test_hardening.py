@@ -350,11 +350,11 @@ def test_a_scenario_error_found_against_the_fmu_leaves_the_previous_results(tmp_
                       # operating point and the linearisation, still before the folder is taken)
                       ({"design__phi": 1e100, "design__mu": 1e-100},
                        "design \\(mu, phi, observer\\): the first controller cannot be designed from "
-                       "the nominal model .* \\(the nominal linearisation\\): lq_design: LQ design failed"),
+                       "the nominal model .* \\(the nominal linearisation \\(nominal.linearise\\)\\): lq_design: LQ design failed"),
                       # a controller so slow that the record would not move (the identification
                       # failed on it, opaquely, after the folder was taken)
                       ({"design__phi": 1e20}, "design \\(mu, phi\\): the first controller hardly moves the "
-                       "output: on the nominal model \\(the nominal linearisation\\) the loop's output moves "
+                       "output: on the nominal model \\(the nominal linearisation \\(nominal.linearise\\)\\) the loop's output moves "
                        "by at most .* % of the set-point change 3 \\(at least 1 % is needed"),
                       # a nominal model of the wrong sign (its controller drove the plant away, and
                       # the run failed opaquely after the folder was taken)
