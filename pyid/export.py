@@ -32,6 +32,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import os
 import platform
 import shutil
@@ -39,6 +40,7 @@ import subprocess
 import sys
 import tempfile
 import uuid
+import warnings
 import zipfile
 from pathlib import Path
 
@@ -47,7 +49,7 @@ import numpy as np
 from . import __version__, interrupt
 from .controller import DiscreteController, discretise
 from .design import Controller
-from .errors import ExportError, PyidError
+from .errors import ExportError, GoalNotReachedError, PyidError
 from .results import CONTROLLER_FILES, foreign_files, json_numbers, json_text
 
 __all__ = ["RECORD", "export", "record_run", "after_run", "load_record", "select_controller",
@@ -182,6 +184,8 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
         "y_op": float(sc.operating_point.y), "u_op": float(u_op),
         "range": [float(x) for x in sc.plant.input.range],
         "setpoint": [[float(t), float(v)] for t, v in sc.setpoint_profile()],
+        # a set point the scenario accepts as out of reach: then no controller settles on it
+        "allow_unreachable_setpoint": bool(sc.operating_point.allow_unreachable_setpoint),
         "step": {"r0": float(r0), "r1": float(r1), "t_step": float(t_step)},
         "profile": None if profile is None else [[float(x.time), float(x.r_from), float(x.r_to), float(x.end)]
                                                  for x in profile],
@@ -323,7 +327,7 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
         raise ExportError(f"estimation {n}: redesign from the model of estimation {E} failed: {exc}") from exc
     if choice.kept_from:
         model = _model_dict(choice.design_model)
-    return {"estimation": n, "controller": choice.controller,
+    return {"estimation": n, "controller": choice.controller, "kept_from": choice.kept_from,
             "role": (f"next controller: the one estimation {n} would apply (not yet run on the plant)"
                      + (f"; the redesign rule keeps the controller of estimation {choice.kept_from}"
                         if choice.kept_from else "")),
@@ -608,12 +612,52 @@ def _artefacts(results_dir, estimation: int | None, dest: Path) -> dict:
     return manifest
 
 
+def _settling(e: dict) -> float:
+    try:
+        return float(e["outcome"]["settling_s"])
+    except (KeyError, TypeError, ValueError):
+        return float("nan")
+
+
+def check_settles(results_dir, rec: dict, info: dict, explicit: bool) -> None:
+    """Refuse (GoalNotReachedError, exit 3) to export by default a controller whose own record
+    never settled in the 2 % band (settling time inf), or a new design predicted never to settle:
+    the controller handed to the plant would be one known not to reach its set point. One asked
+    for with ``--estimation`` is exported with a warning; nothing is checked when the scenario
+    accepts a set point out of reach (operating_point.allow_unreachable_setpoint)."""
+    if rec.get("allow_unreachable_setpoint"):
+        return                  # the scenario ran knowing that a set point is out of reach
+    ests, n = rec["estimations"], info["estimation"]
+    kept = n if n <= len(ests) else info.get("kept_from") or 0
+    if kept:
+        never = not math.isfinite(_settling(ests[kept - 1])) and not math.isnan(_settling(ests[kept - 1]))
+        what = (f"the controller of estimation {kept}" + ("" if kept == n else ", which the redesign rule "
+                                                          "keeps for the next estimation,")
+                + f" never settled on the plant in record {kept} (settling time inf)")
+    else:
+        never = not math.isfinite(info["predicted_settling_s"])
+        what = "the next controller is predicted never to settle (predicted settling time inf)"
+    if not never:
+        return
+    good = [i + 1 for i, e in enumerate(ests) if math.isfinite(_settling(e))]
+    if explicit:
+        warnings.warn(f"{results_dir}: export of estimation {n}: {what}", stacklevel=3)
+        return
+    raise GoalNotReachedError(
+        f"{results_dir}: export: {what}; nothing was exported. "
+        + (f"Estimations whose controller settled: {', '.join(map(str, good))}; export one with "
+           f"--estimation {good[-1]}" if good else "No estimation's controller settled; change the design "
+           "(design.phi, design.observer) and run again"))
+
+
 def export(results_dir, estimation: int | None = None) -> Path:
     """Write RESULTS_DIR/controller/ (see the module docstring); returns that folder."""
     results_dir = Path(results_dir)
     final = results_dir / "controller"
     if not results_dir.is_dir():
         raise ExportError(f"{results_dir}: results folder not found")
+    rec = load_record(results_dir)
+    check_settles(results_dir, rec, select_controller(rec, estimation), explicit=estimation is not None)
     if final.is_symlink() or final.exists() and not final.is_dir():
         raise ExportError(f"{final} is not a folder of a pyid export: move it (nothing was changed)")
     if final.is_dir():          # the export replaces the folder: nothing in it but its own files

@@ -107,7 +107,9 @@ class SweepSpec(_Strict):
     seed: int = Field(0, ge=0)
     # FMU parameter -> relative +-X (0.1: +-10 %; below 1, so that the sign stays)
     perturb: dict[str, Annotated[float, Field(ge=0, lt=1)]] = Field(default_factory=dict)
-    overrides: dict[int, dict[str, float]] = Field(default_factory=dict)   # variant -> start values
+    # variant -> start values: a number, a whole array (a list, as in plant.start_values) or an
+    # element 'x[i]' / 'x[i,j]' of an array parameter (1-based)
+    overrides: dict[int, dict[str, float | list]] = Field(default_factory=dict)
     workers: int = Field(2, ge=1, le=256)
     scheduler: Optional[str] = Field(None, min_length=1)   # "" was the local cluster, silently
     output_dir: Optional[str] = None
@@ -142,7 +144,8 @@ def load_sweep(path) -> SweepSpec:
 
 
 def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
-    """FMU start values of variant i: base * (1 + U(-X, X)) per parameter, then overrides."""
+    """FMU start values of variant i: base * (1 + U(-X, X)) per parameter (or array element),
+    then overrides."""
     rng = np.random.default_rng([spec.seed, i])
     vals = {}
     for name in sorted(spec.perturb):
@@ -152,28 +155,96 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
     return vals
 
 
-def _base_values(sc: Scenario, names, source=None) -> dict:
+_ARRAY_ELEMENT = re.compile(r"^(.+)\[\s*(\d+(?:\s*,\s*\d+)*)\s*\]$")
+
+
+def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
+    """The base value of every swept name (the scenario's start value, else the FMU's), checked:
+    a parameter with a start value, not a signal of the loop; an array only by its elements
+    'x[i,j]' when perturbed (one factor for a whole matrix would be a guess), whole when
+    overridden (then checked against its shape). Also returns, under ``ARRAYS``, the base
+    arrays whose elements are swept: {array: (flat values, shape)}."""
+    from .plant import _array_start, _shape
     md = read_fmu(sc.fmu_path)
-    starts = {v.name: v.start for v in md.modelVariables}
-    missing = [n for n in names if n not in starts or starts[n] is None]
-    if missing:
-        import difflib
-        n = missing[0]
-        close = difflib.get_close_matches(n, [k for k, v in starts.items() if v is not None], n=3)
-        hint = f"; close matches: {', '.join(close)}" if close else ""
-        raise ScenarioError(f"{source or 'sweep'}: key 'perturb' or "
-                            f"'overrides': parameter '{n}' has no start value in {sc.fmu_path}{hint}")
+    where = f"{source or 'sweep'}: key 'perturb' or 'overrides'"
+    perturbed = set(names if perturbed is None else perturbed)
     byname = {v.name: v for v in md.modelVariables}
-    mapped = {sc.plant.input.name, sc.plant.output.name, *(m.name for m in sc.plant.monitor)}
-    for n in names:          # the loop sets or computes these: a perturbation would change nothing
-        if n in mapped or byname[n].causality in ("input", "output"):
-            raise ScenarioError(f"{source or 'sweep'}: key 'perturb' or 'overrides': '{n}' is "
-                                f"{'a signal the scenario maps' if n in mapped else 'an ' + byname[n].causality} "
+    sv = dict(sc.plant.start_values)
+    vals, arrays = {}, {}
+    for n in names:
+        m = _ARRAY_ELEMENT.match(n)
+        whole = m.group(1) if m and m.group(1) in byname and byname[m.group(1)].dimensions else n
+        v = byname.get(whole)
+        if v is None or (v.start is None and whole not in sv):
+            import difflib
+            close = difflib.get_close_matches(n, [k for k, x in byname.items() if x.start is not None], n=3)
+            hint = f"; close matches: {', '.join(close)}" if close else ""
+            raise ScenarioError(f"{where}: parameter '{n}' has no start value in {sc.fmu_path}{hint}")
+        mapped = {sc.plant.input.name, sc.plant.output.name, *(s.name for s in sc.plant.monitor)}
+        if n in mapped or whole in mapped or v.causality in ("input", "output"):
+            # the loop sets or computes these: a perturbation would change nothing
+            raise ScenarioError(f"{where}: '{n}' is "
+                                f"{'a signal the scenario maps' if n in mapped else 'an ' + v.causality} "
                                 f"of {sc.fmu_path.name}, whose value comes from the loop, not its start value: "
                                 "perturb a parameter of the plant")
-    vals = {n: float(starts[n]) for n in names}
-    vals.update({k: v for k, v in sc.plant.start_values.items() if k in names})
+        if v.dimensions:
+            shape = _shape(md, v, sv)
+            if whole == n:
+                if n in perturbed:
+                    raise ScenarioError(f"{source or 'sweep'}: key 'perturb': '{n}' is an array of shape "
+                                        f"{shape} in {sc.fmu_path.name}: perturb its elements, e.g. "
+                                        f"'{n}[{','.join(['1'] * len(shape))}]', or give whole arrays "
+                                        "in 'overrides'")
+                continue
+            idx = [int(k) for k in m.group(2).split(",")]
+            if len(idx) != len(shape) or any(not 1 <= k <= d for k, d in zip(idx, shape)):
+                raise ScenarioError(f"{where}: '{n}': index out of range for '{whole}' of shape {shape} "
+                                    "(indices start at 1)")
+            if whole not in arrays:
+                size = int(np.prod(shape))
+                base = (np.ravel(np.asarray(sv[whole], dtype=float)).tolist() if whole in sv
+                        else _array_start(v, size))
+                arrays[whole] = (base, shape)
+            vals[n] = float(arrays[whole][0][int(np.ravel_multi_index([k - 1 for k in idx], shape))])
+        else:
+            vals[n] = float(sv.get(n, v.start))
+    vals[ARRAYS] = arrays
     return vals
+
+
+#: the key of _base_values' result that holds the base arrays of swept elements
+ARRAYS = "__arrays__"
+
+
+def _check_overrides(spec: SweepSpec, sc: Scenario) -> None:
+    """Whole arrays in 'overrides' against the FMU (size, type, min/max), before any variant."""
+    from .plant import check_start_values
+    md = read_fmu(sc.fmu_path)
+    for i, over in sorted(spec.overrides.items()):
+        arrays = {k: v for k, v in over.items() if isinstance(v, list)}
+        try:
+            check_start_values(md, sc.fmu_path, {**sc.plant.start_values, **arrays})
+        except PlantError as exc:
+            raise ScenarioError(f"{spec.source or 'sweep'}: key 'overrides.{i}': {exc}") from None
+
+
+def plant_start_values(start_values: dict, arrays: dict) -> dict:
+    """A variant's start values for the FMU: each swept element 'x[i,j]' written into its whole
+    array (the scenario's, else the FMU's start: ``arrays`` from _base_values)."""
+    elements = {n: v for n, v in start_values.items()
+                if (m := _ARRAY_ELEMENT.match(n)) and m.group(1) in arrays}
+    out = {n: v for n, v in start_values.items() if n not in elements}
+    full = {}
+    for name, value in elements.items():
+        whole, idx = _ARRAY_ELEMENT.match(name).groups()
+        base, shape = arrays[whole]
+        if whole not in full:        # an override's whole array, else the base one
+            full[whole] = (np.ravel(np.asarray(out[whole], dtype=float)).tolist() if whole in out
+                           else list(base))
+        full[whole][int(np.ravel_multi_index([int(k) - 1 for k in idx.split(",")], shape))] = float(value)
+    for whole, flat in full.items():
+        out[whole] = np.reshape(flat, arrays[whole][1]).tolist()
+    return out
 
 
 # -- errors as data ---------------------------------------------------------------------------
@@ -310,8 +381,10 @@ def run_variant(scenario: dict, fmu_sha256: str, fmu_name: str, i, start_values:
         from .experiment import run_experiment
         path = _cached_path(fmu_sha256, fmu_name)
         data = dict(scenario)
+        arrays = data.pop(ARRAYS, {})      # swept elements x[i,j] go into their whole arrays
         plant = dict(data["plant"])
-        plant.update(fmu=str(path), start_values={**plant.get("start_values", {}), **start_values})
+        plant.update(fmu=str(path), start_values={**plant.get("start_values", {}),
+                                                  **plant_start_values(start_values, arrays)})
         data.update(plant=plant, noise={**data.get("noise", {}), "seed": noise_seed},
                     output={**data.get("output", {}), "dir": None, "figures": False})
         sc = Scenario.model_validate(data)
@@ -824,10 +897,14 @@ def variant_jobs(spec: SweepSpec):
     except OSError as exc:
         raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
     fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
-    base = _base_values(base_sc, sweep_parameters(spec), spec.source)
+    base = _base_values(base_sc, sweep_parameters(spec), spec.source, perturbed=spec.perturb)
+    arrays = base.pop(ARRAYS)
+    _check_overrides(spec, base_sc)
     jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
     if spec.records:
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope
+    if arrays:                         # the base arrays of swept elements, for run_variant
+        scenario[ARRAYS] = arrays
     return scenario, fmu_path, fmu_bytes, fmu_sha, jobs
 
 
@@ -1306,7 +1383,9 @@ def _main(args) -> int:
         out = Path(args.out).expanduser() if args.out else default_out(spec)
         table = run_sweep(spec, out, args.workers, progress=args.progress, resume=args.resume)
     except PyidError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        for line in str(exc).splitlines() or [type(exc).__name__]:   # several problems: one line each
+            if line.strip():
+                print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
     except (KeyboardInterrupt, interrupt.Interrupted) as exc:   # before the collection loop
         print(f"error: sweep interrupted ({_interrupt_name(exc)})", file=sys.stderr)

@@ -643,3 +643,38 @@ def test_a_declared_unit_that_contradicts_the_fmus_under_the_identity_mapping_is
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         check_scenario(load_scenario(p))
+
+
+def test_a_controller_known_not_to_settle_is_not_exported_by_default(tmp_path):
+    """A probe's run (a slow redesign: the observer root moved to -6e-5, the set point missed,
+    exit 3) was exported with exit 0: the default export was the controller the redesign rule
+    kept, the one that never settled. Refused now (exit 3) with the estimations that did
+    settle; asked for with --estimation it is exported with a warning; a scenario that accepts
+    an unreachable set point is not checked."""
+    import warnings as w
+    from pyid.errors import GoalNotReachedError
+    from pyid.export import check_settles
+    est = lambda s: {"outcome": {"settling_s": s}}                       # noqa: E731
+    rec = {"estimations": [est(850.0), est("inf")]}
+    kept = {"estimation": 3, "kept_from": 2, "predicted_settling_s": 900.0}
+    with pytest.raises(GoalNotReachedError) as ei:
+        check_settles(tmp_path, rec, kept, explicit=False)
+    assert ei.value.exit_code == 3
+    assert str(ei.value) == (f"{tmp_path}: export: the controller of estimation 2, which the redesign rule "
+                             "keeps for the next estimation, never settled on the plant in record 2 "
+                             "(settling time inf); nothing was exported. Estimations whose controller "
+                             "settled: 1; export one with --estimation 1")
+    with pytest.raises(GoalNotReachedError, match="the controller of estimation 2 never settled"):
+        check_settles(tmp_path, rec, {"estimation": 2, "predicted_settling_s": 1.0}, explicit=False)
+    with pytest.warns(UserWarning, match="export of estimation 2: the controller of estimation 2 never settled"):
+        check_settles(tmp_path, rec, {"estimation": 2, "predicted_settling_s": 1.0}, explicit=True)
+    new = {"estimation": 3, "kept_from": 0, "predicted_settling_s": float("inf")}
+    with pytest.raises(GoalNotReachedError, match="the next controller is predicted never to settle"):
+        check_settles(tmp_path, rec, new, explicit=False)
+    with w.catch_warnings():
+        w.simplefilter("error")
+        check_settles(tmp_path, rec, {**new, "predicted_settling_s": 700.0}, explicit=False)   # settles
+        check_settles(tmp_path, rec, {"estimation": 1, "predicted_settling_s": 1.0}, explicit=False)
+        check_settles(tmp_path, {**rec, "allow_unreachable_setpoint": True}, kept, explicit=False)
+    with pytest.raises(GoalNotReachedError, match="No estimation's controller settled"):
+        check_settles(tmp_path, {"estimations": [est("inf"), est("inf")]}, kept, explicit=False)

@@ -876,3 +876,64 @@ def test_a_variant_whose_noisy_record_misses_its_set_point_shows_why_it_is_not_s
     assert not t["stable"].any()
     assert list(t["stable"]) == list(np.maximum(t["tail_error"], t["record_tail_error"]) < 0.05 * 3.0)
     assert "`record_tail_error`" in (tmp_path / "o" / "report.md").read_text()
+
+
+def _space_sweep(tmp_path, **extra):
+    """A sweep over the FMI 3 state-space FMU (arrays A, B, C, D of shape (1, 1))."""
+    sc = yaml.safe_load((ROOT / "scenarios" / "state_space.yaml").read_text())
+    sc["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "StateSpace.fmu")
+    sc["horizon"] = 1500.0
+    (tmp_path / "space.yaml").write_text(yaml.safe_dump(sc))
+    doc = {"name": "space", "scenario": "space.yaml", "variants": 3, "seed": 2, "records": False, **extra}
+    p = tmp_path / "sweep.yaml"
+    p.write_text(yaml.safe_dump(doc))
+    return load_sweep(p)
+
+
+def test_an_array_element_is_swept_and_identified_exactly(tmp_path):
+    """perturb 'B[1,1]': each variant's plant has that B, and the identified numerator follows it
+    (a linear plant: the ratio of numerators is the ratio of the B's). A whole array in
+    'perturb' crashed the sweep with a traceback (exit 1): the FMU's start string was read."""
+    import hashlib
+    from pyid.sweep import _cached_fmu, plant_start_values, run_variant, variant_jobs
+    spec = _space_sweep(tmp_path, perturb={"B[1,1]": 0.2}, overrides={2: {"A": [[-0.004]]}})
+    scenario, fmu_path, blob, sha, jobs = variant_jobs(spec)
+    arrays = scenario["__arrays__"]
+    assert arrays == {"B": ([-0.012], (1, 1))}                   # the scenario's B, not the FMU's
+    b = {i: jobs[i][0]["B[1,1]"] for i in range(3)}
+    assert len(set(b.values())) == 3 and all(-0.0144 <= x <= -0.0096 for x in b.values())
+    assert plant_start_values(jobs[2][0], arrays) == {"A": [[-0.004]], "B": [[b[2]]]}
+    _cached_fmu(blob, hashlib.sha256(blob).hexdigest(), fmu_path.name)
+    rows = {i: run_variant(scenario, sha, fmu_path.name, i, *jobs[i], records=False)["row"] for i in range(3)}
+    assert all(r["status"] == "ok" for r in rows.values()), [r.get("error") for r in rows.values()]
+    num = {i: float(r["model_num"]) for i, r in rows.items()}
+    assert num[1] / num[0] == pytest.approx(b[1] / b[0], rel=1e-6)
+    # A overridden: the FMU's forward Euler at 1 s has the pole 1 - 0.004, i.e. s = ln(0.996)
+    import math
+    assert float(rows[2]["model_den"].split()[1]) == pytest.approx(-math.log(1 - 0.004), rel=1e-5)
+    assert rows[0]["param_B[1,1]"] == b[0]
+
+
+def test_array_parameters_a_sweep_cannot_take_are_refused_in_one_line_each(tmp_path):
+    from pyid.sweep import variant_jobs
+    with pytest.raises(ScenarioError, match=r"key 'perturb': 'B' is an array of shape \(1, 1\) in "
+                                            r"StateSpace.fmu: perturb its elements, e.g. 'B\[1,1\]'"):
+        variant_jobs(_space_sweep(tmp_path, perturb={"B": 0.2}))
+    with pytest.raises(ScenarioError, match=r"'B\[2,1\]': index out of range for 'B' of shape \(1, 1\)"):
+        variant_jobs(_space_sweep(tmp_path, perturb={"B[2,1]": 0.2}))
+    with pytest.raises(ScenarioError, match=r"key 'overrides.1': .*start value 'A' has 2 values; 'A' has 1"):
+        variant_jobs(_space_sweep(tmp_path, overrides={1: {"A": [[-0.004, 0.0]]}}))
+
+
+def test_several_problems_of_a_sweep_file_are_one_error_line_each(tmp_path):
+    import subprocess
+    import sys
+    _space_sweep(tmp_path)
+    doc = yaml.safe_load((tmp_path / "sweep.yaml").read_text())
+    doc.update(variants=0, workers=0)
+    (tmp_path / "sweep.yaml").write_text(yaml.safe_dump(doc))
+    out = subprocess.run([sys.executable, "-m", "pyid", "sweep", str(tmp_path / "sweep.yaml")],
+                         capture_output=True, text=True, timeout=120, cwd=tmp_path)
+    lines = [x for x in out.stderr.splitlines() if x.strip()]
+    assert out.returncode == 2 and len(lines) == 2, out.stderr
+    assert all(x.startswith(f"error: {tmp_path / 'sweep.yaml'}: key '") for x in lines), out.stderr
