@@ -146,6 +146,13 @@ class FmuLog:
         head = f"; the FMU logged ({skipped} earlier not shown): " if skipped else "; the FMU logged: "
         return head + " | ".join(parts)
 
+    def explain(self, what) -> str:
+        """``what`` (an error's text) followed by :meth:`quote` (its final full stop dropped
+        when a quote follows)."""
+        q = self.quote()
+        text = str(what)
+        return f"{text.rstrip('.')}{q}" if q else text
+
     def forget(self) -> None:
         """Mark every message so far as quoted (a failure that was handled: its messages belong
         to no later error)."""

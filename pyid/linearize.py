@@ -93,8 +93,8 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
                                                   full_output=True, xtol=1e-13)
         res = np.max(np.abs(residual(z)))
     except FMICallException as exc:
-        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}"
-                         f"{me.log.quote()}") from exc
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: "
+                         f"{me.log.explain(exc)}") from exc
     if ier != 1 and not res <= 1e-10 or not res <= 1e-8:
         return None
     return z[:-1] * xs, float(z[-1] * us)
@@ -113,8 +113,8 @@ def me_steady_output(me: ModelExchange, u_fmu: float):
         z, info, ier, msg = scipy.optimize.fsolve(residual, np.ones(me.nx), full_output=True, xtol=1e-13)
         res = np.max(np.abs(residual(z))) if me.nx else 0.0
     except FMICallException as exc:
-        raise PlantError(f"{me.path}: FMU failed during the steady-state search: {exc}"
-                         f"{me.log.quote()}") from exc
+        raise PlantError(f"{me.path}: FMU failed during the steady-state search: "
+                         f"{me.log.explain(exc)}") from exc
     if not res <= 1e-8:
         return None
     return float(me.eval(z * xs, u_fmu)[1])

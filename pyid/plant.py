@@ -642,8 +642,8 @@ class FMUPlant:
             raise
         except Exception as exc:
             self.fmu = None
-            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: {exc}"
-                             f"{self.log.quote()}") from exc
+            raise PlantError(f"{self.path}: cannot load or instantiate the FMU: "
+                             f"{self.log.explain(exc)}") from exc
         self._bind()
 
     def _bind(self) -> None:
@@ -741,8 +741,8 @@ class FMUPlant:
             step = "exitInitializationMode"
             self.fmu.exitInitializationMode()
         except (FMICallException, AttributeError, ValueRefused) as exc:
-            raise PlantError(f"{self.path}: initialisation failed ({step}): {exc}"
-                             f"{self.log.quote()}") from exc
+            raise PlantError(f"{self.path}: initialisation failed ({step}): "
+                             f"{self.log.explain(exc)}") from exc
         self.time = 0.0
         self.step_index = 0
         self._initialised = True
@@ -780,7 +780,7 @@ class FMUPlant:
         try:
             return (self.fmu.getFMUState(), self.time)
         except FMICallException as exc:
-            raise PlantError(f"{self.path}: fmiGetFMUstate failed: {exc}{self.log.quote()}") from exc
+            raise PlantError(f"{self.path}: fmiGetFMUstate failed: {self.log.explain(exc)}") from exc
 
     def restore_state(self, saved) -> None:
         """Restore a state from :meth:`save_state`; the step counter starts again at 0."""
@@ -788,7 +788,7 @@ class FMUPlant:
         try:
             self.fmu.setFMUState(state)
         except FMICallException as exc:
-            raise PlantError(f"{self.path}: fmiSetFMUstate failed: {exc}{self.log.quote()}") from exc
+            raise PlantError(f"{self.path}: fmiSetFMUstate failed: {self.log.explain(exc)}") from exc
         self.time = time
         self.step_index = 0
 
@@ -1074,15 +1074,15 @@ class ModelExchange:
             self.x0 = np.array(self._x[:self.nx])
             self.u0 = self._get(self.vr_u, self._nu)[self._iu]
         except (FMICallException, ValueRefused) as exc:
-            quote = self.log.quote()
+            why = self.log.explain(exc)
             self.close()
-            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}{quote}") from exc
+            raise PlantError(f"{path}: Model Exchange initialisation failed: {why}") from exc
         except Exception as exc:       # fmpy's "Failed to instantiate FMU"
-            quote = self.log.quote()
+            why = self.log.explain(exc)
             self.close()
-            if not quote:
+            if why == str(exc):        # the FMU said nothing: the error as it is
                 raise
-            raise PlantError(f"{path}: Model Exchange initialisation failed: {exc}{quote}") from exc
+            raise PlantError(f"{path}: Model Exchange initialisation failed: {why}") from exc
         except BaseException:
             self.close()
             raise

@@ -141,3 +141,12 @@ def test_the_command_line_gives_the_fmus_reason_in_one_line(tmp_path):
     assert "[ERROR]" not in out.stdout                 # not printed a second time by fmpy
     status = (tmp_path / "o" / "status.txt").read_text()
     assert "the FMU logged: [Error] fail_mode 1" in status
+
+
+def test_an_explained_error_keeps_one_punctuation():
+    log = FmuLog("x.fmu", "plant")
+    assert log.explain("fmi2SetReal failed with status 3 (error).") == "fmi2SetReal failed with status 3 (error)."
+    log.record(3, "cat", "Variable x can only be set in event mode.")
+    assert log.explain("fmi2SetReal failed with status 3 (error).") == (
+        "fmi2SetReal failed with status 3 (error); the FMU logged: [Error] Variable x can only be set "
+        "in event mode.")
