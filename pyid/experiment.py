@@ -232,7 +232,11 @@ def _archive(sc: Scenario) -> FMUArchive:
     try:
         return FMUArchive(sc.fmu_path)
     except PlantError as exc:
-        raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}") from exc
+        where = ""
+        if not sc.fmu_path.exists() and not Path(sc.plant.fmu).expanduser().is_absolute():
+            where = (f" (plant.fmu '{sc.plant.fmu}' is relative to the scenario file's folder: "
+                     f"{sc.fmu_path.resolve()})")
+        raise PlantError(f"{sc.source or sc.name}: plant.fmu: {exc}{where}") from exc
 
 
 def check_scenario(sc: Scenario, archive: FMUArchive | None = None) -> None:

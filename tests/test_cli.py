@@ -31,6 +31,10 @@ def test_missing_fmu_is_one_clear_error(tmp_path):
     out = cli("run", str(bad), "--out", str(tmp_path / "o"))
     assert out.returncode == 2 and "nope.fmu: FMU file not found" in out.stderr
     assert "Traceback" not in out.stderr
+    # a relative plant.fmu is resolved against the scenario's folder, not the working directory:
+    # the error says where it looked
+    assert out.stderr.count("\n") == 1 and out.stderr.rstrip().endswith(
+        f"(plant.fmu 'nope.fmu' is relative to the scenario file's folder: {tmp_path.resolve() / 'nope.fmu'})")
 
 
 def test_ctrl_c_while_the_toolchain_is_imported_is_one_line(tmp_path):
