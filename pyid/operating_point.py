@@ -126,6 +126,14 @@ def _range_fmu(inp: Signal, u_range):
     return (min(a, b), max(a, b))
 
 
+def me_can_vary(archive: FMUArchive, inp: Signal, start_values: dict) -> bool:
+    """True when the mapped input is continuous: Model Exchange sets a discrete one only in
+    event mode, not in the continuous-time mode in which its derivatives are evaluated."""
+    from .plant import _element
+    v, _, _ = _element(archive.md, archive.path, Signal.of(inp).name, "input", dict(start_values))
+    return v.variability == "continuous"
+
+
 class _Search:
     """Steady states of one FMU, by Model Exchange where possible, else by simulation."""
 
@@ -136,7 +144,9 @@ class _Search:
         self.Ts, self.tolerance, self.start_values = Ts, tolerance, dict(start_values)
         self._plant = None
         self._ends = None
-        self.has_me = archive.md.modelExchange is not None
+        # Model Exchange takes a discrete input only in event mode, not in the continuous-time
+        # mode of the root search (the Reference FMUs' Feedthrough refused it there): simulate
+        self.has_me = archive.md.modelExchange is not None and me_can_vary(archive, inp, start_values)
 
     def plant(self) -> FMUPlant:
         if self._plant is None:

@@ -406,6 +406,9 @@ def _mapped(md, path, sig, role: str, start_values: dict):
     "input") or a Real output or local (role "output"), continuous or discrete."""
     causalities = ("input",) if role == "input" else ("output", "local")
     v, flat, size = _element(md, path, sig.name, role, start_values)
+    if v.causality in causalities and v.type == "Float32":
+        raise PlantError(f"{path}: {role} '{sig.name}' is a Float32; the adapter exchanges Float64 "
+                         f"(FMI 3) and Real (FMI 2) signals only{_candidates(md, role)}")
     if v.causality not in causalities or v.type not in _REAL:
         raise PlantError(f"{path}: {role} '{sig.name}' has causality '{v.causality}' and "
                          f"type {v.type}; a plant {role} must be a Real with causality "
@@ -1021,6 +1024,10 @@ class ModelExchange:
         self.inp, self.out = Signal.of(inp), Signal.of(out)
         sv = dict(start_values)
         vin, self._iu, nin = _element(md, path, self.inp.name, "linearisation input", sv)
+        if vin.variability != "continuous":
+            raise PlantError(f"{path}: input '{self.inp.name}' is {vin.variability}: the Model Exchange "
+                             "interface takes it only in event mode, so the linearisation cannot vary it "
+                             "in continuous time; give nominal.polynomials")
         vout, self._iy, nout = _element(md, path, self.out.name, "linearisation output", sv)
         self._iu, self._iy = self._iu or 0, self._iy or 0
         for name in sv:

@@ -247,3 +247,40 @@ def test_a_start_value_outside_the_fmus_declared_min_max_is_refused(tmp_path):
     space = ROOT / "fmus" / "vendor" / "StateSpace.fmu"
     with pytest.raises(PlantError, match=r"start value 'n' = -1 is outside \[0, inf\]"):
         FMUPlant(space, ["u[1]"], ["y[1]"], start_values={"n": -1})
+
+
+def test_a_discrete_input_is_not_varied_through_model_exchange(tmp_path):
+    """Model Exchange takes a discrete input only in event mode; the steady-state search set it in
+    continuous-time mode and the Reference FMUs' Feedthrough refused ('can only be set ... in
+    initialization mode or event mode'): no run was possible, even with operating_point.u. The
+    search now simulates the Co-Simulation FMU; the linearisation says why it cannot."""
+    from pyid.linearize import linearise
+    from pyid.operating_point import _Search
+    from pyid.plant import FMUArchive, Signal
+    disc = rewrite(tmp_path, "disc.fmu", lambda md: md.replace(
+        'name="q_CH_cmd" valueReference="34" causality="input" variability="continuous"',
+        'name="q_CH_cmd" valueReference="34" causality="input" variability="discrete"'))
+    inp = Signal("q_CH_cmd", scale=1e-6)
+    for fmu, me in ((FMU2, True), (disc, False)):
+        with FMUArchive(fmu) as a:
+            assert _Search(a, inp, Signal("T"), (0.0, 2.33), 10.0, 1e-8, {}).has_me is me
+    with pytest.raises(PlantError, match=r"disc.fmu: input 'q_CH_cmd' is discrete: the Model Exchange interface "
+                                         r"takes it only in event mode.*give nominal.polynomials"):
+        linearise(disc, inp, "T", 303.15)
+
+
+def test_a_float32_signal_is_refused_as_such(tmp_path):
+    src, out = ROOT / "fmus" / "CSTR_fmi3.fmu", tmp_path / "f32.fmu"
+    with zipfile.ZipFile(src) as zin, zipfile.ZipFile(out, "w") as zout:
+        for item in zin.infolist():
+            data = zin.read(item.filename)
+            if item.filename == "modelDescription.xml":
+                md = data.decode()
+                i = md.index('<Float64 name="q_CH_cmd"')
+                j = md.index("</Float64>", i)
+                data = (md[:i] + md[i:j].replace("<Float64", "<Float32", 1) + "</Float32>"
+                        + md[j + len("</Float64>"):]).encode()
+            zout.writestr(item, data)
+    with pytest.raises(PlantError, match=r"f32.fmu: input 'q_CH_cmd' is a Float32; the adapter exchanges "
+                                         r"Float64 \(FMI 3\) and Real \(FMI 2\) signals only"):
+        FMUPlant(out, ["q_CH_cmd"], ["T"])
