@@ -31,12 +31,13 @@ the start state was obtained.
 from __future__ import annotations
 
 import math
+import re
 from dataclasses import dataclass
 
 import numpy as np
 import scipy.optimize
 
-from .errors import OperatingPointError, PlantError
+from .errors import OperatingPointError, PlantError, StepError
 from .plant import FMUArchive, FMUPlant, ModelExchange, Signal
 
 __all__ = ["OperatingPoint", "RecordStart", "SetpointCheck", "find_operating_point",
@@ -98,11 +99,22 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
     t = 0.0
     changes, runaway = [], False
     while t < max_time:
-        for _ in range(per_window):
-            plant.set_inputs([u])
-            plant.do_step(h)
+        try:
+            for _ in range(per_window):
+                plant.set_inputs([u])
+                plant.do_step(h)
+            y = plant.get_outputs()[0]
+        except StepError as exc:
+            if not re.search(r"output '.*' is (nan|inf|-inf)\b", str(exc)):
+                raise
+            # overflowed within one window, before the runaway check below could see it grow
+            raise OperatingPointError(
+                f"{plant.path}: at input {u:g} the output overflowed to {exc.args[0].split(' is ')[-1].split()[0]} "
+                f"at t = {exc.time:g} s (from {y_first:.6g}): the plant looks unstable in open loop "
+                "(a parameter left at a default, e.g. a state matrix?), and the steady-state searches "
+                "need a stable one; give operating_point.u and nominal.polynomials, and set "
+                "operating_point.allow_unreachable_setpoint: true") from exc
         t += per_window * h
-        y = plant.get_outputs()[0]
         if abs(y - y_prev) <= rel_change * max(1.0, abs(y)):
             return y
         changes.append(abs(y - y_prev))

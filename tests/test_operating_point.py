@@ -523,3 +523,21 @@ def test_an_output_at_y_op_over_a_hidden_state_that_is_not_steady_is_settled():
     steady.x = 1.0
     st2 = PlantStarter(steady, 1.0, 1.0, 1e-6, settle_time=5000.0, Ts=1.0)
     assert st2.start().settled_s == 0.0 and steady.time == 0.0
+
+
+def test_a_plant_that_overflows_within_one_window_is_called_unstable(tmp_path):
+    """A state-space FMU whose A was left at an unstable value (the Reference FMUs' StateSpace
+    defaults to A = I) overflowed within one settling window, before the runaway check could see
+    the output grow: the error was 'output is nan at t = 1000 s', with nothing about why."""
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "state_space.yaml").read_text())
+    d["plant"]["fmu"] = str(ROOT / "fmus" / "vendor" / "StateSpace.fmu")
+    d["plant"]["start_values"]["A"] = [[1.0]]          # x(k+1) = 2 x(k) + B u: inf after 1024 s
+    p = tmp_path / "unstable.yaml"
+    p.write_text(yaml.safe_dump(d))
+    with pytest.raises(OperatingPointError) as ei:
+        nominal_model(load_scenario(p))
+    msg = str(ei.value)
+    assert "\n" not in msg
+    assert "the output overflowed to" in msg and "the plant looks unstable in open loop" in msg, msg
+    assert "give operating_point.u and nominal.polynomials" in msg
