@@ -11,9 +11,10 @@ A user adds a block (a disturbance, a noise source, a different controller) by w
 with ``inputs``, ``outputs``, ``output`` and ``update`` and putting it in the list; the master
 checks that every input is published by an earlier block.
 
-A failure inside a step (an FMU error, NaN, Ctrl-C) stops the run with :class:`RunError`, which
-says at which step and time; blocks' ``close`` is still called, so the recorder flushes the
-record up to that point.
+A failure inside a step (an FMU error, NaN) stops the run with :class:`RunError`, which says at
+which step and time; a Ctrl-C stays a ``KeyboardInterrupt`` (with ``step``, ``time`` and the
+same text), so that a caller's ``except PyidError`` does not swallow it. Blocks' ``close`` is
+still called either way, so the recorder flushes the record up to that point.
 """
 from __future__ import annotations
 
@@ -29,6 +30,7 @@ import numpy as np
 
 from .checks import sampling_period
 from .controller import DiscreteController, _advance_2
+from . import interrupt
 from .interrupt import deferred
 from .plant import FMUPlant
 
@@ -616,8 +618,11 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
     WiringError
         A block reads a signal that no (earlier) block publishes.
     RunError
-        Any failure during the run (FMU error, NaN, Ctrl-C), with the step and time; every
-        block's ``close`` is still called.
+        Any failure during the run (FMU error, NaN), with the step and time; every block's
+        ``close`` is still called.
+    KeyboardInterrupt
+        Ctrl-C, with ``step`` and ``time`` (not a RunError: ``except PyidError`` does not
+        swallow it).
 
     Examples
     --------
@@ -666,7 +671,12 @@ def run(blocks: list, n_steps: int, Ts: float, progress: bool | None = None,
             if bar is not None and k % 100 == 99:
                 bar.update(100)
     except KeyboardInterrupt as exc:
-        raise RunError(f"{label}: interrupted at step {k} (t = {t:g} s)", k, t) from exc
+        # a Ctrl-C stays a KeyboardInterrupt (not a RunError, which a caller's
+        # ``except PyidError`` would swallow and go on), naming the step
+        stop = KeyboardInterrupt(f"{label}: interrupted at step {k} (t = {t:g} s)")
+        stop.step, stop.time = k, t
+        stop.where = f"{interrupt.where()}, step {k} (t = {t:g} s)"
+        raise stop from exc
     except Interrupted as exc:       # a signal (the CLI's handler): status.txt says the step too
         raise Interrupted(exc.signum, f"{exc.where}, step {k} (t = {t:g} s)") from None
     except Exception as exc:

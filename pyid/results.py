@@ -390,7 +390,7 @@ class ResultWriter:
         as such."""
         self._stop_figures()
         where, name = ((exc.where, exc.signame) if isinstance(exc, interrupt.Interrupted)
-                       else (interrupt.where(), type(exc).__name__))
+                       else (getattr(exc, "where", None) or interrupt.where(), type(exc).__name__))
         self.final = f"interrupted at {where} ({name})"
         self._last_status(self.final)
         interrupt.settle()

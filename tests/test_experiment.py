@@ -5,6 +5,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+import pyid
+
 from pyid import plant as plant_mod
 from pyid.cosim import RunError
 from pyid.experiment import run_experiment
@@ -62,9 +64,14 @@ def test_interrupt_keeps_partial_record(tmp_path, monkeypatch):
             raise KeyboardInterrupt
         real(self, h)
     monkeypatch.setattr(plant_mod.FMUPlant, "do_step", interrupted)
-    with pytest.raises(RunError, match=r"interrupted at step 333"):
+    # a Ctrl-C stays a KeyboardInterrupt: a RunError (a PyidError) was swallowed by a notebook's
+    # ``except pyid.PyidError: continue`` over scenarios, which went on to the next one
+    with pytest.raises(KeyboardInterrupt, match=r"interrupted at step 333") as ei:
         run_experiment(sc, tmp_path, progress=False)
+    assert not isinstance(ei.value, pyid.PyidError) and ei.value.step == 333
     assert len(pd.read_csv(tmp_path / "estimation_1" / "plant_loop.csv")) == 334
+    assert (tmp_path / "status.txt").read_text().strip() == (
+        "interrupted at estimation 1, co-simulation, step 333 (t = 333 s) (KeyboardInterrupt)")
 
 
 def test_paper_acceptance(paper_run):
