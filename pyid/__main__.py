@@ -106,8 +106,10 @@ def cmd_check(args) -> int:
     out = Path(args.out).expanduser() if args.out else sc.output_dir
     gdir = golden_dir(args.golden)
     if not (gdir / sc.name).is_dir():
+        golden = f" --golden {args.golden}" if args.golden else ""
         raise GoldenError(f"no golden result for scenario '{sc.name}' in {gdir} (bless one first: "
-                          f"make bless S={args.scenario} REASON=\"...\")")
+                          f"python -m pyid bless {args.scenario}{golden} --reason \"...\"; in the "
+                          f"repository: make bless S={args.scenario} REASON=\"...\")")
     if not args.no_run:
         _run(sc, out, progress=False)
     elif not out.is_dir():          # nothing to compare: bad input (2), not a result outside the bands (1)

@@ -12,7 +12,9 @@ therefore gets an :class:`FmuLog`:
   characters): ``...: doStep ... returned Error; the FMU logged: [Error] the solver failed``;
 * a message of status Warning is shown at once as a Python warning naming the FMU and the
   instance (the first :data:`SHOWN` of an instance; the last one shown says that more are not):
-  a warning comes with no failed call that would quote it.
+  a warning comes with no failed call that would quote it. A warnings filter "error" makes it
+  an exception, which the adapter raises right after the FMU's call (the initialisation, the
+  step) that logged it: inside the call it would be lost.
 
 FMI 2 messages are printf formats with variadic arguments, which ctypes cannot pass to Python:
 fmpy's native proxy (``fmpy.logging.addLoggerProxy``) formats them and calls one logger per
@@ -99,6 +101,7 @@ class FmuLog:
         self._shown = 0         # warnings shown
         self._lock = threading.Lock()
         self._fmi2 = None
+        self.pending = None     # a warning a filter turned into an exception, raised after the call
 
     # -- recording ---------------------------------------------------------------------------
     def record(self, status: int, category, message) -> None:
@@ -115,10 +118,19 @@ class FmuLog:
                     last = self._shown == SHOWN
             if show:
                 more = "; further warnings of this instance are not shown" if last else ""
-                warnings.warn(FmuWarning(f"{self.path.name} ({self.instance}) logged a warning: "
-                                         f"{text[:MAX_CHARS]}{more}"), stacklevel=2)
-        except Exception:       # a warnings filter set to "error", a message that is not text
+                try:
+                    warnings.warn(FmuWarning(f"{self.path.name} ({self.instance}) logged a warning: "
+                                             f"{text[:MAX_CHARS]}{more}"), stacklevel=2)
+                except Exception as exc:    # a filter "error": raised by the adapter after the
+                    self.pending = exc       # FMU's call (here it would be lost inside C)
+        except Exception:       # a message that is not text
             pass
+
+    def raise_pending(self) -> None:
+        """Raise the warning a filter turned into an exception during the last FMU call."""
+        exc, self.pending = self.pending, None
+        if exc is not None:
+            raise exc
 
     def fmi3_callback(self):
         """The ``logMessage`` function for fmpy's FMI 3 ``instantiate``."""

@@ -746,6 +746,7 @@ class FMUPlant:
         except (FMICallException, AttributeError, ValueRefused) as exc:
             raise PlantError(f"{self.path}: initialisation failed ({step}): "
                              f"{self.log.explain(exc)}") from exc
+        self.log.raise_pending()              # an FmuWarning a filter made an error
         self.time = 0.0
         self.step_index = 0
         self._initialised = True
@@ -853,6 +854,8 @@ class FMUPlant:
         status = self._do(self.time, h)
         if status > 1:
             self._fail_step(h, status)
+        if self.log.pending is not None:       # an FmuWarning a filter made an error
+            self.log.raise_pending()
         self.time += h
         self.step_index += 1
 
@@ -895,6 +898,7 @@ class FMUPlant:
         buf, (j_in,), ((sc, off),) = self._in_buf, self._in_idx, self._in_scale
         val, idx, scales = self._out_val, self._out_idx, self._out_scale
         raw = fset = set_args = fget = get_args = fdo = comp = double = do_tail = ch = None
+        log = self.log
 
         def bind():
             """Take the current instance's functions (again after a reset re-instantiated it)."""
@@ -921,6 +925,8 @@ class FMUPlant:
             status = fdo(comp, double(t), ch, *do_tail)
             if status > 1:
                 self._fail_step(h, status)
+            if log.pending is not None:            # as do_step: a warning made an error
+                log.raise_pending()
             self.time = t + h                      # as do_step's self.time += h
             self.step_index += 1
 

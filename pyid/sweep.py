@@ -187,6 +187,10 @@ def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
                                 f"{'a signal the scenario maps' if n in mapped else 'an ' + v.causality} "
                                 f"of {sc.fmu_path.name}, whose value comes from the loop, not its start value: "
                                 "perturb a parameter of the plant")
+        if n in perturbed and v.type not in ("Real", "Float64"):
+            raise ScenarioError(f"{source or 'sweep'}: key 'perturb': '{n}' is a {v.type} in "
+                                f"{sc.fmu_path.name}: a relative perturbation would not be a whole "
+                                "number; give its values per variant in 'overrides'")
         if v.dimensions:
             shape = _shape(md, v, sv)
             if whole == n:
@@ -197,7 +201,11 @@ def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
                                         "in 'overrides'")
                 continue
             idx = [int(k) for k in m.group(2).split(",")]
-            if len(idx) != len(shape) or any(not 1 <= k <= d for k, d in zip(idx, shape)):
+            if len(idx) != len(shape):
+                raise ScenarioError(f"{where}: '{n}': '{whole}' has shape {shape}: give {len(shape)} "
+                                    f"ind{'ex' if len(shape) == 1 else 'ices'}, e.g. "
+                                    f"'{whole}[{','.join(['1'] * len(shape))}]'")
+            if any(not 1 <= k <= d for k, d in zip(idx, shape)):
                 raise ScenarioError(f"{where}: '{n}': index out of range for '{whole}' of shape {shape} "
                                     "(indices start at 1)")
             if whole not in arrays:

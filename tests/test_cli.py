@@ -176,3 +176,13 @@ def test_sigterm_during_an_export_leaves_no_temporary_folder(tmp_path):
     assert not [q.name for q in (tmp_path / "o").iterdir() if q.name.startswith(".controller-")]
     assert not (tmp_path / "o" / "controller").exists()
     assert cli("run", "scenarios/short.yaml", "--out", str(tmp_path / "o"), "--quiet").returncode == 0
+
+
+def test_check_without_golden_results_says_how_to_bless_outside_the_repository(tmp_path):
+    """Outside the repository there is no Makefile: the advice is the command line's own."""
+    empty = tmp_path / "golden"
+    empty.mkdir()
+    out = cli("check", str(ROOT / "scenarios" / "short.yaml"), "--golden", str(empty), "--no-run")
+    assert out.returncode == 2 and out.stderr.count("\n") == 1, out.stderr
+    assert (f"bless one first: python -m pyid bless {ROOT / 'scenarios' / 'short.yaml'} --golden {empty} "
+            "--reason") in out.stderr, out.stderr

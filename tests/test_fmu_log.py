@@ -150,3 +150,18 @@ def test_an_explained_error_keeps_one_punctuation():
     assert log.explain("fmi2SetReal failed with status 3 (error).") == (
         "fmi2SetReal failed with status 3 (error); the FMU logged: [Error] Variable x can only be set "
         "in event mode.")
+
+
+def test_a_warnings_filter_error_stops_at_the_step_that_logged_it():
+    """The warning is issued inside the FMU's call, where an exception would be lost: an
+    'error' filter made the warnings vanish without a trace (a probe's find). The adapter raises
+    it right after that call, in the step and the hot path alike."""
+    for hot in (False, True):
+        with warnings.catch_warnings():
+            warnings.simplefilter("error", FmuWarning)
+            with FMUPlant(FAULTY, ["Q_set"], ["T_s"], start_values={"fail_time": 2.5, "fail_mode": 5}) as p:
+                step = p.hot_path(1.0)[1] if hot else (lambda u: p.do_step(1.0))
+                with pytest.raises(FmuWarning, match=r"logged a warning: fail_mode 5: a warning at t = 2 s"):
+                    for _ in range(5):
+                        step(0.836)
+                assert p.step_index == 2            # raised in the step from t = 2 s, not later

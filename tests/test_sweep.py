@@ -921,6 +921,11 @@ def test_array_parameters_a_sweep_cannot_take_are_refused_in_one_line_each(tmp_p
         variant_jobs(_space_sweep(tmp_path, perturb={"B": 0.2}))
     with pytest.raises(ScenarioError, match=r"'B\[2,1\]': index out of range for 'B' of shape \(1, 1\)"):
         variant_jobs(_space_sweep(tmp_path, perturb={"B[2,1]": 0.2}))
+    with pytest.raises(ScenarioError, match=r"'B\[1\]': 'B' has shape \(1, 1\): give 2 indices, e.g. 'B\[1,1\]'"):
+        variant_jobs(_space_sweep(tmp_path, perturb={"B[1]": 0.2}))
+    with pytest.raises(ScenarioError, match=r"key 'perturb': 'm' is a UInt64 in StateSpace.fmu: a relative "
+                                            r"perturbation would not be a whole number"):
+        variant_jobs(_space_sweep(tmp_path, perturb={"m": 0.2}))
     with pytest.raises(ScenarioError, match=r"key 'overrides.1': .*start value 'A' has 2 values; 'A' has 1"):
         variant_jobs(_space_sweep(tmp_path, overrides={1: {"A": [[-0.004, 0.0]]}}))
 
