@@ -97,7 +97,11 @@ def me_steady_state(me: ModelExchange, y_op: float, u_range=None):
                          f"{me.log.explain(exc)}") from exc
     if ier != 1 and not res <= 1e-10 or not res <= 1e-8:
         return None
-    return z[:-1] * xs, float(z[-1] * us)
+    # an input below the search's resolution (xtol 1e-13 of its scale: the input range) is 0:
+    # the root u = 0 came out as 1e-322 (the Reference FMUs' StateSpace at y_op = 0) and reached
+    # report.md and controller.json
+    u = 0.0 if abs(z[-1]) < 1e-15 else float(z[-1] * us)
+    return z[:-1] * xs, u
 
 
 def me_steady_output(me: ModelExchange, u_fmu: float):

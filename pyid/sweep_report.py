@@ -184,6 +184,11 @@ def _scatter(out: Path, spec, table: pd.DataFrame) -> bool:
     return True
 
 
+def _short(v, limit: int = 40) -> str:
+    text = f"{v:g}" if isinstance(v, float) else " ".join(str(v).split())
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None,
                  interrupted: bool | str = False) -> None:
     """sweep_summary's figures and report.md; ``interrupted``: True or the signal's name (the
@@ -214,9 +219,14 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
         by = f" by {interrupted}" if isinstance(interrupted, str) else ""
         lines += [f"**Interrupted**{by}: {n} of {spec.variants} variants finished; the others were "
                   "cancelled.", ""]
+    overrides = getattr(spec, "overrides", {}) or {}
+    over = ("; overrides (start values set per variant): " + "; ".join(
+        f"variant {i}: " + ", ".join(f"{k} = {_short(v)}" for k, v in sorted(o.items()))
+        for i, o in sorted(overrides.items())[:10])
+        + (f"; and {len(overrides) - 10} more variants" if len(overrides) > 10 else "")) if overrides else ""
     lines += [f"Base scenario `{spec.scenario}`, {spec.variants} variants, seed {spec.seed}; parameters "
               f"perturbed uniformly: " + (", ".join(f"{k} ±{100 * v:g} %" for k, v in spec.perturb.items())
-                                          or "none"), "",
+                                          or "none") + over, "",
               f"- stabilised: **{k_stable} of {n}** ({100 * frac:.1f} %, 95 % interval "
               f"{100 * lo:.1f}–{100 * hi:.1f} %, Clopper–Pearson; failed variants count as not "
               "stabilised): error in the last fifth of the record below 5 % of the last set-point step, "

@@ -541,3 +541,22 @@ def test_a_plant_that_overflows_within_one_window_is_called_unstable(tmp_path):
     assert "\n" not in msg
     assert "the output overflowed to" in msg and "the plant looks unstable in open loop" in msg, msg
     assert "give operating_point.u and nominal.polynomials" in msg
+
+
+def test_a_steady_state_at_zero_is_exactly_zero():
+    """The root search's u at y_op = 0 of a linear plant came out as 1e-322 (the Reference FMUs'
+    StateSpace), which reached report.md and the exported controller.json."""
+    from pyid.linearize import me_steady_state
+    from pyid.plant import Signal
+
+    class LinearME:                  # der(x) = A x + B u, y = x1: the probe's configuration
+        nx, x0, u0, path = 3, np.zeros(3), 0.0, Path("linear.fmu")
+        inp, out = Signal("u[1]"), Signal("y[1]")
+
+        def eval(self, x, u):
+            return (np.diag([-1 / 300, -1.0, -1.0]) @ np.asarray(x) + np.array([-0.012, 0, 0]) * u,
+                    float(x[0]))
+    x, u = me_steady_state(LinearME(), 0.0, (-2.0, 2.0))
+    assert u == 0.0 and np.all(np.abs(x) < 1e-300)
+    x, u = me_steady_state(LinearME(), 1.0, (-2.0, 2.0))           # and elsewhere unchanged
+    assert u == pytest.approx(-1 / 3.6, rel=1e-10) and x[0] == pytest.approx(1.0, rel=1e-12)

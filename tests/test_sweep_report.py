@@ -97,3 +97,15 @@ def test_the_report_names_its_figures_and_a_changed_value_changes_the_scatter(tm
     assert "![envelope](envelope.png)" in md and "![scatter](scatter.png)" in md and "## Failed variants" in md
     assert files["a"]["envelope.png"] == files["b"]["envelope.png"]       # J^Δ is not in it
     assert files["a"]["scatter.png"] != files["b"]["scatter.png"] and files["a"]["report.md"] != files["b"]["report.md"]
+
+
+def test_the_report_lists_the_overrides(tmp_path):
+    """A sweep of overrides only said "parameters perturbed uniformly: none" and nothing else."""
+    spec = SimpleNamespace(**{**vars(SPEC), "perturb": {},
+                              "overrides": {1: {"A": [[-0.004, 0.0], [0.0, -1.0]]}, 0: {"k": 0.0012}}})
+    sr.write_report(tmp_path, spec, table(), None)
+    md = (tmp_path / "report.md").read_text()
+    assert ("parameters perturbed uniformly: none; overrides (start values set per variant): "
+            "variant 0: k = 0.0012; variant 1: A = [[-0.004, 0.0], [0.0, -1.0]]") in md
+    sr.write_report(tmp_path, SPEC, table(), None)           # none: nothing said
+    assert "overrides" not in (tmp_path / "report.md").read_text()
