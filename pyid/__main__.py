@@ -451,6 +451,9 @@ def _main(argv=None, early=None) -> int:
         for line in problem_lines(text) or [type(exc).__name__]:   # several problems: one line each
             print(f"error: {line}", file=sys.stderr)
         return exc.exit_code
+    except Warning as exc:            # a warnings filter "error" (PYTHONWARNINGS, -W): one line
+        print(f"error: {exc} (a warning that a warnings filter made an error)", file=sys.stderr)
+        return 2
     except Interrupted as exc:
         if args.cmd == "export":      # no run phase: the export's folder is as it was
             print(f"stopped: interrupted ({exc.signame}); {args.results_dir}/controller is as it was "

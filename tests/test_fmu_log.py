@@ -165,3 +165,42 @@ def test_a_warnings_filter_error_stops_at_the_step_that_logged_it():
                     for _ in range(5):
                         step(0.836)
                 assert p.step_index == 2            # raised in the step from t = 2 s, not later
+
+
+def test_a_run_stops_on_an_fmu_warning_made_an_error(tmp_path):
+    """Through run_experiment: the warning-made-error stops the record at its step, as a RunError
+    naming the FMU's words, and status.txt says so."""
+    from pyid.cosim import RunError
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
+    d["plant"]["fmu"] = str(FAULTY)
+    d["plant"]["start_values"] = {"fail_time": 500.0, "fail_mode": 5}
+    d["operating_point"].update(u=0.836, allow_unreachable_setpoint=True)
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump(d))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", FmuWarning)
+        # the preflight's steady-state simulation reaches t = 500 s first
+        with pytest.raises(FmuWarning, match=r"FaultyTank.fmu \(steady_state\) logged a warning: fail_mode 5: "
+                                             r"a warning at t = 500 s"):
+            run_experiment(load_scenario(tmp_path / "w.yaml"), tmp_path / "o", progress=False)
+        d["plant"]["start_values"]["fail_time"] = 3500.0            # beyond it: in the record
+        (tmp_path / "w.yaml").write_text(yaml.safe_dump(d))
+        with pytest.raises(RunError, match=r"stopped at step 3500 \(t = 3500 s\): FaultyTank.fmu \(plant\) "
+                                           r"logged a warning: fail_mode 5: a warning at t = 3500 s"):
+            run_experiment(load_scenario(tmp_path / "w.yaml"), tmp_path / "o", progress=False)
+    assert "logged a warning: fail_mode 5" in (tmp_path / "o" / "status.txt").read_text()
+
+
+def test_the_command_line_turns_a_warning_made_an_error_into_one_line(tmp_path):
+    d = yaml.safe_load((ROOT / "scenarios" / "heated_tank.yaml").read_text())
+    d["plant"]["fmu"] = str(FAULTY)
+    d["plant"]["start_values"] = {"fail_time": 3500.0, "fail_mode": 5}
+    d["operating_point"].update(u=0.836, allow_unreachable_setpoint=True)
+    (tmp_path / "w.yaml").write_text(yaml.safe_dump(d))
+    out = subprocess.run([sys.executable, "-W", "error::UserWarning", "-m", "pyid", "run",
+                          str(tmp_path / "w.yaml"), "--out", str(tmp_path / "o")],
+                         capture_output=True, text=True, timeout=300, cwd=ROOT)
+    lines = [x for x in out.stderr.splitlines() if x.strip()]
+    assert out.returncode == 2 and len(lines) == 1, out.stderr
+    assert "logged a warning: fail_mode 5: a warning at t = 3500 s" in lines[0] and "Traceback" not in out.stderr
