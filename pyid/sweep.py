@@ -337,6 +337,10 @@ class LocalWorkerPlugin(_WorkerPlugin):
         for name in [n for n in logging.root.manager.loggerDict if n.startswith("distributed")]:
             logging.getLogger(name).setLevel(logging.CRITICAL)
         logging.getLogger("distributed").setLevel(logging.CRITICAL)
+        # a warning (an FMU's, pyid.FmuWarning) is one line, as the command's own are: the
+        # default format added the source line of the warnings.warn call
+        import warnings
+        warnings.formatwarning = lambda msg, *a, **k: f"warning: {msg}\n"
 
 
 def _cached_path(sha: str, name: str) -> Path:

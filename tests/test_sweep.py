@@ -942,3 +942,14 @@ def test_several_problems_of_a_sweep_file_are_one_error_line_each(tmp_path):
     lines = [x for x in out.stderr.splitlines() if x.strip()]
     assert out.returncode == 2 and len(lines) == 2, out.stderr
     assert all(x.startswith(f"error: {tmp_path / 'sweep.yaml'}: key '") for x in lines), out.stderr
+
+
+def test_a_local_workers_warnings_are_one_line_as_the_commands(client):
+    """An FMU's warnings (pyid.FmuWarning) in a local worker came with the source line of the
+    warnings.warn call under each, two lines per warning in the terminal."""
+    import warnings
+    from pyid.sweep import LocalWorkerPlugin
+    client.register_plugin(LocalWorkerPlugin(), name="pyid-local-worker-test")
+    got = client.run(lambda: warnings.formatwarning("FaultyTank.fmu (plant) logged a warning: x",
+                                                    UserWarning, "fmu_log.py", 203))
+    assert set(got.values()) == {"warning: FaultyTank.fmu (plant) logged a warning: x\n"}
