@@ -151,6 +151,11 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
     for name in sorted(spec.perturb):
         x = spec.perturb[name]
         vals[name] = float(base_values[name] * (1.0 + rng.uniform(-x, x)))
+    # a parameter another variant overrides keeps its base value here, set explicitly: its
+    # param_<name> cell says the value this variant ran with (it was empty)
+    for name in sorted({k for o in spec.overrides.values() for k in o} - set(vals)):
+        if isinstance(base_values.get(name), float):
+            vals[name] = base_values[name]
     vals.update(spec.overrides.get(i, {}))
     return vals
 

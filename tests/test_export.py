@@ -491,7 +491,8 @@ def test_a_plant_in_other_units_is_driven_from_controller_json_alone(tmp_path):
     sc = load_scenario(p)
     out = tmp_path / "run"
     run_experiment(sc, out, progress=False)
-    ctrl = export(out, 1)
+    with pytest.warns(UserWarning, match="never settled"):    # a short record: asked for anyway
+        ctrl = export(out, 1)
     sig = json.loads((ctrl / "controller.json").read_text())["plant_signals"]
     assert (sig["y"]["fmu_variable"], sig["y"]["scale"], sig["y"]["offset"]) == ("TR", 1.0, -273.15)
     assert (sig["u"]["fmu_variable"], sig["u"]["scale"], sig["u"]["offset"]) == ("Fc_set", 0.06, 0.0)
@@ -528,7 +529,8 @@ def test_plant_signals_of_an_fmi3_array_element_name_the_array_and_index(tmp_pat
     p = tmp_path / "ss.yaml"
     p.write_text(yaml.safe_dump(d))
     run_experiment(load_scenario(p), tmp_path / "run", progress=False)
-    sig = json.loads((export(tmp_path / "run", 1) / "controller.json").read_text())["plant_signals"]
+    with pytest.warns(UserWarning, match="never settled"):    # a short record: asked for anyway
+        sig = json.loads((export(tmp_path / "run", 1) / "controller.json").read_text())["plant_signals"]
     md = read_model_description(str(d["plant"]["fmu"]))
     names = {v.name for v in md.modelVariables}
     for key, var in (("u", "u"), ("y", "y")):

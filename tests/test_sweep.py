@@ -523,10 +523,15 @@ def test_the_local_cluster_runs_its_workers_without_the_statistical_profiler():
 
 def test_a_parameter_only_an_override_sets_is_a_column_of_every_row(tmp_path, client):
     """An override naming a parameter that perturb does not: every row of sweep.csv has its
-    column (empty where the variant does not set it), so the file reads back (its rows had
-    different field counts), and sweep_summary.csv keeps it (it was dropped)."""
+    column, so the file reads back (its rows had different field counts), and sweep_summary.csv
+    keeps it (it was dropped). A variant that does not override it ran with its base value, and
+    its cell says so (it was empty)."""
     import csv
+    from pyid.scenario import load_scenario
+    from pyid.sweep import _base_values
     spec = sweep_file(tmp_path, perturb={"k": 0.2}, overrides={2: {"alpha": 650.0}})
+    base = _base_values(load_scenario(spec.path(spec.scenario)), ["alpha"])["alpha"]
+    assert base != 650.0
     t = run_sweep(spec, tmp_path / "o", progress=False, client=client)
     with open(tmp_path / "o" / "sweep.csv", newline="") as f:
         assert len({len(fields) for fields in csv.reader(f)}) == 1
@@ -534,8 +539,7 @@ def test_a_parameter_only_an_override_sets_is_a_column_of_every_row(tmp_path, cl
     summary = pd.read_csv(tmp_path / "o" / "sweep_summary.csv")
     for df in (back, summary, t):
         assert "param_alpha" in df.columns
-        assert df["param_alpha"].isna().tolist() == [True, True, False, True]
-        assert float(df["param_alpha"][2]) == 650.0
+        assert df["param_alpha"].astype(float).tolist() == [base, base, 650.0, base]
     assert list(back.columns) == list(summary.columns)
     # the same types from both files: a float column of whole values is no integer column
     assert (back.dtypes == summary.dtypes).all(), (back.dtypes[back.dtypes != summary.dtypes],
@@ -903,6 +907,11 @@ def test_an_array_element_is_swept_and_identified_exactly(tmp_path):
     b = {i: jobs[i][0]["B[1,1]"] for i in range(3)}
     assert len(set(b.values())) == 3 and all(-0.0144 <= x <= -0.0096 for x in b.values())
     assert plant_start_values(jobs[2][0], arrays) == {"A": [[-0.004]], "B": [[b[2]]]}
+    # a scalar another variant overrides: the others run with (and report) its base value
+    jobs2 = variant_jobs(_space_sweep(tmp_path, overrides={1: {"x0": [0.5]}, 2: {"A[1,1]": -0.004}}))[4]
+    a0 = -0.0033333333333333335                                   # the scenario's A
+    assert jobs2[0][0] == {"A[1,1]": a0} and jobs2[1][0] == {"A[1,1]": a0, "x0": [0.5]}
+    assert jobs2[2][0] == {"A[1,1]": -0.004}
     _cached_fmu(blob, hashlib.sha256(blob).hexdigest(), fmu_path.name)
     rows = {i: run_variant(scenario, sha, fmu_path.name, i, *jobs[i], records=False)["row"] for i in range(3)}
     assert all(r["status"] == "ok" for r in rows.values()), [r.get("error") for r in rows.values()]
