@@ -22,6 +22,13 @@ __all__ = ["PyidError", "ScenarioError", "PlantError", "StepError", "RunError", 
            "GoldenError", "ResultsError", "ResultsLockedError", "GoalNotReachedError", "Interrupted"]
 
 
+def one_line(value, limit: int) -> str:
+    """``value`` as text for a one-line message: whitespace runs collapsed, at most ``limit``
+    characters (cut with "…")."""
+    text = " ".join(str(value).split())
+    return text if len(text) <= limit else text[:limit - 1] + "…"
+
+
 class PyidError(Exception):
     """Base class of every error the toolchain raises on purpose (CLI exit code 2).
 

@@ -588,10 +588,11 @@ def _controller_json(info: dict, rec: dict, dc, N, P, A, dropped: float) -> dict
     }
 
 
-def _artefacts(results_dir, estimation: int | None, dest: Path) -> dict:
-    """Write every artefact into dest; returns the manifest."""
-    rec = load_record(results_dir)
-    info = select_controller(rec, estimation)
+def _artefacts(results_dir, estimation: int | None, dest: Path, rec=None, info=None) -> dict:
+    """Write every artefact into dest; returns the manifest. ``rec`` and ``info``: the record
+    and the selected controller, when the caller has them."""
+    rec = rec or load_record(results_dir)
+    info = info or select_controller(rec, estimation)
     dc, N, P, A, dropped = _discrete(rec, info["controller"])
     dest.mkdir(parents=True, exist_ok=True)
     files = {}
@@ -630,7 +631,7 @@ def check_settles(results_dir, rec: dict, info: dict, explicit: bool) -> None:
     ests, n = rec["estimations"], info["estimation"]
     kept = n if n <= len(ests) else info.get("kept_from") or 0
     if kept:
-        never = not math.isfinite(_settling(ests[kept - 1])) and not math.isnan(_settling(ests[kept - 1]))
+        never = math.isinf(_settling(ests[kept - 1]))
         what = (f"the controller of estimation {kept}" + ("" if kept == n else ", which the redesign rule "
                                                           "keeps for the next estimation,")
                 + f" never settled on the plant in record {kept} (settling time inf)")
@@ -657,7 +658,8 @@ def export(results_dir, estimation: int | None = None) -> Path:
     if not results_dir.is_dir():
         raise ExportError(f"{results_dir}: results folder not found")
     rec = load_record(results_dir)
-    check_settles(results_dir, rec, select_controller(rec, estimation), explicit=estimation is not None)
+    info = select_controller(rec, estimation)       # (a redesign: made once, for the export too)
+    check_settles(results_dir, rec, info, explicit=estimation is not None)
     if final.is_symlink() or final.exists() and not final.is_dir():
         raise ExportError(f"{final} is not a folder of a pyid export: move it (nothing was changed)")
     if final.is_dir():          # the export replaces the folder: nothing in it but its own files
@@ -668,7 +670,7 @@ def export(results_dir, estimation: int | None = None) -> Path:
     tmp = Path(tempfile.mkdtemp(prefix=".controller-", dir=results_dir))
     try:
         try:
-            _artefacts(results_dir, estimation, tmp)
+            _artefacts(results_dir, estimation, tmp, rec, info)
         except OSError as exc:
             raise ExportError(f"{final}: cannot write the export: {exc}") from exc
         tmp.chmod(0o755)                 # mkdtemp makes it private; the export is for sharing

@@ -31,6 +31,8 @@ import warnings
 import weakref
 from pathlib import Path
 
+from .errors import one_line
+
 __all__ = ["FmuLog", "FmuWarning", "KEEP", "QUOTED", "SHOWN", "MAX_CHARS"]
 
 KEEP = 50          # messages kept per instance
@@ -38,7 +40,8 @@ QUOTED = 3         # messages quoted in one error
 SHOWN = 5          # warnings shown per instance
 MAX_CHARS = 300    # characters of one quoted message
 
-_STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
+#: the names of the FMI status values (fmi2Status, fmi3Status), for messages
+STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 
 
 class FmuWarning(UserWarning):
@@ -69,8 +72,9 @@ def _text(b) -> str:
     return str(b)
 
 
-def _label(status: int) -> str:
-    return _STATUS[status] if 0 <= status < len(_STATUS) else f"status {status}"
+def status_label(status: int) -> str:
+    """The name of an FMI status value ("Error"), or "illegal status 7"."""
+    return STATUS[status] if 0 <= status < len(STATUS) else f"illegal status {status}"
 
 
 class FmuLog:
@@ -153,7 +157,7 @@ class FmuLog:
             self._quoted = self._seq
         if not new:
             return ""
-        parts = [f"[{_label(s)}] {self._cut(t)}" for _, s, _, t in new[-QUOTED:]]
+        parts = [f"[{status_label(s)}] {one_line(t, MAX_CHARS)}" for _, s, _, t in new[-QUOTED:]]
         skipped = len(new) - len(parts)
         head = f"; the FMU logged ({skipped} earlier not shown): " if skipped else "; the FMU logged: "
         return head + " | ".join(parts)
@@ -170,10 +174,6 @@ class FmuLog:
         to no later error)."""
         with self._lock:
             self._quoted = self._seq
-
-    @staticmethod
-    def _cut(text: str) -> str:
-        return text if len(text) <= MAX_CHARS else text[:MAX_CHARS - 1] + "…"
 
     def __repr__(self) -> str:
         return f"FmuLog({str(self.path)!r}, {self.instance!r}, {len(self.messages)} messages)"

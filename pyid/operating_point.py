@@ -105,11 +105,12 @@ def settled_output(plant: FMUPlant, u: float, Ts: float, window: float = 1000.0,
                 plant.do_step(h)
             y = plant.get_outputs()[0]
         except StepError as exc:
-            if not re.search(r"output '.*' is (nan|inf|-inf)\b", str(exc)):
+            m = re.search(r"output '.*' is (nan|inf|-inf)\b", str(exc))
+            if m is None:
                 raise
             # overflowed within one window, before the runaway check below could see it grow
             raise OperatingPointError(
-                f"{plant.path}: at input {u:g} the output overflowed to {exc.args[0].split(' is ')[-1].split()[0]} "
+                f"{plant.path}: at input {u:g} the output overflowed to {m.group(1)} "
                 f"at t = {exc.time:g} s (from {y_first:.6g}): the plant looks unstable in open loop "
                 "(a parameter left at a default, e.g. a state matrix?), and the steady-state searches "
                 "need a stable one; give operating_point.u and nominal.polynomials, and set "

@@ -41,15 +41,9 @@ ARCHIVE_LIMITS = {"max_members": 10_000, "max_member_bytes": 512 * 2**20,
                   "max_total_bytes": 1024 * 2**20}
 
 DEFAULT_TOLERANCE = 1e-8
-_STATUS = ["OK", "Warning", "Discard", "Error", "Fatal", "Pending"]
 
-
-def _label(status: int) -> str:
-    return _STATUS[status] if 0 <= status < len(_STATUS) else f"illegal status {status}"
-
-
-from .errors import PlantError, StepError  # noqa: E402  (re-exported)
-from .fmu_log import FmuLog  # noqa: E402
+from .errors import PlantError, StepError, one_line  # noqa: E402  (the first two re-exported)
+from .fmu_log import FmuLog, status_label as _label  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -286,16 +280,15 @@ def _close_matches(md, name: str) -> str:
 def _candidates(md, role: str) -> str:
     """'; the FMU's Real inputs: a, b' for a mapped signal's role ("input", "output", or
     "monitor"/"linearisation output": outputs): what the scenario can map instead."""
-    want = ("input",) if role.endswith("input") else ("output",) if role.endswith("output") else None
-    if want is None:
+    causality = next((c for c in ("input", "output") if role.endswith(c)), None)
+    if causality is None:
         return ""
-    names = [v.name for v in md.modelVariables if v.causality in want and v.type in _REAL
+    names = [v.name for v in md.modelVariables if v.causality == causality and v.type in _REAL
              and v.variability in ("continuous", "discrete")]
-    kind = "inputs" if want == ("input",) else "outputs"
     if not names:
-        return f"; the FMU has no Real {kind[:-1]} (causality '{want[0]}')"
+        return f"; the FMU has no Real {causality} (causality '{causality}')"
     more = f" and {len(names) - 8} more" if len(names) > 8 else ""
-    return f"; the FMU's Real {kind}: {', '.join(names[:8])}{more}"
+    return f"; the FMU's Real {causality}s: {', '.join(names[:8])}{more}"
 
 
 def _variable(md, path, name: str, role: str):
@@ -313,6 +306,17 @@ def _variable(md, path, name: str, role: str):
 
 
 _ELEMENT = re.compile(r"^(.+)\[\s*(\d+(?:\s*,\s*\d+)*)\s*\]$")
+
+
+def _indices(name: str):
+    """('x', [i, j]) of an element's name 'x[i,j]' (1-based indices), else None."""
+    m = _ELEMENT.match(name)
+    return (m.group(1), [int(i) for i in m.group(2).split(",")]) if m else None
+
+
+def _flat_index(idx, shape) -> int:
+    """The row-major flat index (as FMI 3 serialises arrays) of 1-based indices ``idx``."""
+    return int(np.ravel_multi_index([i - 1 for i in idx], shape))
 _REAL = ("Real", "Float64")
 _INTEGER = ("Integer", "Int8", "UInt8", "Int16", "UInt16", "Int32", "UInt32", "Int64", "UInt64")
 
@@ -344,12 +348,11 @@ def _element(md, path, name: str, role: str, start_values: dict):
             raise PlantError(f"{path}: {role} '{name}' is an array of shape {shape}; map one element, "
                              f"e.g. '{name}[1]'")
         return v, 0, 1
-    idx = [int(i) for i in _ELEMENT.match(name).group(2).split(",")]
+    idx = _indices(name)[1]
     if len(idx) != len(shape) or any(not 1 <= i <= n for i, n in zip(idx, shape)):
         raise PlantError(f"{path}: {role} '{name}': index out of range for array '{v.name}' of "
                          f"shape {shape} (indices start at 1)")
-    flat = int(np.ravel_multi_index([i - 1 for i in idx], shape))
-    return v, flat, size
+    return v, _flat_index(idx, shape), size
 
 
 def _has_text_or_bool(v) -> bool:
@@ -1158,24 +1161,18 @@ class ValueRefused(Exception):
     """The FMU refused a start value (its set call failed); the message names it."""
 
 
-def _shown(value, limit: int = 60) -> str:
-    text = " ".join(str(value).split())
-    return text if len(text) <= limit else text[:limit - 1] + "…"
-
-
 def _set_named(fmu, fmi3: bool, vars_: dict, items) -> None:
     """Set start values one variable at a time; ValueRefused names the one the FMU refused."""
     for name, value in items:
         v = vars_[name]
-        vals = _flat(value)
+        real = v.type in _REAL
+        vals = _flat(value) if real else [int(round(x)) for x in _flat(value)]
         try:
-            if v.type in _REAL:
+            if real:
                 (fmu.setFloat64 if fmi3 else fmu.setReal)([v.valueReference], vals)
             else:
-                getattr(fmu, f"set{v.type}" if fmi3 else "setInteger")([v.valueReference],
-                                                                       [int(round(x)) for x in vals])
+                getattr(fmu, f"set{v.type}" if fmi3 else "setInteger")([v.valueReference], vals)
         except FMICallException as exc:
-            shown = _shown(value if v.type in _REAL else [int(round(x)) for x in vals]
-                           if v.dimensions else int(round(vals[0])))
-            raise ValueRefused(f"the FMU refused the start value {name} = {shown}: "
+            shown = value if real else vals if v.dimensions else vals[0]
+            raise ValueRefused(f"the FMU refused the start value {name} = {one_line(shown, 60)}: "
                                f"{str(exc).rstrip('.')}") from exc

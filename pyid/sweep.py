@@ -160,32 +160,30 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
     return vals
 
 
-_ARRAY_ELEMENT = re.compile(r"^(.+)\[\s*(\d+(?:\s*,\s*\d+)*)\s*\]$")
-
-
-def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
+def _base_values(sc: Scenario, names, source=None, perturbed=None, md=None) -> dict:
     """The base value of every swept name (the scenario's start value, else the FMU's), checked:
     a parameter with a start value, not a signal of the loop; an array only by its elements
     'x[i,j]' when perturbed (one factor for a whole matrix would be a guess), whole when
     overridden (then checked against its shape). Also returns, under ``ARRAYS``, the base
-    arrays whose elements are swept: {array: (flat values, shape)}."""
-    from .plant import _array_start, _shape
-    md = read_fmu(sc.fmu_path)
+    arrays whose elements are swept: {array: (flat values, shape)}. ``md``: the FMU's model
+    description, when the caller has read it."""
+    from .plant import _flat_index, _indices, _input_buffer, _shape
+    md = md or read_fmu(sc.fmu_path)
     where = f"{source or 'sweep'}: key 'perturb' or 'overrides'"
     perturbed = set(names if perturbed is None else perturbed)
     byname = {v.name: v for v in md.modelVariables}
     sv = dict(sc.plant.start_values)
+    mapped = {sc.plant.input.name, sc.plant.output.name, *(s.name for s in sc.plant.monitor)}
     vals, arrays = {}, {}
     for n in names:
-        m = _ARRAY_ELEMENT.match(n)
-        whole = m.group(1) if m and m.group(1) in byname and byname[m.group(1)].dimensions else n
+        el = _indices(n)
+        whole = el[0] if el and el[0] in byname and byname[el[0]].dimensions else n
         v = byname.get(whole)
         if v is None or (v.start is None and whole not in sv):
             import difflib
             close = difflib.get_close_matches(n, [k for k, x in byname.items() if x.start is not None], n=3)
             hint = f"; close matches: {', '.join(close)}" if close else ""
             raise ScenarioError(f"{where}: parameter '{n}' has no start value in {sc.fmu_path}{hint}")
-        mapped = {sc.plant.input.name, sc.plant.output.name, *(s.name for s in sc.plant.monitor)}
         if n in mapped or whole in mapped or v.causality in ("input", "output"):
             # the loop sets or computes these: a perturbation would change nothing
             raise ScenarioError(f"{where}: '{n}' is "
@@ -205,7 +203,7 @@ def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
                                         f"'{n}[{','.join(['1'] * len(shape))}]', or give whole arrays "
                                         "in 'overrides'")
                 continue
-            idx = [int(k) for k in m.group(2).split(",")]
+            idx = el[1]
             if len(idx) != len(shape):
                 raise ScenarioError(f"{where}: '{n}': '{whole}' has shape {shape}: give {len(shape)} "
                                     f"ind{'ex' if len(shape) == 1 else 'ices'}, e.g. "
@@ -213,12 +211,9 @@ def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
             if any(not 1 <= k <= d for k, d in zip(idx, shape)):
                 raise ScenarioError(f"{where}: '{n}': index out of range for '{whole}' of shape {shape} "
                                     "(indices start at 1)")
-            if whole not in arrays:
-                size = int(np.prod(shape))
-                base = (np.ravel(np.asarray(sv[whole], dtype=float)).tolist() if whole in sv
-                        else _array_start(v, size))
-                arrays[whole] = (base, shape)
-            vals[n] = float(arrays[whole][0][int(np.ravel_multi_index([k - 1 for k in idx], shape))])
+            if whole not in arrays:         # the scenario's start value, else the FMU's
+                arrays[whole] = (_input_buffer(v, int(np.prod(shape)), sv), shape)
+            vals[n] = float(arrays[whole][0][_flat_index(idx, shape)])
         else:
             vals[n] = float(sv.get(n, v.start))
     vals[ARRAYS] = arrays
@@ -229,10 +224,10 @@ def _base_values(sc: Scenario, names, source=None, perturbed=None) -> dict:
 ARRAYS = "__arrays__"
 
 
-def _check_overrides(spec: SweepSpec, sc: Scenario) -> None:
-    """Whole arrays in 'overrides' against the FMU (size, type, min/max), before any variant."""
+def _check_overrides(spec: SweepSpec, sc: Scenario, md) -> None:
+    """Whole arrays in 'overrides' against the FMU's model description ``md`` (size, type,
+    min/max), before any variant."""
     from .plant import check_start_values
-    md = read_fmu(sc.fmu_path)
     for i, over in sorted(spec.overrides.items()):
         arrays = {k: v for k, v in over.items() if isinstance(v, list)}
         try:
@@ -244,17 +239,15 @@ def _check_overrides(spec: SweepSpec, sc: Scenario) -> None:
 def plant_start_values(start_values: dict, arrays: dict) -> dict:
     """A variant's start values for the FMU: each swept element 'x[i,j]' written into its whole
     array (the scenario's, else the FMU's start: ``arrays`` from _base_values)."""
-    elements = {n: v for n, v in start_values.items()
-                if (m := _ARRAY_ELEMENT.match(n)) and m.group(1) in arrays}
+    from .plant import _flat, _flat_index, _indices
+    elements = {n: el for n in start_values if (el := _indices(n)) and el[0] in arrays}
     out = {n: v for n, v in start_values.items() if n not in elements}
     full = {}
-    for name, value in elements.items():
-        whole, idx = _ARRAY_ELEMENT.match(name).groups()
+    for name, (whole, idx) in elements.items():
         base, shape = arrays[whole]
         if whole not in full:        # an override's whole array, else the base one
-            full[whole] = (np.ravel(np.asarray(out[whole], dtype=float)).tolist() if whole in out
-                           else list(base))
-        full[whole][int(np.ravel_multi_index([int(k) - 1 for k in idx.split(",")], shape))] = float(value)
+            full[whole] = _flat(out[whole]) if whole in out else list(base)
+        full[whole][_flat_index(idx, shape)] = float(start_values[name])
     for whole, flat in full.items():
         out[whole] = np.reshape(flat, arrays[whole][1]).tolist()
     return out
@@ -914,9 +907,10 @@ def variant_jobs(spec: SweepSpec):
     except OSError as exc:
         raise PlantError(f"{fmu_path}: cannot read the FMU: {exc.strerror or exc}") from None
     fmu_sha = hashlib.sha256(fmu_bytes).hexdigest()
-    base = _base_values(base_sc, sweep_parameters(spec), spec.source, perturbed=spec.perturb)
+    md = read_fmu(fmu_path)
+    base = _base_values(base_sc, sweep_parameters(spec), spec.source, perturbed=spec.perturb, md=md)
     arrays = base.pop(ARRAYS)
-    _check_overrides(spec, base_sc)
+    _check_overrides(spec, base_sc, md)
     jobs = {i: (variant_values(spec, base, i), base_sc.noise.seed + i) for i in range(spec.variants)}
     if spec.records:
         jobs["nominal"] = ({}, base_sc.noise.seed)       # the unperturbed plant, for the envelope

@@ -17,6 +17,8 @@ from typing import Optional
 import numpy as np
 import pandas as pd
 
+from .errors import one_line
+
 __all__ = ["write_report", "stabilised_fraction", "REPORT_FILES"]
 
 REPORT_FILES = ("envelope.png", "scatter.png", "report.md")
@@ -184,11 +186,6 @@ def _scatter(out: Path, spec, table: pd.DataFrame) -> bool:
     return True
 
 
-def _short(v, limit: int = 40) -> str:
-    text = f"{v:g}" if isinstance(v, float) else " ".join(str(v).split())
-    return text if len(text) <= limit else text[:limit - 1] + "…"
-
-
 def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None,
                  interrupted: bool | str = False) -> None:
     """sweep_summary's figures and report.md; ``interrupted``: True or the signal's name (the
@@ -220,10 +217,13 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
         lines += [f"**Interrupted**{by}: {n} of {spec.variants} variants finished; the others were "
                   "cancelled.", ""]
     overrides = getattr(spec, "overrides", {}) or {}
-    over = ("; overrides (start values set per variant): " + "; ".join(
-        f"variant {i}: " + ", ".join(f"{k} = {_short(v)}" for k, v in sorted(o.items()))
-        for i, o in sorted(overrides.items())[:10])
-        + (f"; and {len(overrides) - 10} more variants" if len(overrides) > 10 else "")) if overrides else ""
+    over = ""
+    if overrides:
+        shown = [f"variant {i}: " + ", ".join(f"{k} = {one_line(f'{v:g}' if isinstance(v, float) else v, 40)}"
+                                              for k, v in sorted(o.items()))
+                 for i, o in sorted(overrides.items())[:10]]
+        more = f"; and {len(overrides) - 10} more variants" if len(overrides) > 10 else ""
+        over = "; overrides (start values set per variant): " + "; ".join(shown) + more
     lines += [f"Base scenario `{spec.scenario}`, {spec.variants} variants, seed {spec.seed}; parameters "
               f"perturbed uniformly: " + (", ".join(f"{k} ±{100 * v:g} %" for k, v in spec.perturb.items())
                                           or "none") + over, "",

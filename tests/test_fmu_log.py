@@ -32,15 +32,6 @@ def test_the_fmus_own_words_are_in_the_step_error(mode, status, what):
         assert p.log.quote() == ""                      # quoted once, not again in a later error
 
 
-def test_the_hot_path_quotes_the_log_too():
-    with FMUPlant(FAULTY, ["Q_set"], ["T_s"], start_values={"fail_time": 2.0, "fail_mode": 1}) as p:
-        read, advance = p.hot_path(1.0)
-        with pytest.raises(StepError, match=r"the FMU logged: \[Error\] fail_mode 1: the solver failed at t = 2 s"):
-            for _ in range(4):
-                read()
-                advance(0.836)
-
-
 def test_a_start_value_the_fmu_refuses_is_named_with_the_fmus_reason():
     with pytest.raises(PlantError) as ei:
         FMUPlant(FAULTY, ["Q_set"], ["T_s"], start_values={"fail_mode": 7})

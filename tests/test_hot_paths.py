@@ -89,10 +89,15 @@ def test_hot_path_non_finite_output_names_the_output(n_out):
             p.get_outputs()
 
 
-def test_hot_path_nan_output_of_the_fmu_mid_run():
-    with FMUPlant(FAULTY, ["Q_set"], ["T_s", "Q"], start_values={"fail_time": 5.0, "fail_mode": 3.0}) as p:
+@pytest.mark.parametrize("mode,fail_time,pattern", [
+    (3.0, 5.0, r"output 'T_s' is nan at t = [56] s"),
+    # a failing step quotes what the FMU logged (pyid/fmu_log.py), in the hot path too
+    (1.0, 2.0, r"the FMU logged: \[Error\] fail_mode 1: the solver failed at t = 2 s")],
+    ids=["nan-output", "failing-step-quotes-the-fmu"])
+def test_hot_path_fault_of_the_fmu_mid_run(mode, fail_time, pattern):
+    with FMUPlant(FAULTY, ["Q_set"], ["T_s", "Q"], start_values={"fail_time": fail_time, "fail_mode": mode}) as p:
         read, advance = p.hot_path(1.0)
-        with pytest.raises(StepError, match=r"output 'T_s' is nan at t = [56] s"):
+        with pytest.raises(StepError, match=pattern):
             for _ in range(10):
                 read()
                 advance(0.836)
