@@ -152,11 +152,15 @@ def variant_values(spec: SweepSpec, base_values: dict, i: int) -> dict:
         x = spec.perturb[name]
         vals[name] = float(base_values[name] * (1.0 + rng.uniform(-x, x)))
     # a parameter another variant overrides keeps its base value here, set explicitly: its
-    # param_<name> cell says the value this variant ran with (it was empty)
+    # param_<name> cell says the value this variant ran with (it was empty). Not an element of
+    # an array this variant overrides whole: written into it, the base value replaced the override
+    from .plant import _indices
+    mine = spec.overrides.get(i, {})
     for name in sorted({k for o in spec.overrides.values() for k in o} - set(vals)):
-        if isinstance(base_values.get(name), float):
+        el = _indices(name)
+        if isinstance(base_values.get(name), float) and not (el and el[0] in mine):
             vals[name] = base_values[name]
-    vals.update(spec.overrides.get(i, {}))
+    vals.update(mine)
     return vals
 
 

@@ -912,6 +912,12 @@ def test_an_array_element_is_swept_and_identified_exactly(tmp_path):
     a0 = -0.0033333333333333335                                   # the scenario's A
     assert jobs2[0][0] == {"A[1,1]": a0} and jobs2[1][0] == {"A[1,1]": a0, "x0": [0.5]}
     assert jobs2[2][0] == {"A[1,1]": -0.004}
+    # but not into an array the variant overrides whole: the base element replaced the override
+    # (an external-cluster probe: A overridden to -0.004 ran, and was identified, at -0.00333)
+    spec3 = _space_sweep(tmp_path, overrides={1: {"A": [[-0.004]]}, 2: {"A[1,1]": -0.005}})
+    scenario3, _, _, _, jobs3 = variant_jobs(spec3)
+    assert jobs3[1][0] == {"A": [[-0.004]]} and jobs3[0][0] == {"A[1,1]": a0}
+    assert plant_start_values(jobs3[1][0], scenario3["__arrays__"]) == {"A": [[-0.004]]}
     _cached_fmu(blob, hashlib.sha256(blob).hexdigest(), fmu_path.name)
     rows = {i: run_variant(scenario, sha, fmu_path.name, i, *jobs[i], records=False)["row"] for i in range(3)}
     assert all(r["status"] == "ok" for r in rows.values()), [r.get("error") for r in rows.values()]
