@@ -95,6 +95,14 @@ def _interrupt_code(name: str) -> int:
     return EXIT_TERMINATED if name == "SIGTERM" else EXIT_INTERRUPTED
 
 
+def local_cpus() -> int:
+    """The CPUs this process may run on."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:          # not on Linux
+        return os.cpu_count() or 1
+
+
 def max_local_workers() -> int:
     """Most worker processes a local sweep may start: 4 per core (documented in README)."""
     return 4 * (os.cpu_count() or 1)
@@ -938,7 +946,7 @@ def run_sweep(spec: SweepSpec, out_dir: Path | None = None, workers: int | None 
 
 def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> pd.DataFrame:
     """run_sweep; the lock taken before the folder is changed goes into ``held``."""
-    from .sweep_report import write_report
+    from .sweep_report import scatter_draft, write_report
     out = Path(out_dir) if out_dir else default_out(spec)
     if client is None:
         address, origin = scheduler_address(spec)
@@ -981,6 +989,14 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
         for name in sorted((n for n in rows if n != "nominal"), key=int):
             _append_csv(out / "sweep.csv", rows[name], names)
 
+    draft: list = []                  # scatter.png's figure, drawn while the last variants run
+
+    def on_tail():
+        try:
+            draft.append(scatter_draft(spec, _table(rows, sweep_parameters(spec))))
+        except Exception:             # the report draws the figure anew, and says what failed
+            pass
+
     own = client is None
     cluster = None
     interrupted = None                # the signal that stopped the collection (SIGINT, SIGTERM)
@@ -995,7 +1011,7 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
             prepare_out()
             try:
                 interrupted = _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_path.name, jobs,
-                                       todo, rows, out, fp, checked, progress)
+                                       todo, rows, out, fp, checked, progress, on_tail)
             except SchedulerLost as exc:
                 lost = str(exc)
                 interrupted = "the loss of the scheduler"
@@ -1012,7 +1028,8 @@ def _run_sweep(spec, out_dir, workers, progress, client, resume, held: list) -> 
         table = _table(rows, sweep_parameters(spec))
         if len(table):
             table.to_csv(out / "sweep_summary.csv", index=False, float_format=_float_text)
-        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False)
+        write_report(out, spec, table, rows.get("nominal"), interrupted=interrupted or False,
+                     draft=draft[0] if draft else None)
     if interrupt.pending() and not interrupted:
         warnings.warn(f"sweep {spec.name}: {interrupt.pending()} came while the results were "
                       f"written; every variant had finished, and all are in {out}/", stacklevel=2)
@@ -1073,10 +1090,11 @@ def _table(rows: dict, names=()) -> pd.DataFrame:
 
 
 def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, rows, out, fp,
-             checked: set, progress) -> str | None:
+             checked: set, progress, on_tail=None) -> str | None:
     """Submit ``todo``, write each result as it arrives, resubmit once a variant whose worker
-    died; check workers that join late. Returns the signal's name (SIGINT, SIGTERM) when
-    interrupted, else None."""
+    died; check workers that join late; call ``on_tail()`` once, when no variant waits and
+    fewer run than this machine has CPUs (one is free for the client's work) and one has
+    finished. Returns the signal's name (SIGINT, SIGTERM) when interrupted, else None."""
     from dask.distributed import wait
     run_id = uuid.uuid4().hex[:12]      # fresh task keys: never reuse another sweep's results
     plugin = f"pyid-fmu-{fmu_sha[:16]}"
@@ -1117,6 +1135,7 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                    desc=f"sweep {spec.name}", unit="variant")
     failed = sum(1 for n, r in rows.items() if n != "nominal" and r.get("status") != "ok")
     last_check = 0.0
+    cpus = local_cpus()
     try:
         while pending or queue:
             try:
@@ -1173,6 +1192,10 @@ def _collect(client, spec, scenario, fmu_bytes, fmu_sha, fmu_name, jobs, todo, r
                 if new:
                     _check_late(client, sorted(new), checked)
             fill(info)
+            if (on_tail is not None and not queue and 0 < len(pending) < cpus
+                    and any(n != "nominal" for n in rows)):
+                on_tail()
+                on_tail = None
     except (KeyboardInterrupt, interrupt.Interrupted) as exc:
         with interrupt.deferred(raise_after=False):   # a second signal: the cancelling goes on
             try:

@@ -178,18 +178,59 @@ def _scatter_figure(spec, data: dict):
     return fig, lines
 
 
-def _scatter(out: Path, spec, table: pd.DataFrame) -> bool:
+def _scatter_layout(spec, data: dict) -> tuple:
+    """What of scatter.png's figure does not follow from its points alone: the title, the
+    panels, and which panels have no finite value (their text and empty y axis)."""
+    return (spec.name, tuple(data["params"]), tuple(p["finite"] for p in data["panels"].values()))
+
+
+def scatter_draft(spec, table: pd.DataFrame) -> Optional[tuple]:
+    """scatter.png's figure of a partial ``table``, drawn once in memory; None when there is
+    nothing to plot yet. The sweep makes it while its last variants run on the other CPUs, so
+    that the figure at its end is this one with its points moved (:func:`_scatter`): the
+    figure, its axes and the tick objects its first drawing makes, two thirds of the drawing,
+    are made before the last result, not after it."""
+    import matplotlib
+    matplotlib.use("Agg")
+    data = _scatter_data(spec, table)
+    if data is None:
+        return None
+    fig, lines = _scatter_figure(spec, data)
+    fig.canvas.draw()
+    return fig, lines, _scatter_layout(spec, data)
+
+
+def _moved(draft: tuple, spec, data: dict):
+    """The draft's figure with the points of ``data``, rescaled as a new figure of them would
+    be; None when its layout is not that of ``data`` (a new figure is then made)."""
+    fig, lines, layout = draft
+    if layout != _scatter_layout(spec, data):
+        return None
+    for key, kinds in lines.items():
+        for kind, line in kinds.items():
+            line.set_data(*data["panels"][key][kind])
+    for ax in fig.axes:
+        ax.relim()
+        ax.autoscale_view()
+    return fig
+
+
+def _scatter(out: Path, spec, table: pd.DataFrame, draft: Optional[tuple] = None) -> bool:
     data = _scatter_data(spec, table)
     if data is None:
         return False
-    _scatter_figure(spec, data)[0].savefig(out / "scatter.png", dpi=100)
+    fig = _moved(draft, spec, data) if draft is not None else None
+    if fig is None:
+        fig = _scatter_figure(spec, data)[0]
+    fig.savefig(out / "scatter.png", dpi=100)
     return True
 
 
 def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] = None,
-                 interrupted: bool | str = False) -> None:
+                 interrupted: bool | str = False, draft: Optional[tuple] = None) -> None:
     """sweep_summary's figures and report.md; ``interrupted``: True or the signal's name (the
-    report says that the sweep was interrupted, and by what)."""
+    report says that the sweep was interrupted, and by what); ``draft``: a
+    :func:`scatter_draft` of part of ``table`` (scatter.png is the same with it and without)."""
     import matplotlib
     matplotlib.use("Agg")
     n = len(table)
@@ -198,7 +239,7 @@ def write_report(out: Path, spec, table: pd.DataFrame, nominal: Optional[dict] =
     n_failed = int((table["status"] != "ok").sum()) if n else 0
     frac, lo, hi = stabilised_fraction(k_stable, n)
     has_env = _envelope(out, spec, table, nominal) if spec.records else False
-    has_sc = _scatter(out, spec, table) if n else False
+    has_sc = _scatter(out, spec, table, draft) if n else False
 
     def spread(col):
         if not len(ok) or col not in ok:

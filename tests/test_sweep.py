@@ -55,6 +55,35 @@ def test_four_variants_complete_and_are_deterministic(tmp_path, client):
     assert variant_values(spec, {"k": 1.19e-3, "alpha": 700.0}, 2)["k"] == pytest.approx(a["param_k"][2])
 
 
+@pytest.mark.parametrize("cpus", [8, 1])
+def test_the_scatter_drawn_while_the_last_variants_run_is_that_of_the_whole_table(tmp_path, client,
+                                                                                 monkeypatch, cpus):
+    """Once no variant waits and a CPU of this machine is free, the sweep draws scatter.png's
+    figure of the results so far and only moves its points at the end; with no CPU free it
+    does not. Either way the figure is a new drawing of the whole table, pixel for pixel."""
+    import numpy as np
+    from PIL import Image
+    from pyid import sweep, sweep_report
+    drafts = []
+
+    def spy(spec, table):
+        drafts.append(len(table))
+        return draft(spec, table)
+    draft = sweep_report.scatter_draft
+    monkeypatch.setattr(sweep_report, "scatter_draft", spy)
+    monkeypatch.setattr(sweep, "local_cpus", lambda: cpus)
+    spec = sweep_file(tmp_path, records=False)
+    t = run_sweep(spec, tmp_path / "o", progress=False, client=client)
+    if cpus == 1:
+        assert drafts == []
+    else:                       # 2 slots: the queue is empty once 2 of the 5 jobs have finished
+        assert len(drafts) == 1 and 1 <= drafts[0] < 4, drafts
+    (tmp_path / "new").mkdir()
+    assert sweep_report._scatter(tmp_path / "new", spec, t)
+    got, want = (np.asarray(Image.open(tmp_path / d / "scatter.png").convert("RGBA")) for d in ("o", "new"))
+    assert got.shape == want.shape and (got == want).all()
+
+
 def test_failing_variant_is_reported_while_others_complete(tmp_path, client, capsys):
     spec = sweep_file(tmp_path, overrides={1: {"E": 5.0e6}})      # exp() overflows in the FMU
     t = run_sweep(spec, tmp_path / "f", progress=True, client=client)

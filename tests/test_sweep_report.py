@@ -109,3 +109,52 @@ def test_the_report_lists_the_overrides(tmp_path):
             "variant 0: k = 0.0012; variant 1: A = [[-0.004, 0.0], [0.0, -1.0]]") in md
     sr.write_report(tmp_path, SPEC, table(), None)           # none: nothing said
     assert "overrides" not in (tmp_path / "report.md").read_text()
+
+
+def _pixels(path):
+    from PIL import Image
+    with Image.open(path) as im:
+        return np.asarray(im.convert("RGBA"))
+
+
+def _variants(t, keep):
+    return t[t["variant"].isin(keep)].reset_index(drop=True)
+
+
+def test_scatter_drawn_from_a_draft_of_part_of_the_table_is_pixel_for_pixel_a_new_one(tmp_path):
+    """The sweep draws scatter.png once before its last results (sweep_report.scatter_draft)
+    and moves the points at the end: the figure must be that of a new drawing of the whole
+    table, its axes rescaled to the new points, whatever the draft held."""
+    t = table(12, failed=(5, 9), unstable=(2,), never_settled=(3, 7))
+    t.loc[11, "J_delta"] = 40.0                  # the last result stretches one panel's y axis
+    t.loc[10, "param_k"] *= 1.3                  # and one column's x axis
+    cases = {"all but the last two": _variants(t, range(10)),
+             "only the first": _variants(t, [0]),
+             "one of each kind but the extremes": _variants(t, [0, 2, 3, 5])}
+    fresh = tmp_path / "fresh"
+    fresh.mkdir()
+    assert sr._scatter(fresh, SPEC, t)
+    want = _pixels(fresh / "scatter.png")
+    for what, part in cases.items():
+        out = tmp_path / what.replace(" ", "_")
+        out.mkdir()
+        draft = sr.scatter_draft(SPEC, part)
+        assert draft is not None and sr._moved(draft, SPEC, sr._scatter_data(SPEC, t)) is not None, what
+        assert sr._scatter(out, SPEC, t, draft)
+        got = _pixels(out / "scatter.png")
+        assert got.shape == want.shape and (got != want).any(axis=-1).sum() == 0, what
+    # and the check can fail: the draft's figure, not moved, differs from the new one
+    stale = tmp_path / "stale"
+    stale.mkdir()
+    sr.scatter_draft(SPEC, cases["all but the last two"])[0].savefig(stale / "scatter.png", dpi=100)
+    assert (_pixels(stale / "scatter.png") != want).any()
+
+
+def test_a_draft_whose_panels_differ_is_not_used():
+    """A panel without a finite value in the draft (its text "no finite value", no y ticks)
+    that has one at the end: the figure is drawn anew, not moved."""
+    t = table(6, failed=(0, 1), unstable=(), never_settled=())
+    draft = sr.scatter_draft(SPEC, _variants(t, [0, 1]))      # only failed variants so far
+    assert draft is not None
+    assert sr._moved(draft, SPEC, sr._scatter_data(SPEC, t)) is None
+    assert sr.scatter_draft(SPEC, t.iloc[:0]) is None          # nothing to plot yet
