@@ -293,7 +293,7 @@ def _ceiling_variant(job) -> str:
     return row["status"]
 
 
-def sweep_speedup_ceiling(variants: int = 20, blocks: int = 3) -> dict:
+def sweep_speedup_ceiling(variants: int = 20, blocks: int = 3, probe=None) -> dict:
     """The speed-up of the bench's sweep (pyid.sweep.bench_spec) without Dask: the same
     variants run by 1 and by 2 plain worker processes (spawned and warmed beforehand, each
     taking the next variant when it is free, nothing written), in the same blocks. What the
@@ -317,7 +317,7 @@ def sweep_speedup_ceiling(variants: int = 20, blocks: int = 3) -> dict:
         if status.count("ok") != len(todo):
             raise RuntimeError(f"bench ceiling: {len(todo) - status.count('ok')} variants failed")
         return el
-    return {**speedup_blocks(timed, blocks), "variants": variants}
+    return {**speedup_blocks(timed, blocks, probe), "variants": variants}
 
 
 def redesign_screen_ratio(repeats=5) -> dict:
@@ -395,19 +395,26 @@ def _goal_text(key, value):
     return f"{op} {goal} ({'met' if met else 'not met'})"
 
 
-def reference_ms() -> float:
-    """A fixed CPU-bound workload (10^6 additions in a Python loop), best of 3 [ms]: the
-    machine's speed at that moment. Taken at several points of a bench run; a VM whose speed
-    changes under it (seen here: this workload from 150 to 300 ms within an hour on one 2-core
-    VM) shows it as a spread, which every figure timed at different moments carries."""
+def reference_ms(repeats: int = 3) -> float:
+    """A fixed CPU-bound workload (10^6 additions in a Python loop), best of ``repeats`` [ms]:
+    the machine's speed at that moment. Taken at several points of a bench run; a VM whose
+    speed changes under it (seen here: this workload from 150 to 300 ms within an hour on one
+    2-core VM, and from 25 to 50 ms and back every few seconds on another) shows it as a
+    spread, which every figure timed at different moments carries. One repeat is the probe of
+    the sweeps' blocks (pyid.sweep.speedup_blocks): the best of 3 would hide a slow phase."""
     best = float("inf")
-    for _ in range(3):
+    for _ in range(repeats):
         t0 = time.perf_counter()
         s = 0
         for i in range(1_000_000):
             s += i
         best = min(best, time.perf_counter() - t0)
     return best * 1e3
+
+
+def _probe() -> float:
+    """The machine's speed between two runs of a sweep block (pyid.sweep.speedup_blocks)."""
+    return reference_ms(1)
 
 
 def _machine() -> dict:
@@ -491,12 +498,12 @@ def main(out_dir: Path | None = None) -> dict:
     ref["before_sweeps"] = reference_ms()
     try:
         from .sweep import bench_speedup
-        speed = step("sweep_speedup_2_workers", bench_speedup)
+        speed = step("sweep_speedup_2_workers", lambda: bench_speedup(probe=_probe))
     except ImportError as exc:
         speed = {"median": None, "note": f"sweep not available: {exc}"}
     res["sweep_speedup_2_workers"] = speed
     if speed.get("median") is not None:
-        ceiling = step("sweep_speedup_ceiling", sweep_speedup_ceiling)
+        ceiling = step("sweep_speedup_ceiling", lambda: sweep_speedup_ceiling(probe=_probe))
         res["sweep_speedup_ceiling"] = ceiling
         res["sweep_dask_efficiency"] = {"median": speed["median"] / ceiling["median"],
                                         "min": speed["min"] / ceiling["max"],
@@ -527,11 +534,28 @@ def main(out_dir: Path | None = None) -> dict:
              "Median of the repeats, with min and max; every ratio is taken within this run "
              "(closed-loop ratios within each repeat). Goals of issue 16.", "",
              "| figure | median | min | max | goal | what |", "|---|---|---|---|---|---|"]
+    def unsteady(v):
+        return "machine unsteady" if v.get("steady") is False else ""
     for k, v in res.items():
         if k == "machine" or not isinstance(v, dict) or not isinstance(v.get("median"), (int, float)):
             continue
         lines.append(f"| `{k}` | {v['median']:.4g} | {v['min']:.4g} | {v['max']:.4g} | "
-                     f"{_goal_text(k, v['median'])} | {DESCRIPTION.get(k, '')} |")
+                     f"{'; '.join(filter(None, [_goal_text(k, v['median']), unsteady(v)]))} | "
+                     f"{DESCRIPTION.get(k, '')} |")
+    for k in ("sweep_speedup_2_workers", "sweep_speedup_ceiling"):
+        v = res.get(k) or {}
+        if "block_steady" in v:
+            n_st, n_bl = sum(v["block_steady"]), len(v["block_steady"])
+            said = (f"{n_st} of its {n_bl} blocks were steady; the median is theirs" if v["steady"] else
+                    f"only {n_st} of its {n_bl} blocks were steady; the median is of all of them, "
+                    "and it says more about the machine than about the sweep")
+            lines += ["", f"`{k}`: {said} (a block is steady when the machine's speed, "
+                      f"reference_ms(1) before each run and after the last, varied by at most "
+                      f"{100 * v['spread']:.0f} %; per block: "
+                      + ", ".join(f"{r:.3f} {'steady' if ok else 'unsteady'} "
+                                  f"[{min(p):.0f}-{max(p):.0f} ms]"
+                                  for r, ok, p in zip(v["block_ratios"], v["block_steady"], v["probe_ms"]))
+                      + ")."]
     if "sweep_variants_per_s" in res:
         vps = res["sweep_variants_per_s"]
         lines += ["", f"Sweep: {vps['1']:.3g} variants/s on 1 worker, {vps['2']:.3g} on 2 workers."]

@@ -1341,23 +1341,45 @@ def bench_spec(variants: int = 20) -> SweepSpec:
                      source=str(root / "scenarios" / "x.yaml"))
 
 
-def speedup_blocks(timed, blocks: int) -> dict:
+def speedup_blocks(timed, blocks: int, probe=None, spread: float = 0.25) -> dict:
     """Speed-up of 2 workers over 1 from ``timed(n)`` (wall time with n workers), in blocks of
     four runs ordered 1 2 2 1 (then 2 1 1 2, alternately): each block's speed-up is
     sum(1-worker times) / sum(2-worker times), so that a machine whose speed drifts linearly
-    within a block gives the same figure as a steady one."""
-    ratios, t1s, t2s = [], [], []
-    for b in range(blocks):
-        t = {1: [], 2: []}
+    within a block gives the same figure as a steady one.
+
+    ``probe()``, when given, is the machine's speed at that moment (a fixed workload's time),
+    taken before each run of a block and after its last. A block over which it changed by more
+    than ``spread`` (max / min - 1) is unsteady: the machine changed speed under it, which no
+    ordering cancels (a VM was seen switching between two speeds a factor 2 apart every few
+    seconds). Its ratio stays in block_ratios but not in the median, and another block is run
+    in its place, at most ``blocks`` more. When fewer than ``blocks`` blocks are steady, the
+    median is over all of them and "steady" is False. A change of speed that comes and goes
+    within one run is not seen."""
+    ratios, t1s, t2s, probes, steady = [], [], [], [], []
+    b = 0
+    while b < blocks or (probe is not None and sum(steady) < blocks and b < 2 * blocks):
+        t, p = {1: [], 2: []}, []
         for n in ((1, 2, 2, 1) if b % 2 == 0 else (2, 1, 1, 2)):
+            if probe is not None:
+                p.append(probe())
             t[n].append(timed(n))
+        if probe is not None:
+            p.append(probe())
         t1s += t[1]; t2s += t[2]
         ratios.append(sum(t[1]) / sum(t[2]))
-    return {"median": float(np.median(ratios)), "min": min(ratios), "max": max(ratios),
-            "repeats": blocks, "block_ratios": ratios, "t_1_worker_s": t1s, "t_2_workers_s": t2s}
+        probes.append(p)
+        steady.append(not p or max(p) / min(p) - 1 <= spread)
+        b += 1
+    ok = sum(steady) >= blocks
+    counted = [r for r, s in zip(ratios, steady) if s] if ok else ratios
+    out = {"median": float(np.median(counted)), "min": min(counted), "max": max(counted),
+           "repeats": len(counted), "block_ratios": ratios, "t_1_worker_s": t1s, "t_2_workers_s": t2s}
+    if probe is not None:
+        out.update(steady=ok, block_steady=steady, probe_ms=probes, spread=spread)
+    return out
 
 
-def bench_speedup(variants: int = 20, blocks: int = 5) -> dict:
+def bench_speedup(variants: int = 20, blocks: int = 5, probe=None) -> dict:
     """Wall time of one sweep (:func:`bench_spec`) on 1 and on 2 workers (clusters started and
     warmed beforehand, the client's report imports done once before: both timings then pay the
     same), in the blocks of :func:`speedup_blocks`."""
@@ -1374,7 +1396,7 @@ def bench_speedup(variants: int = 20, blocks: int = 5) -> dict:
             t0 = time.perf_counter()
             run_sweep(spec, Path(tmp), progress=False, client=client)
             return time.perf_counter() - t0
-    return {**speedup_blocks(timed, blocks), "variants": variants}
+    return {**speedup_blocks(timed, blocks, probe), "variants": variants}
 
 
 def main(argv=None) -> int:

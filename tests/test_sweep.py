@@ -1,6 +1,7 @@
 """Robustness sweeps on a Dask LocalCluster: completion, a failing variant, determinism."""
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
@@ -612,6 +613,34 @@ def test_the_bench_speed_up_cancels_a_linear_drift_of_the_machine_speed():
     assert len(out["t_1_worker_s"]) == len(out["t_2_workers_s"]) == 6
 
 
+def test_a_block_over_which_the_machine_changed_speed_is_replaced_not_counted():
+    """A VM switched between two speeds a factor 2 apart every few seconds: a block whose
+    probe of the machine's speed (taken before each run and after the last) spread by more
+    than 25 % is run again and left out of the median; when too few blocks are steady, the
+    result says so."""
+    from pyid.sweep import speedup_blocks
+    calls = []
+    slow = {6}                       # the machine is twice as slow in the 2nd block's 2nd run
+
+    def timed(n):
+        calls.append(n)
+        return {1: 8.0, 2: 4.0}[n] * (2 if len(calls) in slow else 1)
+
+    def probe():
+        return 50.0 if len(calls) in slow else 25.0
+    out = speedup_blocks(timed, 3, probe)
+    assert len(calls) == 16 and out["block_steady"] == [True, False, True, True]
+    assert out["steady"] and out["repeats"] == 3 and out["median"] == pytest.approx(2.0, rel=1e-12)
+    assert out["block_ratios"][1] != pytest.approx(2.0)                # but it is still shown
+    assert out["probe_ms"][1] == [25.0, 25.0, 50.0, 25.0, 25.0]
+
+    calls.clear()
+    slow = set(range(1, 100, 2))     # a speed change in every block
+    out = speedup_blocks(timed, 2, probe)
+    assert len(calls) == 16 and not out["steady"] and out["repeats"] == 4
+    assert out["median"] == pytest.approx(float(np.median(out["block_ratios"])))
+
+
 def test_the_bench_ceiling_runs_the_sweeps_variants_in_plain_processes():
     """pyid.bench.sweep_speedup_ceiling: the bench sweep's variants in 1 and 2 spawned
     processes (a failed variant would stop it); times are positive, one per run."""
@@ -997,3 +1026,38 @@ def test_a_local_workers_warnings_are_one_line_as_the_commands(client):
     got = client.run(lambda: warnings.formatwarning("FaultyTank.fmu (plant) logged a warning: x",
                                                     UserWarning, "fmu_log.py", 203))
     assert set(got.values()) == {"warning: FaultyTank.fmu (plant) logged a warning: x\n"}
+
+
+def test_bench_md_tells_which_sweep_blocks_were_steady(tmp_path, monkeypatch):
+    """pyid.bench.main with its measurements replaced by fixed figures: BENCH.md judges the
+    goals and says, per sweep block, whether the machine held its speed; an unsteady
+    speed-up is marked so next to its goal."""
+    from pyid import bench, sweep
+
+    def st(x):
+        return {"median": x, "min": x, "max": x, "repeats": 1}
+    blocks = {"median": 1.95, "min": 1.9, "max": 2.0, "repeats": 3, "block_ratios": [1.9, 1.5, 1.95, 2.0],
+              "t_1_worker_s": [6.0] * 8, "t_2_workers_s": [3.1] * 8, "variants": 20, "steady": True,
+              "block_steady": [True, False, True, True], "spread": 0.25,
+              "probe_ms": [[25] * 5, [25, 50, 25, 25, 25], [25] * 5, [25] * 5]}
+    monkeypatch.setattr(bench, "closed_loop", lambda: {k: st(1.0) for k in (
+        "bare_step_us", "closed_loop_step_us", "closed_loop_per_step_us", "closed_loop_ratio",
+        "closed_loop_per_step_ratio")})
+    for name in ("simulate_fmu_step_us", "identification_ms_per_iteration", "baselines_ms_per_record",
+                 "variant_s", "redesign_screen_ratio", "scenario_process_s"):
+        monkeypatch.setattr(bench, name, lambda: st(0.3))
+    monkeypatch.setattr(bench, "variant_scaling", lambda: {
+        "steps": [1500, 3000], "variant_s": {"1500": st(0.1), "3000": st(0.2)}, "median_s": [0.1, 0.2],
+        "fit_fixed_s": 0.0, "fit_s_per_1000_steps": 0.0667, "doubling": st(2.0)})
+    monkeypatch.setattr(sweep, "bench_speedup", lambda probe=None: dict(blocks))
+    monkeypatch.setattr(bench, "sweep_speedup_ceiling", lambda probe=None: {**blocks, "steady": False,
+                                                                             "median": 1.7})
+    bench.main(tmp_path)
+    md = (tmp_path / "BENCH.md").read_text()
+    row = next(ln for ln in md.splitlines() if ln.startswith("| `sweep_speedup_2_workers`"))
+    assert "| >= 1.9 (met) |" in row
+    ceil = next(ln for ln in md.splitlines() if ln.startswith("| `sweep_speedup_ceiling`"))
+    assert "| machine unsteady |" in ceil
+    assert ("`sweep_speedup_2_workers`: 3 of its 4 blocks were steady; the median is theirs" in md
+            and "1.500 unsteady [25-50 ms]" in md)
+    assert "`sweep_speedup_ceiling`: only 3 of its 4 blocks were steady; the median is of all" in md
