@@ -5,6 +5,10 @@ VENV    ?= .venv
 PY      := $(VENV)/bin/python
 S       ?= scenarios/paper.yaml
 STAMP   := $(VENV)/.requirements-installed
+# matplotlib's configuration and font cache in this checkout's venv, not in ~/.cache/matplotlib,
+# which every checkout and every other program shares (one left listing only the system fonts
+# made every figure warn "findfont: ... not found")
+export MPLCONFIGDIR ?= $(abspath $(VENV))/matplotlib
 
 .PHONY: venv scenario test fmu fmu-sources fmu-verify compiler bench bless sweep study clean
 
