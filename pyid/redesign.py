@@ -29,7 +29,11 @@ is checked against the model error that the last record reveals, its validation 
 
   * the first redesign (C_2) keeps the scenario's phi, with the observer root of
     ``zero_overshoot``: the a-priori model is replaced by one identified in closed loop before
-    any speed-up is asked for (the windsurfer's first step);
+    any speed-up is asked for (the windsurfer's first step). It is checked against V as the new
+    candidates below are (stable, small-gain, overshoot; not J^Delta); when it fails, the
+    observer grid at phi, phi x factor, ... gives the passing candidate with the shortest
+    settling on V (:func:`_first_on_v`), else the a-priori controller is kept when its record
+    kept the overshoot bound;
   * from C_3 on, the best record is the one of estimations 2, 3, ... with the shortest measured
     settling among those whose overshoot kept the bound (+ ``OVERSHOOT_TOL_PCT``); its
     controller, unchanged, is the **keep** candidate;
@@ -258,8 +262,10 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                           redesign_index=1, factor=factor, max_overshoot_pct=max_overshoot_pct,
                           Ts=Ts, limits=limits, r=r, r0=r0, r1=r1, t_step=t_step, grid=grid,
                           steps=steps)
-        return _with_reason(chk.check(c.controller, M), "first redesign: the scenario's phi with "
-                                                         "the identified model")
+        first = chk.check(c.controller, M)
+        if _passes(first, max_overshoot_pct, np.inf, 0.0):
+            return _with_reason(first, "first redesign: the scenario's phi with the identified model")
+        return _first_on_v(first, chk, a, b, mu, phi, factor, grid, M, max_overshoot_pct, history[0])
     J_ref = min(o.J_common for o in history)
     floor = J_floor(common[0], r1 - r0, len(r) * Ts)
     J_max = (1 + J_PREDICTED_TOL) * J_ref + floor
@@ -313,6 +319,63 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                               f"new design settles in {top.validated_settling_s:.0f} s on the "
                               f"validation model against {keep.validated_settling_s:.0f} s for the "
                               f"kept one, not at least {GAIN:.0%} sooner")
+
+
+def _failed_checks(c: DesignChoice, max_ov) -> str:
+    """What of the checks on V (stability, (22d), overshoot) candidate ``c`` fails."""
+    if not np.isfinite(c.validated_settling_s) and not np.isfinite(c.validated_overshoot_pct):
+        return "its loop with the validation model is unstable"
+    why = []
+    if not c.validated_overshoot_pct <= max_ov:
+        why.append(f"overshoot {c.validated_overshoot_pct:.2f} % on the validation model > {max_ov:g} %")
+    if not c.robustness < 1.0:
+        why.append(f"small-gain test {c.robustness:.3g} >= 1")
+    if not np.isfinite(c.validated_settling_s):
+        why.append("it never settles on the validation model")
+    return ", ".join(why) or "it fails the checks on the validation model"
+
+
+def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov,
+                h0: "Outcome") -> DesignChoice:
+    """The first redesign when the validation model V of record 1 predicts that the design of
+    rule zero_overshoot (``first``) fails a check on V (stable, (22d), overshoot): the
+    candidates of the observer grid at phi, then phi x factor, ... (at most 20 times, as
+    zero_overshoot raises phi) that pass on M and on V, the shortest settling on V first;
+    else the a-priori controller when record 1 kept the overshoot bound; else ``first``,
+    saying what V predicts."""
+    why = _failed_checks(first, max_ov)
+    phi_i = phi
+    for _ in range(21):
+        try:
+            grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
+        except DesignError:
+            break
+        search = dict(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_ov, J_max=np.inf,
+                      phi_failed=0.0)
+        found = _screened(_screened_candidates, **search) if SCREEN else _NOT_SCREENED
+        if found is _NOT_SCREENED:
+            candidates = _exact_candidates(**search)
+            top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+                   if candidates else None)
+        else:
+            candidates, top = found
+        if top is not None:
+            slower = f"phi {phi_i:.4g}" + ("" if phi_i == phi else " (raised)")
+            return _with_reason(top, f"first redesign: the zero_overshoot design fails on the "
+                                     f"validation model ({why}); at {slower} the best "
+                                     "design that passes on it settles in "
+                                     f"{top.validated_settling_s:.0f} s on it")
+        phi_i *= factor
+    if h0.overshoot_pct <= max_ov + OVERSHOOT_TOL_PCT:
+        keep = chk.check(h0.controller, h0.design_model, "", 1)
+        return _with_reason(keep, "keep the a-priori controller (estimation 1): the first redesign "
+                                  f"fails on the validation model ({why}), and so does every "
+                                  "design from the identified model up to phi "
+                                  f"{phi_i / factor:.4g}")
+    return _with_reason(first, "first redesign: the scenario's phi with the identified model, "
+                               f"although the validation model predicts that it fails ({why}): "
+                               "no slower design passes, and the a-priori controller broke the "
+                               "overshoot bound")
 
 
 def _passes(c: DesignChoice, max_ov, J_max, phi_failed) -> bool:

@@ -281,3 +281,51 @@ def test_a_second_order_nominal_campaign_runs_and_improves_on_the_fmu(tmp_path):
     assert all(e.validation.model.a.size == 4 for e in res)
     assert res[-1].settling_time_s < 0.7 * res[0].settling_time_s
     assert all(e.overshoot_pct <= 0.5 + OVERSHOOT_TOL_PCT for e in res[1:])
+
+
+def _lagged(lag):
+    """M with a lag it misses: V = M / (lag s + 1)."""
+    return Model.of(np.polymul([1, 1 / 300], [1.0, 1 / lag]), [-2 / 300 / lag])
+
+
+def _overshoot_on(V, ctrl, kw):
+    from pyid.metrics import overshoot_pct
+    loop = simulate_loop(V.a, V.b, discretise(ctrl, kw["Ts"], *kw["limits"]), kw["r"], kw["Ts"])
+    return overshoot_pct(loop.t, loop.y, kw["r0"], kw["r1"], kw["t_step"])
+
+
+def test_model_aware_first_redesign_keeps_the_overshoot_bound_on_the_validation_model():
+    """C_2 is the zero_overshoot design at the scenario's phi only when the validation model of
+    record 1 predicts that it keeps the overshoot bound; when V predicts more (a lag of 120 s
+    that M misses: 1.6 % against 0.5 %), the best design of the grid that keeps it on V is taken.
+    Before, C_2 was applied whatever V predicted (a probe's plant: predicted and measured 13 %)."""
+    M, kw = _linear_setup()
+    zo = choose_design(M.a, M.b, **{**kw, "rule": "zero_overshoot", "redesign_index": 1})
+    for lag, changed in ((80, False), (120, True)):
+        V = _lagged(lag)
+        assert (_overshoot_on(V, zo.controller, kw) > 0.5) is changed        # simulated here
+        c = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=V, **kw)
+        if not changed:
+            assert c.controller.observer == zo.controller.observer and c.controller.phi == zo.controller.phi
+            assert c.reason == "first redesign: the scenario's phi with the identified model"
+            continue
+        assert c.kept_from == 0 and "the zero_overshoot design fails on the validation model" in c.reason
+        assert "overshoot 1.6" in c.reason and "> 0.5 %" in c.reason
+        assert _overshoot_on(V, c.controller, kw) <= 0.5 and c.robustness < 1.0
+        assert _overshoot_on(M, c.controller, kw) <= 0.5
+        assert c.validated_overshoot_pct == pytest.approx(_overshoot_on(V, c.controller, kw), abs=1e-9)
+
+
+def test_model_aware_first_redesign_keeps_the_a_priori_controller_when_no_design_passes_on_V():
+    """V of the opposite sign: no design from M has a stable loop with it. The a-priori
+    controller is kept when record 1 kept the overshoot bound; else the zero_overshoot design
+    runs, and its reason says what V predicts."""
+    M, kw = _linear_setup()
+    V = Model.of([1, 1 / 300], [2 / 300])
+    h0 = _outcome(3000.0, 100.0, ov=0.3)
+    keep = choose_design(M.a, M.b, history=[h0], validation=V, **kw)
+    assert keep.kept_from == 1 and keep.controller is h0.controller and keep.design_model is h0.design_model
+    assert keep.reason.startswith("keep the a-priori controller (estimation 1)")
+    assert "its loop with the validation model is unstable" in keep.reason
+    bad = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0, ov=5.0)], validation=V, **kw)
+    assert bad.kept_from == 0 and "although the validation model predicts that it fails" in bad.reason
