@@ -329,3 +329,41 @@ def test_model_aware_first_redesign_keeps_the_a_priori_controller_when_no_design
     assert "its loop with the validation model is unstable" in keep.reason
     bad = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0, ov=5.0)], validation=V, **kw)
     assert bad.kept_from == 0 and "although the validation model predicts that it fails" in bad.reason
+
+
+UNDERDAMPED = """\
+name: underdamped
+plant:
+  fmu: {fmu}
+  input: {{name: "u[1]", range: [-2.0, 2.0]}}
+  output: {{name: "y[1]"}}
+  start_values: {{m: 1, n: 2, r: 1, A: [[0.0, 1.0], [-0.0004, -0.008]], B: [[0.0], [0.0008]],
+                 C: [[1.0, 0.0]], D: [[0.0]], x0: [0.0, 0.0]}}
+operating_point: {{y: 0.0}}
+sampling_time: 1.0
+horizon: 3000.0
+setpoint: [{{time: 0.0, value: 0.0}}, {{time: 100.0, value: 1.0}}]
+nominal: {{polynomials: {{num: [0.1], den: [1.0, 0.05]}}}}
+design: {{mu: 1.0, phi: 1.0e5, observer: -0.01}}
+estimations: 2
+identification: {{iterations: 10, standard_order: 0}}
+"""
+
+
+def test_an_underdamped_plant_gets_a_first_redesign_that_keeps_the_bound(tmp_path):
+    """The linear StateSpace FMU as 0.0008/(s^2 + 0.008 s + 0.0004) (damping 0.2), with the
+    first-order model of its DC gain and first moment, 2/(20 s + 1). The zero_overshoot design
+    for C_2 from the identified first-order model is predicted at 14.9 % overshoot on the
+    validation model of record 1 (and, applied, measured 14.94 % in 2840 s); the first redesign
+    now takes the grid's design that keeps the 0.5 % bound on V, and the plant shows it."""
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    p = tmp_path / "underdamped.yaml"
+    p.write_text(UNDERDAMPED.format(fmu=ROOT / "fmus" / "vendor" / "StateSpace.fmu"))
+    res = run_experiment(load_scenario(p), tmp_path / "out", progress=False)
+    summary = pd.read_csv(tmp_path / "out" / "summary.csv")
+    why = summary["redesign_reason"].iloc[1]
+    assert why.startswith("first redesign: the zero_overshoot design fails on the validation model "
+                          "(overshoot 14.9"), why
+    assert res[1].overshoot_pct <= 0.5 + OVERSHOOT_TOL_PCT and res[1].overshoot_pct < res[0].overshoot_pct
+    assert res[1].settling_time_s < 1.05 * res[0].settling_time_s
