@@ -233,6 +233,19 @@ _RECORD_KEYS = ("scenario", "plant", "units", "Ts", "steps", "y_op", "u_op", "ra
                 "design", "estimations", "versions")
 
 
+def designed_from(ests: list, n: int, kept_from: int = 0) -> str:
+    """The model the controller of estimation ``n`` was designed for, in words: the nominal
+    model for the a-priori controller, else the model identified in the estimation before the
+    one that designed it. A controller the redesign rule kept runs unchanged, so it is that of
+    the first estimation that ran it: the first estimation with the same controller as
+    estimation ``kept_from`` (for the next controller, n = len(ests) + 1) or ``n`` (the record
+    keeps no kept_from; a kept controller is the earlier one coefficient for coefficient)."""
+    src = kept_from or n
+    if src <= len(ests):        # that estimation's controller may itself be a kept one
+        src = next(j for j in range(1, src + 1) if ests[j - 1]["controller"] == ests[src - 1]["controller"])
+    return "the nominal model" if src == 1 else f"the model identified in estimation {src - 1}"
+
+
 def load_record(results_dir) -> dict:
     path = Path(results_dir) / RECORD
     if not Path(results_dir).is_dir():
@@ -293,7 +306,7 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
         return {"estimation": n, "controller": _controller(e["controller"]),
                 "role": f"in-loop controller of estimation {n} (ran on the plant in record {n})",
                 "design_model": e["design_model"],
-                "designed_from": "the nominal model" if n == 1 else f"the model identified in estimation {n - 1}",
+                "designed_from": designed_from(ests, n),
                 "predicted_overshoot_pct": e["predicted_overshoot_pct"],
                 "predicted_settling_s": e["predicted_settling_s"]}
     from .errors import DesignError
@@ -331,9 +344,7 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
             "role": (f"next controller: the one estimation {n} would apply (not yet run on the plant)"
                      + (f"; the redesign rule keeps the controller of estimation {choice.kept_from}"
                         if choice.kept_from else "")),
-            "design_model": model, "designed_from": (f"the model identified in estimation {choice.kept_from - 1}"
-                                                     if choice.kept_from > 1 else
-                                                     f"the model identified in estimation {E}"),
+            "design_model": model, "designed_from": designed_from(ests, n, choice.kept_from),
             "predicted_overshoot_pct": float(choice.predicted_overshoot_pct),
             "predicted_settling_s": float(choice.predicted_settling_s)}
 

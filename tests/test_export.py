@@ -184,7 +184,11 @@ def test_default_export_is_the_next_controller(runs):
     assert exp["estimation"] == 2 and "next" in exp["role"]
     for key in ("q", "p", "m1", "m2", "mu", "phi", "observer"):
         assert exp["continuous"][key] == c2[key], key          # bit for bit
-    assert exp["provenance"]["designed_from"] == "the model identified in estimation 1"
+    # the set point is out of reach (the valve saturates): no design from the identified model
+    # settles on the validation model, and record 1 kept the overshoot bound, so the first
+    # redesign keeps the a-priori controller, designed from the nominal model
+    assert exp["provenance"]["designed_from"] == "the nominal model"
+    assert c2 == rec2["estimations"][0]["controller"]
     assert not (runs["run3"][1] / "controller").exists()        # output.export is off by default
 
 
@@ -680,3 +684,19 @@ def test_a_controller_known_not_to_settle_is_not_exported_by_default(tmp_path):
         check_settles(tmp_path, {**rec, "allow_unreachable_setpoint": True}, kept, explicit=False)
     with pytest.raises(GoalNotReachedError, match="No estimation's controller settled"):
         check_settles(tmp_path, {"estimations": [est("inf"), est("inf")]}, kept, explicit=False)
+
+
+def test_designed_from_follows_a_kept_controller_to_the_estimation_that_designed_it():
+    """Estimation 3 ran the controller of estimation 2 again (kept), which was designed from
+    the model identified in estimation 1; a next controller kept from estimation 1 (the first
+    redesign can keep the a-priori controller) was designed from the nominal model. Before,
+    the provenance named the estimation before the one exported."""
+    from pyid.export import designed_from
+    c1, c2, c4 = ({"q": [float(k)], "p": [1.0, 0.0]} for k in (1, 2, 4))
+    ests = [{"controller": c1}, {"controller": c2}, {"controller": dict(c2)}, {"controller": c4}]
+    assert [designed_from(ests, n) for n in (1, 2, 3, 4)] == [
+        "the nominal model", "the model identified in estimation 1",
+        "the model identified in estimation 1", "the model identified in estimation 3"]
+    assert designed_from(ests, 5) == "the model identified in estimation 4"
+    assert designed_from(ests, 5, kept_from=3) == "the model identified in estimation 1"
+    assert designed_from(ests[:1], 2, kept_from=1) == "the nominal model"
