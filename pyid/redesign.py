@@ -33,7 +33,7 @@ is checked against the model error that the last record reveals, its validation 
     candidates below are (stable, small-gain, overshoot; not J^Delta); when it fails, the
     observer grid at phi, phi x factor, ... gives the passing candidate with the shortest
     settling on V (:func:`_first_on_v`), else the a-priori controller is kept when its record
-    kept the overshoot bound;
+    settled and kept the overshoot bound;
   * from C_3 on, the best record is the one of estimations 2, 3, ... with the shortest measured
     settling among those whose overshoot kept the bound (+ ``OVERSHOOT_TOL_PCT``); its
     controller, unchanged, is the **keep** candidate;
@@ -341,8 +341,8 @@ def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov
     rule zero_overshoot (``first``) fails a check on V (stable, (22d), overshoot): the
     candidates of the observer grid at phi, then phi x factor, ... (at most 20 times, as
     zero_overshoot raises phi) that pass on M and on V, the shortest settling on V first;
-    else the a-priori controller when record 1 kept the overshoot bound; else ``first``,
-    saying what V predicts."""
+    else the a-priori controller when record 1 settled and kept the overshoot bound (one that
+    never settled is no better a bet than ``first``); else ``first``, saying what V predicts."""
     why = _failed_checks(first, max_ov)
     phi_i = phi
     for _ in range(21):
@@ -366,7 +366,11 @@ def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov
                                      "design that passes on it settles in "
                                      f"{top.validated_settling_s:.0f} s on it")
         phi_i *= factor
-    if h0.overshoot_pct <= max_ov + OVERSHOOT_TOL_PCT:
+    if not np.isfinite(h0.settling_s):
+        c1 = "never settled in record 1"
+    elif not h0.overshoot_pct <= max_ov + OVERSHOOT_TOL_PCT:
+        c1 = f"broke the overshoot bound in record 1 ({h0.overshoot_pct:.2f} %)"
+    else:
         keep = chk.check(h0.controller, h0.design_model, "", 1)
         return _with_reason(keep, "keep the a-priori controller (estimation 1): the first redesign "
                                   f"fails on the validation model ({why}), and so does every "
@@ -374,8 +378,7 @@ def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov
                                   f"{phi_i / factor:.4g}")
     return _with_reason(first, "first redesign: the scenario's phi with the identified model, "
                                f"although the validation model predicts that it fails ({why}): "
-                               "no slower design passes, and the a-priori controller broke the "
-                               "overshoot bound")
+                               f"no slower design passes, and the a-priori controller {c1}")
 
 
 def _passes(c: DesignChoice, max_ov, J_max, phi_failed) -> bool:

@@ -318,8 +318,9 @@ def test_model_aware_first_redesign_keeps_the_overshoot_bound_on_the_validation_
 
 def test_model_aware_first_redesign_keeps_the_a_priori_controller_when_no_design_passes_on_V():
     """V of the opposite sign: no design from M has a stable loop with it. The a-priori
-    controller is kept when record 1 kept the overshoot bound; else the zero_overshoot design
-    runs, and its reason says what V predicts."""
+    controller is kept when record 1 settled and kept the overshoot bound; else (it broke the
+    bound, or never settled: no better a bet) the zero_overshoot design runs, and its reason
+    says what V predicts."""
     M, kw = _linear_setup()
     V = Model.of([1, 1 / 300], [2 / 300])
     h0 = _outcome(3000.0, 100.0, ov=0.3)
@@ -327,8 +328,11 @@ def test_model_aware_first_redesign_keeps_the_a_priori_controller_when_no_design
     assert keep.kept_from == 1 and keep.controller is h0.controller and keep.design_model is h0.design_model
     assert keep.reason.startswith("keep the a-priori controller (estimation 1)")
     assert "its loop with the validation model is unstable" in keep.reason
-    bad = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0, ov=5.0)], validation=V, **kw)
-    assert bad.kept_from == 0 and "although the validation model predicts that it fails" in bad.reason
+    for h, said in ((_outcome(3000.0, 100.0, ov=5.0), "broke the overshoot bound in record 1 (5.00 %)"),
+                    (_outcome(float("inf"), 100.0), "never settled in record 1")):
+        bad = choose_design(M.a, M.b, history=[h], validation=V, **kw)
+        assert bad.kept_from == 0 and "although the validation model predicts that it fails" in bad.reason
+        assert bad.reason.endswith(f"the a-priori controller {said}"), bad.reason
 
 
 UNDERDAMPED = """\

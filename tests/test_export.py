@@ -184,11 +184,10 @@ def test_default_export_is_the_next_controller(runs):
     assert exp["estimation"] == 2 and "next" in exp["role"]
     for key in ("q", "p", "m1", "m2", "mu", "phi", "observer"):
         assert exp["continuous"][key] == c2[key], key          # bit for bit
-    # the set point is out of reach (the valve saturates): no design from the identified model
-    # settles on the validation model, and record 1 kept the overshoot bound, so the first
-    # redesign keeps the a-priori controller, designed from the nominal model
-    assert exp["provenance"]["designed_from"] == "the nominal model"
-    assert c2 == rec2["estimations"][0]["controller"]
+    # the set point is out of reach (the valve saturates): no design settles on the validation
+    # model, and C_1 never settled either, so C_2 is the new design from the identified model
+    assert exp["provenance"]["designed_from"] == "the model identified in estimation 1"
+    assert c2 != rec2["estimations"][0]["controller"]
     assert not (runs["run3"][1] / "controller").exists()        # output.export is off by default
 
 
