@@ -264,7 +264,11 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                           steps=steps)
         first = chk.check(c.controller, M)
         if _passes(first, max_overshoot_pct, np.inf, 0.0):
-            return _with_reason(first, "first redesign: the scenario's phi with the identified model")
+            return _with_reason(first, "first redesign: the scenario's phi with the identified model"
+                                if first.controller.phi == phi else
+                                f"first redesign: phi raised to {first.controller.phi:.4g} with the "
+                                "identified model (no design at the scenario's phi kept the overshoot "
+                                "bound on it)")
         return _first_on_v(first, chk, a, b, mu, phi, factor, grid, M, max_overshoot_pct, history[0])
     J_ref = min(o.J_common for o in history)
     floor = J_floor(common[0], r1 - r0, len(r) * Ts)
@@ -310,11 +314,12 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                                   "new design passes the checks on the validation model (stable, "
                                   f"overshoot <= {max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
     if top.validated_settling_s <= (1 - GAIN) * keep.validated_settling_s:
+        kept_st = (f"against {keep.validated_settling_s:.0f} s for the controller of estimation {best + 1}"
+                   if np.isfinite(keep.validated_settling_s) else
+                   f"where the controller of estimation {best + 1} never settles")
         return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): settles in "
-                                 f"{top.validated_settling_s:.0f} s on the validation model against "
-                                 f"{keep.validated_settling_s:.0f} s for the controller of "
-                                 f"estimation {best + 1}, J^Delta predicted "
-                                 f"{top.predicted_J_common:.4g} <= {J_max:.4g}")
+                                 f"{top.validated_settling_s:.0f} s on the validation model {kept_st}, "
+                                 f"J^Delta predicted {top.predicted_J_common:.4g} <= {J_max:.4g}")
     return _with_reason(keep, f"keep the controller of estimation {best + 1} (best record): the best "
                               f"new design settles in {top.validated_settling_s:.0f} s on the "
                               f"validation model against {keep.validated_settling_s:.0f} s for the "

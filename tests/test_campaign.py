@@ -371,3 +371,22 @@ def test_an_underdamped_plant_gets_a_first_redesign_that_keeps_the_bound(tmp_pat
                           "(overshoot 14.9"), why
     assert res[1].overshoot_pct <= 0.5 + OVERSHOOT_TOL_PCT and res[1].overshoot_pct < res[0].overshoot_pct
     assert res[1].settling_time_s < 1.05 * res[0].settling_time_s
+
+
+def test_model_aware_reasons_say_when_phi_was_raised_and_when_a_controller_never_settles():
+    """The first redesign's reason named "the scenario's phi" even when rule zero_overshoot had
+    raised it; a new design's reason said "against inf s" for a kept controller that never
+    settles on V."""
+    M, kw = _linear_setup()
+    hard = {**kw, "max_overshoot_pct": 0.0, "phi": 1.0}      # fast weights: the bound needs phi raised
+    zo = choose_design(M.a, M.b, **{**hard, "rule": "zero_overshoot", "redesign_index": 1})
+    assert zo.controller.phi > 1.0
+    c = choose_design(M.a, M.b, history=[_outcome(3000.0, 100.0)], validation=M, **hard)
+    assert c.controller.phi == zo.controller.phi
+    assert c.reason == (f"first redesign: phi raised to {zo.controller.phi:.4g} with the identified "
+                        "model (no design at the scenario's phi kept the overshoot bound on it)")
+    slow = lq_design(M.a, M.b, 1.0, 1e6, -1e-5)    # its slow observer root: never settles in the record
+    hist = [_outcome(3000.0, 100.0), Outcome(slow, M, float("inf"), 0.0, 1e-6, float("nan"))]
+    nxt = choose_design(M.a, M.b, history=hist, validation=M, **kw)
+    assert nxt.kept_from == 0 and "where the controller of estimation 2 never settles" in nxt.reason
+    assert "inf" not in nxt.reason
