@@ -292,15 +292,8 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                       and judge(history[:j + 1], max_overshoot_pct, floor)[0]), default=0.0)
     phis = (hb.phi, hb.phi / factor)
     grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid)) for phi_i in phis]
-    search = dict(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_overshoot_pct,
-                  J_max=J_max, phi_failed=phi_failed)
-    found = _screened(_screened_candidates, **search) if SCREEN else _NOT_SCREENED
-    if found is _NOT_SCREENED:
-        candidates = _exact_candidates(**search)
-        top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
-               if candidates else None)
-    else:
-        candidates, top = found
+    candidates, top = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M,
+                                         max_ov=max_overshoot_pct, J_max=J_max, phi_failed=phi_failed)
     if not candidates and keep is None:
         raise DesignError("rule model_aware: no record so far kept its overshoot bound and no new "
                           "design passes the checks on the validation model (stable, overshoot <= "
@@ -355,15 +348,8 @@ def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov
             grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
         except DesignError:
             break
-        search = dict(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_ov, J_max=np.inf,
-                      phi_failed=0.0)
-        found = _screened(_screened_candidates, **search) if SCREEN else _NOT_SCREENED
-        if found is _NOT_SCREENED:
-            candidates = _exact_candidates(**search)
-            top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
-                   if candidates else None)
-        else:
-            candidates, top = found
+        _, top = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_ov,
+                                    J_max=np.inf, phi_failed=0.0)
         if top is not None:
             slower = f"phi {phi_i:.4g}" + ("" if phi_i == phi else " (raised)")
             return _with_reason(top, f"first redesign: the zero_overshoot design fails on the "
@@ -399,6 +385,20 @@ def _exact_check(chk, a, b, mu, phi_i, o, M, max_ov):
         return chk.check(lq_design(a, b, mu, phi_i, -o), M, max_overshoot=max_ov)
     except DesignError:
         return None
+
+
+def _search_candidates(**search) -> tuple:
+    """(passing new candidates, top) of rule model_aware over ``search``'s grids: screened
+    (:func:`_screened_candidates`) when SCREEN, on the exact path when the screen cannot
+    decide or SCREEN is off; top is the shortest settling on V (then the smallest J^Delta),
+    None when no candidate passes."""
+    found = _screened(_screened_candidates, **search) if SCREEN else _NOT_SCREENED
+    if found is not _NOT_SCREENED:
+        return found
+    candidates = _exact_candidates(**search)
+    top = (min(candidates, key=lambda c: (c.validated_settling_s, c.predicted_J_common))
+           if candidates else None)
+    return candidates, top
 
 
 def _exact_candidates(chk, a, b, mu, grids, M, max_ov, J_max, phi_failed) -> list:
