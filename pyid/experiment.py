@@ -716,7 +716,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                     Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
                     phi_next=phi_next, history=[e.outcome for e in results],
                     validation=results[-1].validation.model if results and results[-1].validation else None,
-                    common=common)
+                    common=common,
+                    validation_problem=results[-1].validation.problem if results and results[-1].validation else "")
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc

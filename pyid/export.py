@@ -204,7 +204,8 @@ def record_run(out_dir, sc, results, u_op: float) -> Path:
                                      "validated_settling_s": float(e.outcome.validated_settling_s)},
                          "J_common_weights": [float(x) for x in ((e.J_common or e.J).mu,
                                                                  (e.J_common or e.J).phi)],
-                         "validation_model": _model_dict(e.validation.model) if e.validation else None}
+                         "validation_model": _model_dict(e.validation.model) if e.validation else None,
+                         "validation_problem": e.validation.problem if e.validation else ""}
                         for e in results],
         "versions": _versions(),
     }
@@ -326,7 +327,8 @@ def select_controller(rec: dict, estimation: int | None = None) -> dict:
                                      e["outcome"]["J_common"], e["outcome"]["validated_settling_s"])
                              for e in ests],
                  "validation": Model.of(ests[-1]["validation_model"]["a"], ests[-1]["validation_model"]["b"]),
-                 "common": tuple(ests[0]["J_common_weights"])}
+                 "common": tuple(ests[0]["J_common_weights"]),
+                 "validation_problem": ests[-1].get("validation_problem", "")}
     try:
         # the call estimation n of pyid.experiment.run_experiment would make
         choice = choose_design(

@@ -50,6 +50,11 @@ is checked against the model error that the last record reveals, its validation 
     more than ``SETTLING_TOL`` longer, J^Delta more than ``J_TOL`` larger, or the overshoot bound
     broken) made the loop worse: its phi and every faster one are not tried again.
 
+When V does not describe the record it was fitted to, at any order it was fitted at (its fit
+check, :func:`pyid.validation.fit_problem`), rule ``model_aware`` designs nothing
+(:func:`_unvalidated`): it keeps the best record's controller (estimations 2, ...), else the
+last record's, and the reason says that V was not used and why.
+
 Rule ``fixed``: the scenario's mu, phi and observer every time.
 """
 from __future__ import annotations
@@ -251,12 +256,14 @@ def robustness(M, V, ctrl: Controller, Ts: float, points: int = 400) -> float:
 
 
 def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limits, r, r0, r1,
-                 t_step, grid, steps, history, validation, common) -> DesignChoice:
+                 t_step, grid, steps, history, validation, common, validation_problem="") -> DesignChoice:
     from .yk import Model
     M = Model.of(a, b)
     if not history:
         raise DesignError("rule model_aware needs the outcome of at least one record")
     chk = _Checker(validation, Ts, limits, r, r0, r1, t_step, steps, common)
+    if validation_problem:
+        return _unvalidated(chk, history, max_overshoot_pct, validation_problem)
     if len(history) == 1:
         c = choose_design(a, b, mu=mu, phi=phi, observer=observer, rule="zero_overshoot",
                           redesign_index=1, factor=factor, max_overshoot_pct=max_overshoot_pct,
@@ -273,11 +280,7 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     J_ref = min(o.J_common for o in history)
     floor = J_floor(common[0], r1 - r0, len(r) * Ts)
     J_max = (1 + J_PREDICTED_TOL) * J_ref + floor
-    # the best record from the second on (estimation 1 ran the a-priori design): shortest settling
-    kept_bound = [j for j in range(1, len(history))
-                  if history[j].overshoot_pct <= max_overshoot_pct + OVERSHOOT_TOL_PCT]
-    best = (min(kept_bound, key=lambda j: (history[j].settling_s, history[j].J_common))
-            if kept_bound else None)
+    best = _best_record(history, max_overshoot_pct)
     if best is None:                      # no record kept its overshoot bound: only new designs
         hb = history[-1]
         keep = None
@@ -317,6 +320,34 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
                               f"new design settles in {top.validated_settling_s:.0f} s on the "
                               f"validation model against {keep.validated_settling_s:.0f} s for the "
                               f"kept one, not at least {GAIN:.0%} sooner")
+
+
+def _best_record(history, max_ov):
+    """The best record from the second on (estimation 1 ran the a-priori design): the shortest
+    measured settling among those that kept the overshoot bound; None when none did."""
+    kept_bound = [j for j in range(1, len(history))
+                  if history[j].overshoot_pct <= max_ov + OVERSHOOT_TOL_PCT]
+    return (min(kept_bound, key=lambda j: (history[j].settling_s, history[j].J_common))
+            if kept_bound else None)
+
+
+def _unvalidated(chk, history, max_ov, problem: str) -> DesignChoice:
+    """Rule model_aware when the validation model of the last record does not describe it
+    (``problem``, :func:`pyid.validation.fit_problem`) at any order it was fitted at: no model
+    of the record can be trusted with a new design (M fits it worse than V, and a first-order M
+    of a third-order plant, designed for unchecked, overshot by 747 %). The loop is left as it
+    was measured: the best record's controller (estimations 2, ...: the shortest settling among
+    those that kept the overshoot bound), else the controller of the last record, unchanged;
+    the reason says that V was not used and why."""
+    n = len(history)
+    why = f"the validation model of record {n} is not used: {problem}"
+    best = _best_record(history, max_ov)
+    j = best if best is not None else n - 1
+    h = history[j]
+    keep = chk.check(h.controller, h.design_model, "", j + 1)
+    what = "best record" if best is not None else "the last record"
+    return _with_reason(keep, f"keep the controller of estimation {j + 1} ({what}): no new design "
+                              f"can be checked ({why})")
 
 
 def _failed_checks(c: DesignChoice, max_ov) -> str:
@@ -608,21 +639,24 @@ def choose_design(a, b, *, mu: float, phi: float, observer, rule: str, redesign_
                   factor: float, max_overshoot_pct: float, Ts: float, limits, r, r0: float,
                   r1: float, t_step: float, grid: int = 48, steps=None,
                   phi_next: float | None = None, history=None, validation=None,
-                  common=None) -> DesignChoice:
+                  common=None, validation_problem: str = "") -> DesignChoice:
     """Apply the redesign rule for the ``redesign_index``-th redesign (see the module docstring).
 
     ``steps`` (a list of :class:`pyid.metrics.SetpointStep`) makes the prediction use every step
     of a set-point profile (the worst overshoot and settling time); without it the single step
     r0 -> r1 at t_step is used. Rule ``model_aware`` also needs ``history`` (the
     :class:`Outcome` of every record so far), ``validation`` (the validation model V of the last
-    record, a :class:`pyid.yk.Model`) and ``common`` (the campaign's (mu, phi) of J^Delta)."""
+    record, a :class:`pyid.yk.Model`) and ``common`` (the campaign's (mu, phi) of J^Delta);
+    ``validation_problem`` (:attr:`pyid.validation.ValidationModel.problem`), when not empty,
+    says that V does not describe the last record: then V approves no design."""
     if rule == "model_aware":
         if validation is None or common is None:
             raise DesignError("rule model_aware needs the validation model and the common weights")
         return _model_aware(a, b, mu=mu, phi=phi, observer=observer, factor=factor,
                             max_overshoot_pct=max_overshoot_pct, Ts=Ts, limits=limits, r=r, r0=r0,
                             r1=r1, t_step=t_step, grid=grid, steps=steps, history=list(history or []),
-                            validation=validation, common=common)
+                            validation=validation, common=common,
+                            validation_problem=validation_problem)
     if rule == "fixed":
         ctrl = lq_design(a, b, mu, phi, observer)
         ov, st = _predict(a, b, ctrl, Ts, limits, r, r0, r1, t_step, steps)

@@ -61,7 +61,7 @@ SUMMARY_COLUMNS = ["estimation", "overshoot_pct", "settling_time_s", "settling_t
                    "steps_settled", "validated_overshoot_pct", "validated_settling_time_s",
                    "predicted_J_delta_common", "robustness", "kept_from", "redesign_reason",
                    "validation_model_num", "validation_model_den", "validation_rms",
-                   "model_open_loop_rms"]
+                   "model_open_loop_rms", "validation_reference_rms", "validation_problem"]
 STEP_COLUMNS = ["estimation", "step", "time_s", "r_from", "r_to", "overshoot_pct", "settling_time_s",
                 "settled"]
 COMPARISON_COLUMNS = ["estimation", "scheme", "order_before_reduction", "model_num", "model_den",
@@ -495,7 +495,8 @@ class ResultWriter:
                 fmt_float(d.robustness) if d else "", d.kept_from if d else 0,
                 d.reason if d else "",
                 fmt_poly(V.model.b) if V else "", fmt_poly(V.model.a) if V else "",
-                fmt_float(V.rms) if V else "", fmt_float(V.rms_design) if V else ""]
+                fmt_float(V.rms) if V else "", fmt_float(V.rms_design) if V else "",
+                fmt_float(V.rms_reference) if V else "", V.problem if V else ""]
         with open(self.dir / "summary.csv", "a", newline="") as f:
             csv.writer(f).writerow(row)
         with open(self.dir / "iterations.csv", "a", newline="") as f:

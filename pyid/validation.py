@@ -13,14 +13,29 @@ a pole underflows to zero (then V is refused), and with free numerator coefficie
 so right-half-plane zeros are allowed. It is fitted to the record by output error: the
 open-loop simulation of V, driven by the applied input u from rest and ZOH-exact, is fitted
 to the measured output y. In closed loop the direct output-error fit is consistent when the
-noise is white measurement noise, because then its noise structure (H = 1) is the true one. It
-starts from M times an extra pole at 2 and at 10 times M's slowest pole, and keeps the better fit.
+noise is white measurement noise, because then its noise structure (H = 1) is the true one.
+
+The output-error cost has local minima (a lightly damped plant is the typical case: a fit
+started from a first-order M and an extra real pole lands on a resonance far from the true one).
+The fit therefore starts from M times an extra pole at 2 and at 10 times M's slowest pole, and
+from the poles of equation-error (ARX) models of the record (:func:`arx_models`: orders n + 1
+and higher, their n + 1 slowest poles mapped to s = ln(z) / Ts), and keeps the best fit.
+
+Its fit is then **checked, not assumed** (:data:`FIT_GATE`): the same ARX models, simulated
+open loop from rest on the record's input, are a yardstick that needs no optimisation. When V
+(or M, when no V fits better) fits the record worse than the best of them by more than
+FIT_GATE of the record's output rms, V does not describe the record. The usual cause is a plant
+of higher order than n + 1: V is then fitted again with one and two more poles (order n + 2
+with n + 1 zeros, ..., :data:`MAX_EXTRA_ORDER`), and the first order that passes is V (its
+``note`` says so). When none passes, ``problem`` says why, and rule ``model_aware`` designs
+nothing from this record (:mod:`pyid.redesign`).
 V is never used for the design: the controller is always designed from M. V is only used for
 three checks of a candidate controller: closed-loop stability, the predicted overshoot and
 settling, and the predicted performance error J^Delta between V and M in the loop.
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -30,7 +45,18 @@ from . import lti, poly
 from .model_loop import plant_ss
 from .yk import Model
 
-__all__ = ["ValidationModel", "validation_model", "open_loop_output"]
+__all__ = ["ValidationModel", "validation_model", "open_loop_output", "arx_models", "FIT_GATE"]
+
+#: V does not describe the record when its rms output error exceeds the best equation-error
+#: model's (:func:`arx_models`, simulated open loop) by more than this share of the record's
+#: output rms: 0.5 %, a quarter of the 2 % band the settling predictions are read in and the
+#: size of the scenarios' overshoot bound (a third-order plant whose V erred by 1.2 % of the
+#: record had its designs approved at <= 0.5 % overshoot on V and measured 2.2-2.9 %)
+FIT_GATE = 0.005
+#: the orders of the equation-error models, from n + 1 (V's) up to n + 1 + ARX_EXTRA_ORDERS
+ARX_EXTRA_ORDERS = 4
+#: V of order n + 1 that fails the fit check is fitted again at orders up to n + 1 + this
+MAX_EXTRA_ORDER = 2
 
 
 @dataclass(frozen=True)
@@ -40,17 +66,30 @@ class ValidationModel:
     Parameters
     ----------
     model : Model
-        V in deviation variables (order n + 1 with n zeros), or M itself when no V of that
-        form fits the record better (see ``note``).
+        V in deviation variables (order n + 1 with n zeros; higher when that order fails the fit
+        check, see ``note``), or M itself when no V of that form fits the record better.
     rms, rms_design : float
         The rms open-loop output error of V and of M on the record [output units].
     note : str
         Empty, or why V is M.
+    rms_reference : float
+        The smallest rms open-loop output error of the record's equation-error models
+        (:func:`arx_models`), the yardstick of the fit check (nan: none is stable).
+    problem : str
+        Empty when V describes the record (the fit check, :data:`FIT_GATE`); else why not: then
+        no design may be approved by V.
     """
     model: Model
     rms: float
     rms_design: float
     note: str = ""
+    rms_reference: float = float("nan")
+    problem: str = ""
+
+    @property
+    def trusted(self) -> bool:
+        """V passed the fit check (``problem`` is empty)."""
+        return not self.problem
 
 
 def open_loop_output(model: Model, u, Ts: float) -> np.ndarray:
@@ -158,7 +197,8 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
     Returns
     -------
     ValidationModel
-        V and its fit; V = M (with a ``note``) when no V fits the record better than M.
+        V and its fit; V = M (with a ``note``) when no V fits the record better than M; its
+        ``problem`` is not empty when it fails the fit check at every order tried.
 
     Examples
     --------
@@ -179,13 +219,63 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
     if np.any(roots.real >= 0):
         return ValidationModel(model, rms_m, rms_m, "M is not stable: V = M")
     slow = float(np.min(np.abs(roots)))
+    arx = arx_models(u, y, range(n + 1, n + 2 + ARX_EXTRA_ORDERS))
+    fitted = [m for m in arx if np.isfinite(m.rms)]
+    rms_ref = min((m.rms for m in fitted), default=float("nan"))
+    scale = float(np.sqrt(np.mean(y ** 2)))
+    tried = []
+    # V of eq. (22b), order n + 1, from M's starts and the equation-error models'; a higher
+    # order only when it fails the fit check. (The ARX starts only after a failed check would
+    # cost nothing in the common case, but miss a wrong minimum that noise hides: with noise
+    # sigma 0.02 on the damped record, V of M's starts had rms 0.053 against the plant's 0.020,
+    # within the check's margin of the noise-biased ARX models.)
+    passes = [(k, _model_starts(roots, slow, k - n) + _arx_starts(fitted, k, Ts))
+              for k in range(n + 1, n + 2 + MAX_EXTRA_ORDER)]
+    for k, starts in passes:
+        if not starts:
+            continue
+        V, rms_v, note = _fit_order(k, u, y, Ts, model, starts, rms_m)
+        problem = fit_problem(rms_v, rms_ref, scale, fitted, V is model)
+        if not problem:
+            if k > n + 1:
+                note = (f"V of order {k} (with {k - 1} zeros): order {n + 1} fits the record worse "
+                        f"than an equation-error model ({tried[0][1]})")
+            return ValidationModel(V, rms_v, rms_m, note, rms_ref)
+        tried.append((ValidationModel(V, rms_v, rms_m, note, rms_ref, problem), problem))
+    best = min(tried, key=lambda t: t[0].rms)[0]
+    if len(tried) > 1:
+        best = dataclasses.replace(best, problem=f"at every order {n + 1} to {n + 1 + MAX_EXTRA_ORDER}: "
+                                                 f"{best.problem}")
+    return best
 
+
+def _model_starts(roots, slow: float, extra: int) -> list:
+    """M's poles times ``extra`` more real poles, from 2 and from 10 times M's slowest pole
+    (each further one 5 times faster)."""
+    return [list(roots) + [complex(-f * slow * 5.0 ** i) for i in range(extra)] for f in (2, 10)]
+
+
+def _arx_starts(fitted, k: int, Ts: float) -> list:
+    """The k slowest poles of the order-k equation-error model and of the best-simulating one
+    of a higher order (those that have k usable poles)."""
+    out = []
+    for m in ([x for x in fitted if x.order == k]
+              + sorted((x for x in fitted if x.order > k), key=lambda x: x.rms)[:1]):
+        p0 = _slowest_poles(m.poles, k, Ts)
+        if p0 is not None:
+            out.append(p0)
+    return out
+
+
+def _fit_order(k: int, u, y, Ts: float, model: Model, starts, rms_m: float):
+    """(V, its rms, note) of the output-error fit of a V of order k with k - 1 zeros from the
+    start points ``starts`` (lists of k poles); V is M (with a note) when no V fits better."""
     best = None
-    for extra in (2 * slow, 10 * slow):
-        quads, reals = _factors(list(roots) + [complex(-extra)])
+    for start in starts:
+        quads, reals = _factors(start)
         nq = len(quads)
         theta0 = np.r_[np.ravel(quads), reals]
-        resid, jac, seen = _fit_functions(nq, n, u, y, Ts)
+        resid, jac, seen = _fit_functions(nq, k - 1, u, y, Ts)
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, jac=jac, method="lm",
@@ -199,23 +289,111 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
         if np.all(np.isfinite(x)) and (best is None or cost < best[0]):
             best = (cost, x, nq)
     if best is None:
-        return ValidationModel(model, rms_m, rms_m, "no V could be fitted: V = M")
+        return model, rms_m, "no V could be fitted: V = M"
     _, x, nq = best
     a_v = _theta_denominator(x, nq)
     with np.errstate(all="ignore"):
-        c = np.linalg.lstsq(_basis_outputs(a_v, n, u, Ts), y, rcond=None)[0]
+        c = np.linalg.lstsq(_basis_outputs(a_v, k - 1, u, Ts), y, rcond=None)[0]
     V = Model(a_v, c[::-1].copy())
     p = np.roots(a_v)
     # the parametrisation keeps V's poles in the open left half-plane, unless a damping or a
     # real pole underflows to zero (a pole pair on the imaginary axis, a pole at 0): no V then
     if not (np.all(np.isfinite(p)) and np.all(p.real < -1e-9 * np.abs(p)) and np.all(np.isfinite(c))):
-        return ValidationModel(model, rms_m, rms_m, f"the fitted V is not stable (poles {p}): V = M")
+        return model, rms_m, f"the fitted V is not stable (poles {p}): V = M"
     # V's rms from its own open-loop output, as M's: the same yardstick for both
     with np.errstate(all="ignore"):
         rms_v = float(np.sqrt(np.mean((open_loop_output(V, u, Ts) - y) ** 2)))
     if not rms_v < rms_m:
-        return ValidationModel(model, rms_m, rms_m, "no V fits the record better than M: V = M")
-    return ValidationModel(V, rms_v, rms_m)
+        return model, rms_m, "no V fits the record better than M: V = M"
+    return V, rms_v, ""
+
+
+def fit_problem(rms_v: float, rms_ref: float, scale: float, arx, is_m: bool = False) -> str:
+    """Why V (or M, ``is_m``) does not describe the record, or "" when it does: its rms output
+    error exceeds the best equation-error model's ``rms_ref`` by more than :data:`FIT_GATE`
+    times the record's output rms ``scale``. ``arx`` are the fitted equation-error models."""
+    if not np.isfinite(rms_v):
+        return "its output error on the record is not finite"
+    if not np.isfinite(rms_ref) or not rms_v > rms_ref + FIT_GATE * scale:
+        return ""
+    order = min(arx, key=lambda m: m.rms).order
+    who = "V (= M)" if is_m else "V"
+    return (f"{who} fits the record worse than an equation-error model of order {order}: output "
+            f"error rms {rms_v:.4g} against {rms_ref:.4g}, more than {FIT_GATE:.1%} of the "
+            f"record's output rms {scale:.4g}")
+
+
+@dataclass(frozen=True)
+class ArxModel:
+    """One equation-error model of a record (:func:`arx_models`).
+
+    ``a``, ``b`` are its polynomials in z^-1 (a[0] = 1, b[0] = 0), ``poles`` the roots of a
+    (in z), ``rms`` the rms error of its open-loop simulation from rest on the record's input
+    (inf when a is not stable)."""
+    order: int
+    a: np.ndarray
+    b: np.ndarray
+    poles: np.ndarray
+    rms: float
+
+
+def arx_models(u, y, orders) -> list:
+    """Least-squares equation-error (ARX) models of the record, one per order m in ``orders``:
+
+        y_k + a_1 y_{k-1} + ... + a_m y_{k-m} = b_1 u_{k-1} + ... + b_m u_{k-m} + e_k,
+
+    each simulated open loop from rest on u (:class:`ArxModel`). In closed loop with
+    measurement noise their poles are biased, so they are used as start points of V's fit and
+    as a yardstick of its fit, never as models of the plant. Orders without 4 m samples are
+    left out."""
+    u, y = np.asarray(u, float), np.asarray(y, float)
+    N, out = y.size, []
+    for m in orders:
+        if N < 4 * m or m < 1:
+            continue
+        X = np.empty((N - m, 2 * m))
+        for i in range(1, m + 1):
+            X[:, i - 1] = -y[m - i:N - i]
+            X[:, m + i - 1] = u[m - i:N - i]
+        norm = np.sqrt(np.sum(X * X, axis=0))
+        if not np.all(np.isfinite(norm)) or not np.all(norm > 0):
+            continue
+        with np.errstate(all="ignore"):
+            theta = np.linalg.lstsq(X / norm, y[m:], rcond=None)[0] / norm
+        a, b = np.r_[1.0, theta[:m]], np.r_[0.0, theta[m:]]
+        z = np.roots(a)
+        rms = float("inf")
+        if np.all(np.isfinite(a)) and np.all(np.isfinite(b)) and np.all(np.abs(z) < 1.0):
+            with np.errstate(all="ignore"):
+                e = lti.lfilter(b, a, u) - y
+            r = float(np.sqrt(np.mean(e * e)))
+            rms = r if np.isfinite(r) else rms
+        out.append(ArxModel(m, a, b, z, rms))
+    return out
+
+
+def _slowest_poles(z, k: int, Ts: float):
+    """The k slowest continuous poles s = ln(z) / Ts of the discrete poles z (conjugate pairs
+    kept together: a pair that does not fit in the last slot is replaced by one real pole of
+    its magnitude), or None when fewer than k are usable (inside the unit circle, not on the
+    negative real axis, where z has no real-coefficient logarithm)."""
+    z = np.asarray(z, complex)
+    ok = (np.abs(z) > 1e-12) & (np.abs(z) < 1.0) & ~((np.abs(z.imag) <= 1e-12 * np.abs(z)) & (z.real < 0))
+    s = np.log(z[ok]) / Ts
+    s = s[s.imag >= -1e-12 * np.abs(s)]              # one of each pair (Im >= 0) and the reals
+    s = s[np.argsort(np.abs(s), kind="stable")]
+    out = []
+    for p in s:
+        left = k - len(out)
+        if left <= 0:
+            break
+        if abs(p.imag) <= 1e-12 * abs(p):
+            out.append(complex(p.real))
+        elif left >= 2:
+            out += [p, np.conj(p)]
+        else:
+            out.append(complex(-abs(p)))
+    return out if len(out) == k else None
 
 
 def _basis_outputs(a, n: int, u, Ts: float) -> np.ndarray:

@@ -390,3 +390,55 @@ def test_model_aware_reasons_say_when_phi_was_raised_and_when_a_controller_never
     nxt = choose_design(M.a, M.b, history=hist, validation=M, **kw)
     assert nxt.kept_from == 0 and "where the controller of estimation 2 never settles" in nxt.reason
     assert "inf" not in nxt.reason
+
+
+def test_a_validation_model_that_fails_its_fit_check_approves_nothing():
+    """V with a fit problem (pyid.validation.fit_problem) approves no design: the loop is left
+    as measured (the best record's controller from estimation 2 on, else the last record's),
+    and the reason says that V was not used and why."""
+    M, kw = _linear_setup()
+    problem = "V fits the record worse than an equation-error model of order 4: ..."
+    h1 = _outcome(3000.0, 100.0)
+    first = choose_design(M.a, M.b, history=[h1], validation=M, validation_problem=problem, **kw)
+    assert first.kept_from == 1 and first.controller == h1.controller
+    assert first.reason == ("keep the controller of estimation 1 (the last record): no new design "
+                            f"can be checked (the validation model of record 1 is not used: {problem})")
+    trusted = choose_design(M.a, M.b, history=[h1], validation=M, **kw)
+    assert trusted.kept_from == 0                         # the same call with V trusted: a redesign
+    good = _outcome(1500.0, 50.0, phi=1e6)
+    bad = _outcome(1200.0, 40.0, ov=3.0, phi=5e5)         # faster but broke the bound
+    c = choose_design(M.a, M.b, history=[h1, good, bad], validation=M, validation_problem=problem, **kw)
+    assert c.kept_from == 2 and c.controller == good.controller
+    assert c.reason.startswith("keep the controller of estimation 2 (best record): no new design")
+    none_kept = choose_design(M.a, M.b, history=[h1, bad], validation=M, validation_problem=problem, **kw)
+    assert none_kept.kept_from == 2 and "(the last record)" in none_kept.reason
+
+
+THIRD_ORDER = UNDERDAMPED.replace("n: 2", "n: 3").replace(
+    "A: [[0.0, 1.0], [-0.0004, -0.008]], B: [[0.0], [0.0008]],\n                 C: [[1.0, 0.0]], D: [[0.0]], x0: [0.0, 0.0]",
+    "A: [[0.0, 1.0, 0.0], [-0.0004, -0.004, 1.0], [0.0, 0.0, -0.02]], B: [[0.0], [0.0], [0.02]],\n"
+    "                 C: [[0.0008, 0.0, 0.0]], D: [[0.0]], x0: [0.0, 0.0, 0.0]")
+
+
+@pytest.mark.parametrize("third", [False, True])
+def test_a_lightly_damped_plant_keeps_the_bound_from_the_first_redesign(tmp_path, third):
+    """Damping 0.1 on the StateSpace FMU, 0.0008/(s^2 + 0.004 s + 0.0004) (``third``: times
+    1/(50 s + 1)), from the nominal 0.1/(s + 0.05). Before the fit's equation-error starts and
+    its check, V_1 was a wrong resonance (or, for the third-order plant, of too low an order)
+    and approved a C_2 that overshot by 561 % (2.94 %, then 2.16 % for the third order): now V is
+    the plant, of order 2 or 3, and C_2 keeps the 0.5 % bound."""
+    from pyid.experiment import run_experiment
+    from pyid.scenario import load_scenario
+    text = THIRD_ORDER if third else UNDERDAMPED.replace(
+        "[-0.0004, -0.008]], B: [[0.0], [0.0008]],\n                 C: [[1.0, 0.0]]",
+        "[-0.0004, -0.004]], B: [[0.0], [1.0]],\n                 C: [[0.0008, 0.0]]")
+    assert text != UNDERDAMPED
+    p = tmp_path / "resonant.yaml"
+    p.write_text(text.format(fmu=ROOT / "fmus" / "vendor" / "StateSpace.fmu"))
+    res = run_experiment(load_scenario(p), tmp_path / "out", progress=False)
+    V = res[0].validation
+    assert V.trusted and V.model.a.size == (4 if third else 3)
+    assert res[1].overshoot_pct <= 0.5 + OVERSHOOT_TOL_PCT and np.isfinite(res[1].settling_time_s)
+    summary = pd.read_csv(tmp_path / "out" / "summary.csv", keep_default_na=False)
+    assert summary["validation_problem"].tolist() == ["", ""]
+    assert float(summary["validation_reference_rms"].iloc[0]) == pytest.approx(V.rms_reference, rel=1e-9)

@@ -699,3 +699,23 @@ def test_designed_from_follows_a_kept_controller_to_the_estimation_that_designed
     assert designed_from(ests, 5) == "the model identified in estimation 4"
     assert designed_from(ests, 5, kept_from=3) == "the model identified in estimation 1"
     assert designed_from(ests[:1], 2, kept_from=1) == "the nominal model"
+
+
+def test_the_next_controller_follows_the_records_validation_problem(runs):
+    """controllers.json carries each record's validation_problem; the export's redesign reads
+    it as the run does: with a problem, V approves nothing and the next controller is the last
+    record's, kept (designed from the nominal model); without, the new design of the run."""
+    from pyid.export import load_record, select_controller
+    rec = load_record(runs["run1"][1])
+    assert rec["estimations"][-1]["validation_problem"] == ""
+    new = select_controller(rec)
+    assert new["kept_from"] == 0
+    rec["estimations"][-1]["validation_problem"] = "V fits the record worse than ..."
+    kept = select_controller(rec)
+    assert kept["kept_from"] == 1 and kept["designed_from"] == "the nominal model"
+    c1 = rec["estimations"][0]["controller"]
+    for k in ("q", "p", "m1", "m2", "mu", "phi", "observer"):          # bit for bit
+        assert np.array_equal(np.ravel(getattr(kept["controller"], k)), np.ravel(c1[k])), k
+    assert "keeps the controller of estimation 1" in kept["role"]
+    del rec["estimations"][-1]["validation_problem"]       # a record of an older pyid: no problem
+    assert select_controller(rec)["kept_from"] == 0

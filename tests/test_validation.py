@@ -233,9 +233,130 @@ def test_the_general_paths_difference_jacobian_keeps_to_the_evaluation_budget(mo
     u, y, M = _record(2, 2, 0.02)
     monkeypatch.setattr(val, "_modes", lambda theta, nq: None)      # every point: general path
     monkeypatch.setattr(val, "MAX_EVALUATIONS", 40)
-    calls = []
-    real = val._vp_state
+    calls, starts = [], []
+    real, real_fit = val._vp_state, val._fit_functions
     monkeypatch.setattr(val, "_vp_state", lambda *a: (calls.append(1), real(*a))[1])
+    monkeypatch.setattr(val, "_fit_functions", lambda *a: (starts.append(1), real_fit(*a))[1])
     v = validation_model(u, y, 1.0, M)
-    assert len(calls) <= 2 * 40                  # two starts
+    assert len(starts) >= 2 and len(calls) <= len(starts) * 40      # every start within budget
     assert v.rms <= v.rms_design
+
+
+# -- start points and the fit check (found by a probe: a lightly damped plant) --------------------
+def _resonant_record(third=False, sigma=0.0):
+    """C_1's record of the plant 0.0008/(s^2 + 0.004 s + 0.0004) (damping 0.1; ``third``: times
+    1/(50 s + 1)), the controller designed from the first-order nominal 0.1/(s + 0.05); and M,
+    the first-order model the YK scheme identified on the probe's record."""
+    a = np.array([1.0, 0.004, 0.0004])
+    true = Model.of(np.polymul(a, [50.0, 1.0]), [0.0008]) if third else Model.of(a, [0.0008])
+    nom = Model.of([1.0, 0.05], [0.1])
+    ctrl = lq_design(nom.a, nom.b, 1.0, 1e5, -0.01)
+    r = np.where(np.arange(3000) >= 100, 1.0, 0.0)
+    rec = simulate_loop(true.a, true.b, discretise(ctrl, 1.0), r, 1.0,
+                        np.random.default_rng(3).normal(0, sigma, 3000))
+    return rec.u, rec.y_meas, Model.of([1.0, 0.09769483262], [0.1956598904]), true
+
+
+def _same_poles(a, b, rel):
+    pa, pb = np.sort_complex(np.roots(a)), np.sort_complex(np.roots(b))
+    return pa.size == pb.size and np.max(np.abs(pa - pb) / np.abs(pb)) <= rel
+
+
+def test_a_lightly_damped_plant_is_found_from_the_equation_error_start():
+    """From M times an extra real pole the fit lands on a resonance near 1.5 rad/s with a
+    right-half-plane zero (rms 0.057 against M's 0.059 on the probe's record) and approved a C_2
+    that overshot by 561 %; the ARX start of order 2 gives the plant itself."""
+    u, y, M, true = _resonant_record()
+    v = validation_model(u, y, 1.0, M)
+    assert v.trusted and v.note == "" and v.model.a.size == 3
+    assert _same_poles(v.model.a, true.a, 1e-6)
+    assert np.allclose(v.model.b, [0.0, 0.0008], rtol=1e-6, atol=1e-12)
+    assert v.rms <= 1e-8 and v.rms_reference <= 1e-8
+
+
+def test_without_the_equation_error_starts_the_fit_check_says_v_is_wrong(monkeypatch):
+    """The same record with only M's start points (the fit as it was): V is the wrong resonance,
+    and the fit check says so (the ARX models of the record simulate it almost exactly)."""
+    u, y, M, true = _resonant_record()
+    monkeypatch.setattr(val, "_slowest_poles", lambda z, k, Ts: None)
+    monkeypatch.setattr(val, "MAX_EXTRA_ORDER", 0)
+    v = validation_model(u, y, 1.0, M)
+    assert not _same_poles(v.model.a, true.a, 0.1)
+    assert not v.trusted and v.rms > 0.04 and v.rms_reference < 1e-6
+    assert v.problem.startswith("V fits the record worse than an equation-error model of order")
+    assert f"more than {val.FIT_GATE:.1%} of the record's output rms" in v.problem
+
+
+def test_a_third_order_plant_gets_a_v_of_order_three():
+    """V of order n + 1 = 2 cannot describe a third-order plant (rms 1.2 % of the record; it
+    approved designs predicted at <= 0.5 % that overshot by 2.2-2.9 %): it fails the fit check
+    and V of order 3 with 2 zeros is fitted, which is the plant."""
+    u, y, M, true = _resonant_record(third=True)
+    v = validation_model(u, y, 1.0, M)
+    assert v.trusted and v.model.a.size == 4 and v.note.startswith("V of order 3 (with 2 zeros): order 2")
+    assert _same_poles(v.model.a, true.a, 1e-5)
+    # with V's order held at 2, the check fails
+    lone = val.MAX_EXTRA_ORDER
+    try:
+        val.MAX_EXTRA_ORDER = 0
+        v2 = validation_model(u, y, 1.0, M)
+    finally:
+        val.MAX_EXTRA_ORDER = lone
+    assert v2.model.a.size == 3 and not v2.trusted
+    assert v2.rms > val.FIT_GATE * np.sqrt(np.mean(y ** 2)) + v2.rms_reference
+
+
+def test_when_no_order_passes_the_best_v_is_returned_with_the_problem(monkeypatch):
+    u, y, M, _ = _resonant_record(third=True)
+    monkeypatch.setattr(val, "MAX_EXTRA_ORDER", 1)
+    monkeypatch.setattr(val, "FIT_GATE", -1.0)            # nothing can pass
+    v = validation_model(u, y, 1.0, M)
+    assert not v.trusted and v.problem.startswith("at every order 2 to 3: ")
+    assert v.model.a.size == 4                            # the better of the two fits
+
+
+def test_noise_keeps_v_trusted_and_near_the_plant():
+    """With measurement noise sigma 0.02 (2 % of the step) the ARX models are biased and V is
+    the better fit: the check passes, and V is near the plant."""
+    u, y, M, true = _resonant_record(sigma=0.02)
+    v = validation_model(u, y, 1.0, M)
+    assert v.trusted and v.rms <= v.rms_reference
+    assert v.rms == pytest.approx(0.02, rel=0.1)
+    assert _same_poles(v.model.a, true.a, 0.05)
+
+
+def test_fit_problem_is_the_documented_threshold():
+    arx = [val.ArxModel(3, np.ones(4), np.zeros(4), np.zeros(3), 0.01)]
+    edge = 0.01 + val.FIT_GATE * 2.0
+    assert val.fit_problem(edge, 0.01, 2.0, arx) == ""
+    assert val.fit_problem(edge * (1 + 1e-9), 0.01, 2.0, arx).startswith(
+        "V fits the record worse than an equation-error model of order 3")
+    assert val.fit_problem(1.0, float("nan"), 2.0, []) == ""          # no stable ARX: no yardstick
+    assert val.fit_problem(float("inf"), 0.01, 2.0, arx) != ""
+
+
+def test_arx_models_recover_a_discrete_system_exactly():
+    """On a noise-free record of a discrete second-order system (ARX form, independent of V's
+    continuous parametrisation) the order-2 model is the system, its simulation error nil; an
+    unstable fit is marked with rms inf, not simulated."""
+    rng = np.random.default_rng(0)
+    u = rng.normal(size=2000)
+    zp = np.array([0.95 + 0.1j, 0.95 - 0.1j])
+    a, b = np.poly(zp).real, np.array([0.0, 0.3, -0.1])
+    y = val.lti.lfilter(b, a, u)
+    m1, m2, m3 = val.arx_models(u, y, [1, 2, 3])
+    assert (m1.order, m2.order, m3.order) == (1, 2, 3)
+    assert np.allclose(m2.a, a, atol=1e-12) and np.allclose(m2.b, b, atol=1e-12)
+    assert m2.rms < 1e-10 and m3.rms < 1e-9 and m1.rms > 0.1
+    assert val.arx_models(u[:7], y[:7], [2]) == []                     # fewer than 4 m samples
+    grow = np.cumsum(np.ones(200))                                     # y = integral of u: pole 1
+    assert val.arx_models(np.ones(200), grow, [1])[0].rms == float("inf")
+
+
+def test_slowest_poles_keep_pairs_and_map_to_s():
+    z = np.exp(np.array([-0.01 + 0.02j, -0.01 - 0.02j, -0.5, -3.0 + 0j]))
+    s = val._slowest_poles(z, 3, 1.0)
+    assert np.allclose(sorted(s, key=lambda p: (abs(p), p.imag)), [-0.01 - 0.02j, -0.01 + 0.02j, -0.5])
+    one = val._slowest_poles(z, 1, 1.0)                   # the pair does not fit: its magnitude
+    assert np.allclose(one, [-abs(-0.01 + 0.02j)])
+    assert val._slowest_poles(np.array([-0.5, 0.9]), 2, 1.0) is None   # negative real z: no log
