@@ -46,6 +46,9 @@ is checked against the model error that the last record reveals, its validation 
   * the passing candidate with the shortest settling on V is taken when it settles at least
     ``GAIN`` sooner on V than the keep candidate does on V; otherwise the best record's
     controller is kept;
+  * when no record from the second on kept the bound and no new candidate passes, phi is
+    raised by ``factor`` (at most 20 times) until one does; with none, the last record's
+    controller runs again;
   * a new design whose record did worse than the best earlier one (:func:`judge`: settling
     more than ``SETTLING_TOL`` longer, J^Delta more than ``J_TOL`` larger, or the overshoot bound
     broken) made the loop worse: its phi and every faster one are not tried again.
@@ -67,6 +70,7 @@ import numpy as np
 from . import screening
 from .controller import discretise
 from .design import Controller, DesignError, lq_design
+from .errors import PolynomialError
 from .metrics import overshoot_pct, performance_error, settling_time, step_metrics
 from .model_loop import loop_is_stable, simulate_loop
 
@@ -298,9 +302,40 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
     candidates, top = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M,
                                          max_ov=max_overshoot_pct, J_max=J_max, phi_failed=phi_failed)
     if not candidates and keep is None:
-        raise DesignError("rule model_aware: no record so far kept its overshoot bound and no new "
-                          "design passes the checks on the validation model (stable, overshoot <= "
-                          f"{max_overshoot_pct:g} %, J^Delta <= {J_max:.4g})")
+        # nothing to keep and nothing passes at these weights: a slower loop, as rule
+        # zero_overshoot raises phi (a two-step profile on the reactor, whose V of order 3 and 4
+        # predicted its records' overshoot, once ended the run here)
+        phi_i = hb.phi
+        for _ in range(20):
+            phi_i *= factor
+            try:
+                grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
+            except DesignError:
+                break
+            _, slower = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M,
+                                           max_ov=max_overshoot_pct, J_max=J_max, phi_failed=phi_failed)
+            if slower is not None:
+                return _with_reason(slower, f"new design (phi {phi_i:.4g}, raised): no earlier record "
+                                            "kept its overshoot bound and no design at phi "
+                                            f"{phis[0]:.4g} or {phis[1]:.4g} passes the checks on the "
+                                            f"validation model; settles in {slower.validated_settling_s:.0f} "
+                                            "s on it")
+        # none at all: the loop is left as it was measured (the last record's controller), as
+        # when V cannot be used; the reason says that nothing passes
+        j = len(history) - 1
+        nothing = ("rule model_aware: no record so far kept its overshoot bound and no new design "
+                   "passes the checks on the validation model (stable, overshoot <= "
+                   f"{max_overshoot_pct:g} %, J^Delta <= {J_max:.4g}), up to phi {phi_i:.4g}")
+        try:
+            last = chk.check(history[j].controller, history[j].design_model, "", j + 1)
+        except PolynomialError as exc:      # a V the checks cannot use (improper)
+            raise DesignError(f"{nothing}; and the last record's controller cannot be checked on "
+                              f"it: {exc}") from exc
+        return _with_reason(last, f"keep the controller of estimation {j + 1} (the last record): no "
+                                  "record from the second on kept its overshoot bound, and no new "
+                                  "design passes the checks on the validation model (stable, "
+                                  f"overshoot <= {max_overshoot_pct:g} %, J^Delta <= {J_max:.4g}) up "
+                                  f"to phi {phi_i:.4g}")
     if keep is None:
         return _with_reason(top, f"new design (phi {top.controller.phi:.4g}): no earlier record kept "
                                  f"its overshoot bound; settles in {top.validated_settling_s:.0f} s "

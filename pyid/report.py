@@ -180,6 +180,30 @@ def _campaign_lines(d: Path, sc, results, stopped) -> list:
                      f"{r.settling_5pct_s:.0f} | {r.J_common:.4g} | {r.gain:.4g} | "
                      f"{(r.reason or '–').replace('|', '/')} |")
     lines += ["", "![campaign](campaign.png)"]     # drawn with the summary figures
+    return lines + _validation_lines(results)
+
+
+def _validation_lines(results) -> list:
+    """The validation model of each record (rule model_aware): its order, its fit against M's
+    and the equation-error yardstick's, and the fit check (docs/method.md section 7)."""
+    vs = [(e.index, e.validation) for e in results if getattr(e, "validation", None) is not None]
+    if not vs:
+        return []
+    lines = ["", "### Validation models", "",
+             "The model each record's redesign is checked against, its rms output error on the "
+             "record against the identified model's and the best equation-error model's "
+             "(the fit check: docs/method.md section 7).", "",
+             "| record | V's order | rms V | rms M | rms ARX | fit check |", "|---|---|---|---|---|---|"]
+    for i, V in vs:
+        order = len(V.model.a) - 1
+        check = ("passed" + (f" ({V.note})" if V.note else "")) if V.trusted else f"**failed**: {V.problem}"
+        lines.append(f"| {i} | {order} | {V.rms:.4g} | {V.rms_design:.4g} | {V.rms_reference:.4g} | "
+                     f"{check.replace('|', '/')} |")
+    failed = [i for i, V in vs if not V.trusted]
+    if failed:
+        lines += ["", f"**The validation model of record(s) {', '.join(map(str, failed))} does not "
+                      "describe its record: no new design was made from it** (the redesign kept the "
+                      "controller that ran; see the campaign table)."]
     return lines
 
 

@@ -24,18 +24,20 @@ and higher, their n + 1 slowest poles mapped to s = ln(z) / Ts), and keeps the b
 Its fit is then **checked, not assumed** (:data:`FIT_GATE`): the same ARX models, simulated
 open loop from rest on the record's input, are a yardstick that needs no optimisation. When V
 (or M, when no V fits better) fits the record worse than the best of them by more than
-FIT_GATE of the record's output rms, V does not describe the record. The usual cause is a plant
-of higher order than n + 1: V is then fitted again with one and two more poles (order n + 2
-with n + 1 zeros, ..., :data:`MAX_EXTRA_ORDER`), and the first order that passes is V (its
-``note`` says so). When none passes, ``problem`` says why, and rule ``model_aware`` designs
-nothing from this record (:mod:`pyid.redesign`).
+FIT_GATE of the record's output rms, V does not describe the record, and it is fitted again
+with a pole more (order n + 2 with n + 1 zeros, ..., up to :data:`MAX_EXTRA_ORDER` more).
+A plant of higher order than n + 1 can also hide below that check (noise-free within its
+margin; with noise, which biases the ARX models). So V is always fitted with one pole more,
+nested (V's poles and one more, whose zero can cancel it), and the pole is taken when that fits
+the record better by more than :data:`ORDER_GAIN` of its output rms; V's ``note`` says why its
+order was raised. When no order passes the fit check, ``problem`` says why, and rule
+``model_aware`` designs nothing from this record (:mod:`pyid.redesign`).
 V is never used for the design: the controller is always designed from M. V is only used for
 three checks of a candidate controller: closed-loop stability, the predicted overshoot and
 settling, and the predicted performance error J^Delta between V and M in the loop.
 """
 from __future__ import annotations
 
-import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -55,8 +57,22 @@ __all__ = ["ValidationModel", "validation_model", "open_loop_output", "arx_model
 FIT_GATE = 0.005
 #: the orders of the equation-error models, from n + 1 (V's) up to n + 1 + ARX_EXTRA_ORDERS
 ARX_EXTRA_ORDERS = 4
-#: V of order n + 1 that fails the fit check is fitted again at orders up to n + 1 + this
+#: V's order is raised above n + 1 at most this many times
 MAX_EXTRA_ORDER = 2
+#: V's order is raised by one when that fits the record better by more than this share of the
+#: record's output rms (sqrt(rms_k^2 - rms_{k+1}^2)): 0.3 %, above the 0.25 % that noise and the
+#: reactor's nonlinearity gave on the repository's records (0.18 % on the paper's) and below
+#: the 0.45 % of a fourth-order plant whose V of order 2 approved a C_2 that overshot by 16.5 %
+ORDER_GAIN = 0.003
+#: a V with a pole p, |p| Ts > FAST_POLE, is refused (the pole decays within a sample)
+FAST_POLE = 20.0
+#: ... and the raise must also gain more than this many times what fitting the noise alone
+#: gains from two more parameters, sqrt(2 / N) rms_{k+1} (on a step of 0.03 with noise 0.01
+#: the share of the output rms alone raised V's order on noise and slowed 7 of 16 campaigns)
+ORDER_NOISE = 5.0
+#: the residual evaluations of each start of the short fit that decides whether V's order is
+#: raised (the decisions of 80 evaluations, at a fifth of their cost, on 30 probe records)
+HIGHER_ORDER_EVALUATIONS = 20
 
 
 @dataclass(frozen=True)
@@ -223,30 +239,56 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
     fitted = [m for m in arx if np.isfinite(m.rms)]
     rms_ref = min((m.rms for m in fitted), default=float("nan"))
     scale = float(np.sqrt(np.mean(y ** 2)))
-    tried = []
-    # V of eq. (22b), order n + 1, from M's starts and the equation-error models'; a higher
-    # order only when it fails the fit check. (The ARX starts only after a failed check would
-    # cost nothing in the common case, but miss a wrong minimum that noise hides: with noise
-    # sigma 0.02 on the damped record, V of M's starts had rms 0.053 against the plant's 0.020,
-    # within the check's margin of the noise-biased ARX models.)
-    passes = [(k, _model_starts(roots, slow, k - n) + _arx_starts(fitted, k, Ts))
-              for k in range(n + 1, n + 2 + MAX_EXTRA_ORDER)]
-    for k, starts in passes:
-        if not starts:
-            continue
-        V, rms_v, note = _fit_order(k, u, y, Ts, model, starts, rms_m)
-        problem = fit_problem(rms_v, rms_ref, scale, fitted, V is model)
-        if not problem:
-            if k > n + 1:
-                note = (f"V of order {k} (with {k - 1} zeros): order {n + 1} fits the record worse "
-                        f"than an equation-error model ({tried[0][1]})")
-            return ValidationModel(V, rms_v, rms_m, note, rms_ref)
-        tried.append((ValidationModel(V, rms_v, rms_m, note, rms_ref, problem), problem))
-    best = min(tried, key=lambda t: t[0].rms)[0]
-    if len(tried) > 1:
-        best = dataclasses.replace(best, problem=f"at every order {n + 1} to {n + 1 + MAX_EXTRA_ORDER}: "
-                                                 f"{best.problem}")
-    return best
+    # V of eq. (22b), order n + 1, from M's starts and the equation-error models'. (The ARX
+    # starts only after a failed fit check would cost nothing in the common case, but miss a
+    # wrong minimum that noise hides: with noise sigma 0.02 on the damped record, V of M's starts
+    # had rms 0.053 against the plant's 0.020, within the check's margin of the noise-biased ARX
+    # models.)
+    k = n + 1
+    V, rms_v, note = _fit_order(k, u, y, Ts, model, _model_starts(roots, slow, 1)
+                                + _arx_starts(fitted, k, Ts), rms_m)
+    # one pole more (nested: V's poles and one more, whose zero can cancel it, so it fits at
+    # least as well) while that fits the record better by more than ORDER_GAIN of its output
+    # rms, or while V fails the fit check (then from M's and the ARX models' starts too)
+    why = ""
+    while k < n + 1 + MAX_EXTRA_ORDER:
+        failed = fit_problem(rms_v, rms_ref, scale, fitted, V is model)
+        starts = _nested_starts(V.a, k + 1)
+        if failed:
+            starts += _model_starts(roots, slow, k + 1 - n) + _arx_starts(fitted, k + 1, Ts)
+        # a short fit decides (the gain shows within a few iterations); a raised V is then
+        # fitted to the end from where it stopped
+        W, rms_w, note_w = _fit_order(k + 1, u, y, Ts, model, starts, rms_m, HIGHER_ORDER_EVALUATIONS)
+        if W is model or not rms_w < rms_v:
+            break
+        gain = float(np.sqrt(rms_v ** 2 - rms_w ** 2)) / scale
+        noise = ORDER_NOISE * np.sqrt(2.0 / y.size) * rms_w / scale
+        if not ((gain > ORDER_GAIN and gain > noise) or failed):
+            break
+        W2, rms_w2, note_w2 = _fit_order(k + 1, u, y, Ts, model, [list(np.roots(W.a))], rms_m)
+        if W2 is not model and rms_w2 < rms_w:
+            W, rms_w, note_w = W2, rms_w2, note_w2
+            gain = float(np.sqrt(rms_v ** 2 - rms_w ** 2)) / scale
+        why = (f"it fits the record better than order {k} by {gain:.2%} of the record's output rms "
+               f"(rms {rms_w:.4g} against {rms_v:.4g})" if not failed else
+               f"order {k} failed the fit check (rms {rms_v:.4g} against {rms_ref:.4g})")
+        V, rms_v, note, k = W, rms_w, note_w, k + 1
+    if k > n + 1:
+        note = f"V of order {k} (with {k - 1} zeros): {why}"
+    problem = fit_problem(rms_v, rms_ref, scale, fitted, V is model)
+    if problem and k > n + 1:
+        problem = f"at order {k} too: {problem}"
+    return ValidationModel(V, rms_v, rms_m, note, rms_ref, problem)
+
+
+def _nested_starts(a, k: int) -> list:
+    """V's poles (the roots of a) and k - deg(a) more real poles, from 3 times the fastest and
+    from 0.3 times the slowest of them (each further one 5 times farther)."""
+    p = list(np.roots(a))
+    fast, slow = max(abs(x) for x in p), min(abs(x) for x in p)
+    extra = k - len(p)
+    return [p + [complex(-fast * 3.0 * 5.0 ** i) for i in range(extra)],
+            p + [complex(-slow * 0.3 / 5.0 ** i) for i in range(extra)]]
 
 
 def _model_starts(roots, slow: float, extra: int) -> list:
@@ -267,20 +309,23 @@ def _arx_starts(fitted, k: int, Ts: float) -> list:
     return out
 
 
-def _fit_order(k: int, u, y, Ts: float, model: Model, starts, rms_m: float):
+def _fit_order(k: int, u, y, Ts: float, model: Model, starts, rms_m: float,
+               evaluations: int | None = None):
     """(V, its rms, note) of the output-error fit of a V of order k with k - 1 zeros from the
-    start points ``starts`` (lists of k poles); V is M (with a note) when no V fits better."""
+    start points ``starts`` (lists of k poles), each within ``evaluations`` residuals (default
+    :data:`MAX_EVALUATIONS`); V is M (with a note) when no V fits better."""
+    evaluations = MAX_EVALUATIONS if evaluations is None else evaluations
     best = None
     for start in starts:
         quads, reals = _factors(start)
         nq = len(quads)
         theta0 = np.r_[np.ravel(quads), reals]
-        resid, jac, seen = _fit_functions(nq, k - 1, u, y, Ts)
+        resid, jac, seen = _fit_functions(nq, k - 1, u, y, Ts, evaluations)
         try:
             with np.errstate(all="ignore"):
                 res = scipy.optimize.least_squares(resid, theta0, jac=jac, method="lm",
                                                    x_scale="jac", xtol=1e-10, ftol=1e-12,
-                                                   max_nfev=MAX_EVALUATIONS)
+                                                   max_nfev=evaluations)
             x, cost = res.x, res.cost
         except _Budget:               # the best point it reached, as max_nfev would end it
             x, cost = seen["x"], seen["cost"]
@@ -300,6 +345,18 @@ def _fit_order(k: int, u, y, Ts: float, model: Model, starts, rms_m: float):
     # real pole underflows to zero (a pole pair on the imaginary axis, a pole at 0): no V then
     if not (np.all(np.isfinite(p)) and np.all(p.real < -1e-9 * np.abs(p)) and np.all(np.isfinite(c))):
         return model, rms_m, f"the fitted V is not stable (poles {p}): V = M"
+    # a pole whose time constant is a hundred times the record's length is not seen in the
+    # record (a fit of the saturating reactor's record at order 3 put one at 2e-14 1/s, a
+    # near-integrator with a near-cancelling zero): such a V predicts nothing the record supports
+    if np.min(np.abs(p)) * u.size * Ts < 0.01:
+        return model, rms_m, (f"the fitted V has a pole ({np.min(np.abs(p)):.3g} 1/s) far slower "
+                              "than the record can show: V = M")
+    # nor is a pole that decays within a sample (|p| Ts > FAST_POLE: e^{p Ts} < 2e-9): the fit
+    # is indifferent to it, and the loop predictions of such a V (poles up to 1e96 rad/s were
+    # fitted to a noisy record of a small step) are rounding noise
+    if np.max(np.abs(p)) * Ts > FAST_POLE:
+        return model, rms_m, (f"the fitted V has a pole ({np.max(np.abs(p)):.3g} 1/s) that decays "
+                              "within a sample: V = M")
     # V's rms from its own open-loop output, as M's: the same yardstick for both
     with np.errstate(all="ignore"):
         rms_v = float(np.sqrt(np.mean((open_loop_output(V, u, Ts) - y) ** 2)))
@@ -583,7 +640,7 @@ class _Budget(Exception):
 MAX_EVALUATIONS = 400
 
 
-def _fit_functions(nq: int, n: int, u, y, Ts: float):
+def _fit_functions(nq: int, n: int, u, y, Ts: float, evaluations: int | None = None):
     """(residual, Jacobian, best) of the output-error fit of V over its pole parameters theta,
     for scipy.optimize.least_squares; the Jacobian reuses the residual's work at the same theta.
     ``best`` holds the best point evaluated ("x", "cost"); the general path's difference
@@ -615,7 +672,7 @@ def _fit_functions(nq: int, n: int, u, y, Ts: float):
             return _vp_jacobian(theta, nq, n, Ts, st)
         # the general path (rare): central differences; its residual carries the rounding of
         # one filter of order n + 1 per column, so the step is eps^(1/3), not eps^(1/2)
-        if count[0] + 2 * theta.size > MAX_EVALUATIONS:
+        if count[0] + 2 * theta.size > (MAX_EVALUATIONS if evaluations is None else evaluations):
             raise _Budget
         J = np.empty((r.size, theta.size))
         for k in range(theta.size):

@@ -442,3 +442,24 @@ def test_a_lightly_damped_plant_keeps_the_bound_from_the_first_redesign(tmp_path
     summary = pd.read_csv(tmp_path / "out" / "summary.csv", keep_default_na=False)
     assert summary["validation_problem"].tolist() == ["", ""]
     assert float(summary["validation_reference_rms"].iloc[0]) == pytest.approx(V.rms_reference, rel=1e-9)
+
+
+def test_with_nothing_to_keep_and_nothing_passing_a_slower_loop_or_the_last_controller():
+    """No record from the second on kept the bound and no candidate at the best record's phi
+    (or one step faster) passes on V: the rule raises phi as zero_overshoot does and takes the
+    first slower design that passes on V; with none, the last record's controller runs again.
+    (A two-step profile on the reactor, whose V of order 3 and 4 predicted its records'
+    overshoot, once ended the run with a DesignError here.)"""
+    M, kw = _linear_setup()
+    kw = {**kw, "max_overshoot_pct": 0.5}
+    h1, bad = _outcome(3000.0, 100.0), _outcome(1200.0, 40.0, ov=3.0, phi=1e4)
+    V = _lagged(100)
+    c = choose_design(M.a, M.b, history=[h1, bad], validation=V, **kw)
+    assert c.kept_from == 0 and c.controller.phi > 1e4 * 1.5 ** 2
+    assert c.reason.startswith(f"new design (phi {c.controller.phi:.4g}, raised): no earlier record")
+    assert c.validated_overshoot_pct <= 0.5 and c.predicted_overshoot_pct <= 0.5
+    assert _overshoot_on(V, c.controller, kw) <= 0.5                 # checked again, by hand
+    last = choose_design(M.a, M.b, history=[h1, bad], validation=_lagged(200), **kw)
+    assert last.kept_from == 2 and last.controller == bad.controller
+    assert last.reason.startswith("keep the controller of estimation 2 (the last record): no record "
+                                  "from the second on kept its overshoot bound, and no new design passes")

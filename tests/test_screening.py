@@ -335,7 +335,9 @@ def test_an_improper_validation_model_fails_the_same_way_on_both_paths(exact_and
               validation=V, common=(1.0, 1e6),
               history=[Outcome(c, M, 1500.0, 5.0, 10.0), Outcome(c, M, 1400.0, 4.0, 9.0, 1300.0)])
     want, got = exact_and_screened(lambda: choose_design(M.a, M.b, **kw))
-    assert isinstance(want, DesignError)
+    # nothing passes and nothing was kept: the slower search, then the last record's controller,
+    # whose check on the improper V refuses it (the same error on both paths)
+    assert isinstance(want, DesignError) and "must be strictly proper" in str(want)
     _same(want, got)
 
 

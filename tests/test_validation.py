@@ -233,6 +233,7 @@ def test_the_general_paths_difference_jacobian_keeps_to_the_evaluation_budget(mo
     u, y, M = _record(2, 2, 0.02)
     monkeypatch.setattr(val, "_modes", lambda theta, nq: None)      # every point: general path
     monkeypatch.setattr(val, "MAX_EVALUATIONS", 40)
+    monkeypatch.setattr(val, "HIGHER_ORDER_EVALUATIONS", 40)
     calls, starts = [], []
     real, real_fit = val._vp_state, val._fit_functions
     monkeypatch.setattr(val, "_vp_state", lambda *a: (calls.append(1), real(*a))[1])
@@ -243,12 +244,15 @@ def test_the_general_paths_difference_jacobian_keeps_to_the_evaluation_budget(mo
 
 
 # -- start points and the fit check (found by a probe: a lightly damped plant) --------------------
-def _resonant_record(third=False, sigma=0.0):
+def _resonant_record(third=False, sigma=0.0, lags=None):
     """C_1's record of the plant 0.0008/(s^2 + 0.004 s + 0.0004) (damping 0.1; ``third``: times
     1/(50 s + 1)), the controller designed from the first-order nominal 0.1/(s + 0.05); and M,
     the first-order model the YK scheme identified on the probe's record."""
     a = np.array([1.0, 0.004, 0.0004])
     true = Model.of(np.polymul(a, [50.0, 1.0]), [0.0008]) if third else Model.of(a, [0.0008])
+    if lags:                  # the probe's fourth-order plant: another resonance, two lags
+        a = np.array([1.0, 0.009, 0.0009])
+        true = Model.of(np.polymul(np.polymul(a, [lags[0], 1.0]), [lags[1], 1.0]), [0.0018])
     nom = Model.of([1.0, 0.05], [0.1])
     ctrl = lq_design(nom.a, nom.b, 1.0, 1e5, -0.01)
     r = np.where(np.arange(3000) >= 100, 1.0, 0.0)
@@ -293,7 +297,7 @@ def test_a_third_order_plant_gets_a_v_of_order_three():
     and V of order 3 with 2 zeros is fitted, which is the plant."""
     u, y, M, true = _resonant_record(third=True)
     v = validation_model(u, y, 1.0, M)
-    assert v.trusted and v.model.a.size == 4 and v.note.startswith("V of order 3 (with 2 zeros): order 2")
+    assert v.trusted and v.model.a.size == 4 and v.note.startswith("V of order 3 (with 2 zeros): ")
     assert _same_poles(v.model.a, true.a, 1e-5)
     # with V's order held at 2, the check fails
     lone = val.MAX_EXTRA_ORDER
@@ -311,7 +315,7 @@ def test_when_no_order_passes_the_best_v_is_returned_with_the_problem(monkeypatc
     monkeypatch.setattr(val, "MAX_EXTRA_ORDER", 1)
     monkeypatch.setattr(val, "FIT_GATE", -1.0)            # nothing can pass
     v = validation_model(u, y, 1.0, M)
-    assert not v.trusted and v.problem.startswith("at every order 2 to 3: ")
+    assert not v.trusted and v.problem.startswith("at order 3 too: ")
     assert v.model.a.size == 4                            # the better of the two fits
 
 
@@ -360,3 +364,96 @@ def test_slowest_poles_keep_pairs_and_map_to_s():
     one = val._slowest_poles(z, 1, 1.0)                   # the pair does not fit: its magnitude
     assert np.allclose(one, [-abs(-0.01 + 0.02j)])
     assert val._slowest_poles(np.array([-0.5, 0.9]), 2, 1.0) is None   # negative real z: no log
+
+
+def test_the_report_lists_each_records_validation_model_and_its_fit_check():
+    from types import SimpleNamespace
+    from pyid.report import _validation_lines
+    ok = val.ValidationModel(Model.of([1.0, 0.3, 0.02], [0.1, 0.02]), 0.0201, 0.04, "", 0.03)
+    high = val.ValidationModel(Model.of([1.0, 0.3, 0.02, 0.001], [0.1, 0.02, 0.01]), 1e-3, 0.04,
+                               "V of order 3 (with 2 zeros): order 2 failed the fit check (...)", 1e-3)
+    bad = val.ValidationModel(Model.of([1.0, 0.3, 0.02], [0.1, 0.02]), 0.05, 0.06, "", 0.001,
+                              "V fits the record worse than an equation-error model of order 4: x")
+    res = [SimpleNamespace(index=i, validation=v) for i, v in ((1, ok), (2, high), (3, bad))]
+    lines = _validation_lines(res)
+    rows = [x for x in lines if x.startswith("| ") and x[2].isdigit()]
+    assert rows[0] == "| 1 | 2 | 0.0201 | 0.04 | 0.03 | passed |"
+    assert rows[1].startswith("| 2 | 3 | 0.001 | 0.04 | 0.001 | passed (V of order 3")
+    assert rows[2] == ("| 3 | 2 | 0.05 | 0.06 | 0.001 | **failed**: V fits the record worse than an "
+                       "equation-error model of order 4: x |")
+    assert "record(s) 3 does not describe its record: no new design" in lines[-1]
+    assert _validation_lines([SimpleNamespace(index=1, validation=None)]) == []
+    assert not any("does not describe" in x for x in _validation_lines(res[:2]))
+
+
+@pytest.mark.parametrize("case", ["fourth order, noise-free", "third order, noise 0.005"])
+def test_a_pole_more_is_taken_when_it_fits_the_record_better_by_order_gain(monkeypatch, case):
+    """Two plants whose V of order 2 passes the ARX check and still approved bad designs (a
+    probe): 0.0018/((s^2 + 0.009 s + 0.0009)(30 s + 1)(10 s + 1)) noise-free, V's error 0.46 %
+    of the record (the check's margin is 0.5 %), C_2 measured 16.5 %; and the third-order plant
+    with noise 0.005, where the ARX models are biased and V always beats them, C_2 measured
+    2.9 %. A pole more fits either record better by more than ORDER_GAIN, and V takes it."""
+    fourth = case.startswith("fourth")
+    u, y, M, true = _resonant_record(third=not fourth, sigma=0.0 if fourth else 0.005,
+                                     lags=(30.0, 10.0) if fourth else None)
+    v = validation_model(u, y, 1.0, M)
+    assert v.trusted and v.model.a.size >= 4
+    assert "it fits the record better than order 2 by" in v.note
+    if not fourth:
+        assert v.rms == pytest.approx(0.005, rel=0.1)            # the noise level
+        assert _same_poles(v.model.a, true.a, 0.05)
+    order_gain = val.ORDER_GAIN
+    monkeypatch.setattr(val, "ORDER_GAIN", np.inf)              # the rule off: V stays at order 2
+    v2 = validation_model(u, y, 1.0, M)
+    assert v2.model.a.size == 3 and v2.trusted                  # ... and passes the ARX check
+    gain = np.sqrt(v2.rms ** 2 - v.rms ** 2) / np.sqrt(np.mean(y ** 2))
+    assert gain > order_gain
+
+
+def test_noise_alone_does_not_raise_the_order():
+    """On records of a second-order plant with noise, a pole more fits only the noise: V stays
+    at order 2 (the probe's noisy second-order plants, and the paper's records, gained at most
+    0.18 % of the output rms from it)."""
+    for seed, order, sigma in [(1, 2, 0.02), (5, 2, 0.1), (0, "pair", 0.02)]:
+        u, y, M = _record(seed, order, sigma)
+        v = validation_model(u, y, 1.0, M)
+        assert v.model.a.size == 3 and v.trusted, (seed, v.note)
+    u, y, M, true = _resonant_record(sigma=0.02)
+    assert validation_model(u, y, 1.0, M).model.a.size == 3
+
+
+def test_a_v_with_a_pole_slower_than_the_record_is_refused(monkeypatch):
+    """A fit of the saturating reactor's record at order 3 put a pole at 2e-14 1/s (a
+    near-integrator with a near-cancelling zero): V = M then."""
+    u, y, M = _record(1, 1, 0.02)
+    real = val._theta_denominator
+    monkeypatch.setattr(val, "_theta_denominator",
+                        lambda theta, nq: np.convolve(real(theta, nq)[:-1], [1.0, 3e-6]))
+    v = val._fit_order(2, u, y, 1.0, M, val._model_starts(np.roots(M.a), float(np.min(np.abs(np.roots(M.a)))), 1), 1.0)
+    assert v[0] is M and v[2].startswith("the fitted V has a pole (3e-06 1/s) far slower")
+    monkeypatch.setattr(val, "_theta_denominator",              # 0.01 / 3000 s: just seen
+                        lambda theta, nq: np.convolve(real(theta, nq)[:-1], [1.0, 4e-6]))
+    v = val._fit_order(2, u, y, 1.0, M, val._model_starts(np.roots(M.a), float(np.min(np.abs(np.roots(M.a)))), 1), 1.0)
+    assert "far slower" not in v[2]
+
+
+def test_a_v_with_a_pole_that_decays_within_a_sample_is_refused(monkeypatch):
+    """Poles up to 1e96 rad/s were fitted to noisy records of small steps; the loop predictions
+    of such a V were rounding noise (an overshoot of 1.2e17 % in a reason): V = M then."""
+    u, y, M = _record(1, 1, 0.02)
+    starts = val._model_starts(np.roots(M.a), float(np.min(np.abs(np.roots(M.a)))), 1)
+    monkeypatch.setattr(val, "_theta_denominator", lambda theta, nq: np.convolve([1.0, 0.01], [1.0, 25.0]))
+    v = val._fit_order(2, u, y, 1.0, M, starts, 1.0)
+    assert v[0] is M and v[2].startswith("the fitted V has a pole (25 1/s) that decays within a sample")
+    monkeypatch.setattr(val, "_theta_denominator", lambda theta, nq: np.convolve([1.0, 0.01], [1.0, 15.0]))
+    assert "decays within a sample" not in val._fit_order(2, u, y, 1.0, M, starts, 1.0)[2]
+
+
+def test_the_order_is_not_raised_for_what_fitting_the_noise_gains(monkeypatch):
+    """A record whose step is 10 noise sigmas: a pole more gains about sigma sqrt(2 / N) from the
+    noise alone, more than ORDER_GAIN of so small an output; the noise term keeps V at order 2
+    (a probe: steps of 0.03 with noise 0.01 raised V's order and slowed 7 of 16 campaigns)."""
+    u, y, M = _record(2, 2, 0.3)
+    assert validation_model(u, y, 1.0, M).model.a.size == 3
+    monkeypatch.setattr(val, "ORDER_NOISE", 0.0)
+    assert validation_model(u, y, 1.0, M).model.a.size == 4
