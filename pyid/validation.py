@@ -282,13 +282,12 @@ def validation_model(u, y, Ts: float, model: Model) -> ValidationModel:
 
 
 def _nested_starts(a, k: int) -> list:
-    """V's poles (the roots of a) and k - deg(a) more real poles, from 3 times the fastest and
-    from 0.3 times the slowest of them (each further one 5 times farther)."""
+    """V's poles (the roots of a) and k - deg(a) more real poles, from 0.3 times the slowest of
+    them (each further one 5 times slower). (A second start from 3 times the fastest found the
+    same gains on the probes' records, at about twice the cost of this one: it is left out.)"""
     p = list(np.roots(a))
-    fast, slow = max(abs(x) for x in p), min(abs(x) for x in p)
-    extra = k - len(p)
-    return [p + [complex(-fast * 3.0 * 5.0 ** i) for i in range(extra)],
-            p + [complex(-slow * 0.3 / 5.0 ** i) for i in range(extra)]]
+    slow = min(abs(x) for x in p)
+    return [p + [complex(-slow * 0.3 / 5.0 ** i) for i in range(k - len(p))]]
 
 
 def _model_starts(roots, slow: float, extra: int) -> list:
