@@ -74,6 +74,21 @@ def in_import(frame, base: int = 0) -> bool:
     return import_depth(frame) > base
 
 
+#: code whose exceptions Python reports as "Exception ignored in ..." and drops: a stop raised
+#: there is lost (a sweep interrupted inside a Dask future's __del__ once exited 0)
+_SWALLOWING = frozenset({"__del__"})
+
+
+def in_swallowing_code(frame) -> bool:
+    """Whether ``frame`` or a caller is a finaliser (``__del__``), where an exception raised
+    by a signal handler is printed as "Exception ignored" and dropped."""
+    while frame is not None:
+        if frame.f_code.co_name in _SWALLOWING:
+            return True
+        frame = frame.f_back
+    return False
+
+
 def _raise_held() -> None:
     """Raise the signal held back during an import, once no import and no deferred write is
     running (from :func:`phase` and at the end of a :func:`deferred` block)."""
@@ -123,9 +138,9 @@ def handle_signals(signals=(signal.SIGINT, signal.SIGTERM)):
         if _sig["defer"] > 0:                # inside a write: raise when it is complete
             _sig["pending"] = signum
             return
-        if in_import(frame, base):           # raised there it could be swallowed: delivered
-            _sig.update(pending=signum, held=True)         # again in 50 ms (or raised at the
-            _redeliver_later(signum)                       # next phase)
+        if in_import(frame, base) or in_swallowing_code(frame):   # raised there it could be
+            _sig.update(pending=signum, held=True)         # swallowed: delivered again in 50 ms
+            _redeliver_later(signum)                       # (or raised at the next phase)
             return
         _sig["fired"] = signum
         raise Interrupted(signum, where())

@@ -1341,3 +1341,22 @@ def test_the_goal_check_is_scaled_by_the_last_set_point_step(tmp_path, profile, 
         assert out.stderr == (f"error: {d.parent / 's.yaml'}: set point 306.55 not reached in estimation 1 "
                               f"(tail error {tail:.3g}): the plant loop's error over the last fifth of the "
                               "record stays above 20 % of the last set-point step (0.4)\n"), out.stderr
+
+
+def test_a_signal_inside_a_finaliser_is_delivered_after_it():
+    """A stop raised inside a __del__ is printed as "Exception ignored" and dropped: a sweep
+    interrupted while a Dask future was being finalised exited 0 (found in CI). The handler
+    holds it there and delivers it again right after."""
+    from pyid import interrupt
+    from pyid.errors import Interrupted
+
+    class Finalised:
+        def __del__(self):
+            os.kill(os.getpid(), signal.SIGINT)
+            time.sleep(0.02)                     # the handler runs here, inside __del__
+
+    with pytest.raises(Interrupted):
+        with interrupt.handle_signals():
+            obj = Finalised()
+            del obj
+            time.sleep(1.0)                      # redelivered within 50 ms
