@@ -703,6 +703,7 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
         for i in range(1, sc.max_records + 1):
             writer.phase(i, "design" if i == 1 else "redesign")          # where a stop happened
             phi_next = None
+            V_last = results[-1].validation if results else None     # rule model_aware's V
             if rd.rule == "evidence" and i >= 3:      # C_2 as zero_overshoot; then the evidence
                 last = results[-1]
                 phi_next, phi_failed, _why = evidence_phi(
@@ -715,9 +716,8 @@ def run_experiment(sc: Scenario, out_dir: Path | None = None, progress: bool | N
                     redesign_index=i - 1, factor=rd.factor, max_overshoot_pct=rd.max_overshoot_pct,
                     Ts=Ts, limits=limits, r=r_design, r0=r0, r1=r1, t_step=t_step, steps=profile,
                     phi_next=phi_next, history=[e.outcome for e in results],
-                    validation=results[-1].validation.model if results and results[-1].validation else None,
-                    common=common,
-                    validation_problem=results[-1].validation.problem if results and results[-1].validation else "")
+                    validation=V_last.model if V_last else None, common=common,
+                    validation_problem=V_last.problem if V_last else "")
             except DesignError as exc:
                 raise ExperimentError(f"estimation {i}: controller design from model "
                                       f"{model.b}/{model.a} failed: {exc}") from exc

@@ -290,7 +290,7 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
         keep = None
     else:
         hb = history[best]
-        keep = chk.check(hb.controller, hb.design_model, "", best + 1)
+        keep = _rerun(chk, history, best)
     # a new design (from the third record on) whose record did worse than the best earlier one
     # (judge) made the measured loop worse: the next design goes back to the best record's
     # controller (keep), and that bandwidth and faster ones are not tried again
@@ -305,29 +305,22 @@ def _model_aware(a, b, *, mu, phi, observer, factor, max_overshoot_pct, Ts, limi
         # nothing to keep and nothing passes at these weights: a slower loop, as rule
         # zero_overshoot raises phi (a two-step profile on the reactor, whose V of order 3 and 4
         # predicted its records' overshoot, once ended the run here)
-        phi_i = hb.phi
-        for _ in range(20):
-            phi_i *= factor
-            try:
-                grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
-            except DesignError:
-                break
-            _, slower = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M,
-                                           max_ov=max_overshoot_pct, J_max=J_max, phi_failed=phi_failed)
-            if slower is not None:
-                return _with_reason(slower, f"new design (phi {phi_i:.4g}, raised): no earlier record "
-                                            "kept its overshoot bound and no design at phi "
-                                            f"{phis[0]:.4g} or {phis[1]:.4g} passes the checks on the "
-                                            f"validation model; settles in {slower.validated_settling_s:.0f} "
-                                            "s on it")
+        slower, phi_i = _slower_passing(chk, a, b, mu, hb.phi * factor, factor, grid, M,
+                                        max_overshoot_pct, J_max, phi_failed, 20)
+        if slower is not None:
+            return _with_reason(slower, f"new design (phi {phi_i:.4g}, raised): no earlier record "
+                                        "kept its overshoot bound and no design at phi "
+                                        f"{phis[0]:.4g} or {phis[1]:.4g} passes the checks on the "
+                                        f"validation model; settles in {slower.validated_settling_s:.0f} "
+                                        "s on it")
         # none at all: the loop is left as it was measured (the last record's controller), as
         # when V cannot be used; the reason says that nothing passes
-        j = len(history) - 1
+        j, phi_i = len(history) - 1, phi_i / factor            # the last phi tried
         nothing = ("rule model_aware: no record so far kept its overshoot bound and no new design "
                    "passes the checks on the validation model (stable, overshoot <= "
                    f"{max_overshoot_pct:g} %, J^Delta <= {J_max:.4g}), up to phi {phi_i:.4g}")
         try:
-            last = chk.check(history[j].controller, history[j].design_model, "", j + 1)
+            last = _rerun(chk, history, j)
         except PolynomialError as exc:      # a V the checks cannot use (improper)
             raise DesignError(f"{nothing}; and the last record's controller cannot be checked on "
                               f"it: {exc}") from exc
@@ -378,8 +371,7 @@ def _unvalidated(chk, history, max_ov, problem: str) -> DesignChoice:
     why = f"the validation model of record {n} is not used: {problem}"
     best = _best_record(history, max_ov)
     j = best if best is not None else n - 1
-    h = history[j]
-    keep = chk.check(h.controller, h.design_model, "", j + 1)
+    keep = _rerun(chk, history, j)
     what = "best record" if best is not None else "the last record"
     return _with_reason(keep, f"keep the controller of estimation {j + 1} ({what}): no new design "
                               f"can be checked ({why})")
@@ -408,34 +400,49 @@ def _first_on_v(first: DesignChoice, chk, a, b, mu, phi, factor, grid, M, max_ov
     else the a-priori controller when record 1 settled and kept the overshoot bound (one that
     never settled is no better a bet than ``first``); else ``first``, saying what V predicts."""
     why = _failed_checks(first, max_ov)
-    phi_i = phi
-    for _ in range(21):
-        try:
-            grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
-        except DesignError:
-            break
-        _, top = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_ov,
-                                    J_max=np.inf, phi_failed=0.0)
-        if top is not None:
-            slower = f"phi {phi_i:.4g}" + ("" if phi_i == phi else " (raised)")
-            return _with_reason(top, f"first redesign: the zero_overshoot design fails on the "
-                                     f"validation model ({why}); at {slower} the best "
-                                     "design that passes on it settles in "
-                                     f"{top.validated_settling_s:.0f} s on it")
-        phi_i *= factor
+    top, phi_i = _slower_passing(chk, a, b, mu, phi, factor, grid, M, max_ov, np.inf, 0.0, 21)
+    if top is not None:
+        slower = f"phi {phi_i:.4g}" + ("" if phi_i == phi else " (raised)")
+        return _with_reason(top, f"first redesign: the zero_overshoot design fails on the "
+                                 f"validation model ({why}); at {slower} the best "
+                                 "design that passes on it settles in "
+                                 f"{top.validated_settling_s:.0f} s on it")
     if not np.isfinite(h0.settling_s):
         c1 = "never settled in record 1"
     elif not h0.overshoot_pct <= max_ov + OVERSHOOT_TOL_PCT:
         c1 = f"broke the overshoot bound in record 1 ({h0.overshoot_pct:.2f} %)"
     else:
-        keep = chk.check(h0.controller, h0.design_model, "", 1)
-        return _with_reason(keep, "keep the a-priori controller (estimation 1): the first redesign "
+        return _with_reason(_rerun(chk, [h0], 0),
+                            "keep the a-priori controller (estimation 1): the first redesign "
                                   f"fails on the validation model ({why}), and so does every "
                                   "design from the identified model up to phi "
                                   f"{phi_i / factor:.4g}")
     return _with_reason(first, "first redesign: the scenario's phi with the identified model, "
                                f"although the validation model predicts that it fails ({why}): "
                                f"no slower design passes, and the a-priori controller {c1}")
+
+
+def _slower_passing(chk, a, b, mu, phi_i, factor, grid, M, max_ov, J_max, phi_failed, levels):
+    """The top candidate of the first observer grid at phi_i, phi_i x factor, ... (at most
+    ``levels`` of them, as rule zero_overshoot raises phi) that has a passing one: (top, its
+    phi); or (None, the first phi not tried: a grid whose design fails ends the search)."""
+    for _ in range(levels):
+        try:
+            grids = [(phi_i, _observer_grid(a, b, mu, phi_i, grid))]
+        except DesignError:
+            break
+        _, top = _search_candidates(chk=chk, a=a, b=b, mu=mu, grids=grids, M=M, max_ov=max_ov,
+                                    J_max=J_max, phi_failed=phi_failed)
+        if top is not None:
+            return top, phi_i
+        phi_i *= factor
+    return None, phi_i
+
+
+def _rerun(chk, history, j: int) -> DesignChoice:
+    """The controller of record j + 1, unchanged (kept_from j + 1), with its predictions on
+    the model it was designed for and on V."""
+    return chk.check(history[j].controller, history[j].design_model, "", j + 1)
 
 
 def _passes(c: DesignChoice, max_ov, J_max, phi_failed) -> bool:
